@@ -1,0 +1,156 @@
+"""Typed configuration models; defaults are the thesis values (section noted per field).
+
+Every model is a frozen pydantic model that rejects unknown keys, so a typo in a YAML file is
+an error naming the key rather than a silently ignored setting. Load and save with
+:func:`load_config` / :func:`save_config`.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Literal, TypeVar
+
+import yaml
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+
+from dexnet.constants import DEFAULT_MASS
+from dexnet.errors import ConfigError
+
+__all__ = [
+    "DexnetConfig",
+    "ObjectConfig",
+    "StablePoseConfig",
+    "load_config",
+    "save_config",
+    "update_config",
+]
+
+
+class _Model(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class ObjectConfig(_Model):
+    """How meshes become objects: units, repair, frame, center of mass, size, mass."""
+
+    scale: float | None = Field(
+        None,
+        gt=0,
+        description="Factor converting the file's units to meters (e.g. 0.001 for mm). "
+        "None: the file is taken to be in meters and implausible sizes are refused.",
+    )
+    repair: bool = Field(True, description="Merge vertices, drop bad faces, fix winding.")
+    frame: Literal["pca", "none"] = Field(
+        "pca", description="'pca': principal axes, origin at the COM [3.2.1]; 'none': keep."
+    )
+    pca_weighting: Literal["vertices", "area"] = Field(
+        "vertices",
+        description="PCA of the vertices as in the thesis [3.2.1], or of the surface area "
+        "(independent of tessellation).",
+    )
+    center_of_mass: Literal["bbox", "centroid"] = Field(
+        "bbox",
+        description="COM at the bounding-box center as in Dex-Net 2.0 [4.2.2], or at the "
+        "volume centroid (convex hull's for open meshes).",
+    )
+    rescale: Literal["none", "min_extent", "max_extent", "diagonal"] = Field(
+        "none",
+        description="Bounding-box measure set to rescale_to. Dex-Net 2.0 uses 'min_extent' "
+        "with the gripper width [4.2.2]; the default keeps the true size.",
+    )
+    rescale_to: float = Field(0.05, gt=0, description="Meters; YuMi opening width [4.2.2].")
+    mass: float = Field(DEFAULT_MASS, gt=0, description="Kilograms; 1.0 as in [4.2.2, 7.7.3].")
+    allow_open: bool = Field(
+        True,
+        description="Accept meshes that are not closed, with convex-hull mass properties; "
+        "False refuses them.",
+    )
+
+
+class StablePoseConfig(_Model):
+    """Quasi-static stable resting poses on a plane [4.1, ref 49]."""
+
+    min_probability: float = Field(
+        0.01, ge=0, lt=1, description="Drop poses at or below this probability (orig 0.01)."
+    )
+    max_poses: int | None = Field(None, ge=1, description="Keep at most this many, likeliest.")
+
+
+class DexnetConfig(_Model):
+    """Top-level configuration file: one section per stage."""
+
+    seed: int = Field(0, ge=0, description="Global seed; stages derive their generators.")
+    objects: ObjectConfig = ObjectConfig()
+    stable_poses: StablePoseConfig = StablePoseConfig()
+
+    @model_validator(mode="after")
+    def _check_rescale(self) -> DexnetConfig:
+        if self.objects.rescale != "none" and self.objects.frame == "none":
+            raise ValueError(
+                f"objects.rescale={self.objects.rescale!r} needs objects.frame='pca' "
+                "(extents are measured along the principal axes)"
+            )
+        return self
+
+
+_M = TypeVar("_M", bound=BaseModel)
+
+
+def load_config(path: str | Path | None, model: type[_M] = DexnetConfig) -> _M:
+    """Load a YAML file into ``model``; ``None`` gives the defaults.
+
+    Raises
+    ------
+    ConfigError
+        Missing file, invalid YAML, unknown keys or invalid values (all named).
+    """
+    if path is None:
+        return model()
+    path = Path(path)
+    try:
+        data = yaml.safe_load(path.read_text()) or {}
+    except FileNotFoundError as exc:
+        raise ConfigError(f"{path}: no such config file") from exc
+    except yaml.YAMLError as exc:
+        raise ConfigError(f"{path}: not valid YAML ({exc})") from exc
+    if not isinstance(data, dict):
+        raise ConfigError(f"{path}: expected a mapping at the top level, got {type(data).__name__}")
+    return _validate(model, data, str(path))
+
+
+def update_config(config: _M, overrides: dict[str, object]) -> _M:
+    """Copy of ``config`` with dotted keys replaced, validated (``{"objects.scale": 0.001}``).
+
+    Raises
+    ------
+    ConfigError
+        Unknown key or invalid value.
+    """
+    data = config.model_dump(mode="json")
+    for dotted, value in overrides.items():
+        node = data
+        *parents, leaf = dotted.split(".")
+        for part in parents:
+            if not isinstance(node.get(part), dict):
+                raise ConfigError(f"unknown config section {part!r} in {dotted!r}")
+            node = node[part]
+        node[leaf] = value
+    return _validate(type(config), data, "config override")
+
+
+def _validate(model: type[_M], data: dict, where: str) -> _M:
+    """Validate ``data`` into ``model``, turning pydantic's errors into one ConfigError."""
+    try:
+        return model.model_validate(data)
+    except ValidationError as exc:
+        problems = "; ".join(
+            f"{'.'.join(str(p) for p in err['loc']) or '<root>'}: {err['msg']}"
+            f" (got {err.get('input')!r})"
+            for err in exc.errors()
+        )
+        raise ConfigError(f"{where}: {problems}") from exc
+
+
+def save_config(config: BaseModel, path: str | Path) -> None:
+    """Write ``config`` as YAML (every field, defaults included)."""
+    Path(path).write_text(yaml.safe_dump(config.model_dump(mode="json"), sort_keys=False))

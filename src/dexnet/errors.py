@@ -1,0 +1,38 @@
+"""Exception types raised by dexnet.
+
+Every error names the input it is about and, where possible, what to do next. The command-line
+interface catches :class:`DexnetError` and prints its message without a traceback.
+"""
+
+from __future__ import annotations
+
+
+class DexnetError(Exception):
+    """Base class of every error dexnet raises on purpose."""
+
+
+class ConfigError(DexnetError, ValueError):
+    """A configuration value or a combination of values is invalid."""
+
+
+class MeshLoadError(DexnetError, ValueError):
+    """A file could not be read as a triangle mesh (missing, empty, not a mesh, no faces)."""
+
+
+class InvalidMeshError(DexnetError, ValueError):
+    """A mesh was read but its contents are unusable (NaN vertices, no volume, degenerate)."""
+
+
+class UnitsError(DexnetError, ValueError):
+    """A mesh's size suggests it is not in meters; pass an explicit scale to proceed."""
+
+
+class UnknownNameError(DexnetError, KeyError):
+    """A registry lookup (object key, source, metric, ...) found no entry of that name."""
+
+    def __str__(self) -> str:  # KeyError quotes its message; show it plainly instead
+        return str(self.args[0]) if self.args else ""
+
+
+class IntrinsicsError(DexnetError, ValueError):
+    """Camera intrinsics are malformed or inconsistent with the image they are used on."""

@@ -1,0 +1,114 @@
+import numpy as np
+import pytest
+import trimesh
+
+from conftest import random_rigid
+from dexnet.config import ObjectConfig
+from dexnet.objects import make_object, principal_axes
+
+
+def _covariance(points):
+    centered = points - points.mean(axis=0)
+    return centered.T @ centered / len(points)
+
+
+def test_pca_frame_invariants(asymmetric_mesh):
+    obj = make_object(asymmetric_mesh, "test/asym")
+    v = obj.mesh.vertices
+    cov = _covariance(v)
+    off_diagonal = cov - np.diag(np.diag(cov))
+    assert np.abs(off_diagonal).max() < 1e-12 * np.abs(cov).max() * 1e3
+    assert cov[0, 0] >= cov[1, 1] >= cov[2, 2]  # decreasing variance
+    centered = v - v.mean(axis=0)
+    assert (centered[:, 0] > 0).sum() >= (centered[:, 0] < 0).sum()  # +x toward more vertices
+    assert (centered[:, 2] > 0).sum() >= (centered[:, 2] < 0).sum()  # +z toward more vertices
+    np.testing.assert_allclose(obj.mesh.bounds.mean(axis=0), 0.0, atol=1e-15)  # COM = bbox center
+    np.testing.assert_allclose(obj.center_of_mass, 0.0, atol=1e-15)
+    assert obj.mesh.volume == pytest.approx(asymmetric_mesh.volume, rel=1e-12)  # size kept
+
+
+def test_normalization_is_invariant_to_the_input_pose(asymmetric_mesh, rng):
+    reference = make_object(asymmetric_mesh, "a").mesh
+    for _ in range(5):
+        moved = asymmetric_mesh.copy()
+        moved.apply_transform(random_rigid(rng))
+        result = make_object(moved, "b").mesh
+        # same vertex set: every normalized vertex has a twin in the reference
+        d = np.linalg.norm(result.vertices[:, None] - reference.vertices[None], axis=2).min(axis=1)
+        assert d.max() < 1e-9
+
+
+def test_transform_maps_file_coordinates_to_object_frame(asymmetric_mesh, rng):
+    moved = asymmetric_mesh.copy()
+    moved.apply_transform(random_rigid(rng))
+    config = ObjectConfig(rescale="min_extent", rescale_to=0.05)
+    obj = make_object(moved, "m", config)
+    assert obj.extents.min() == pytest.approx(0.05, rel=1e-12)
+    mapped = trimesh.transform_points(moved.vertices * obj.scale, obj.T_obj_file)
+    d = np.linalg.norm(mapped[:, None] - obj.mesh.vertices[None], axis=2).min(axis=1)
+    assert d.max() < 1e-12
+    R = obj.T_obj_file[:3, :3]
+    np.testing.assert_allclose(R @ R.T, np.eye(3), atol=1e-12)
+    assert np.linalg.det(R) == pytest.approx(1.0)
+
+
+@pytest.mark.parametrize(
+    ("rule", "measure"),
+    [("max_extent", lambda e: e.max()), ("diagonal", lambda e: np.linalg.norm(e))],
+)
+def test_rescale_rules(asymmetric_mesh, rule, measure):
+    obj = make_object(asymmetric_mesh, "m", ObjectConfig(rescale=rule, rescale_to=0.1))
+    assert measure(obj.extents) == pytest.approx(0.1, rel=1e-12)
+
+
+def test_centroid_rule_puts_volume_centroid_at_origin(asymmetric_mesh):
+    obj = make_object(asymmetric_mesh, "m", ObjectConfig(center_of_mass="centroid"))
+    np.testing.assert_allclose(obj.mesh.center_mass, 0.0, atol=1e-15)
+    np.testing.assert_allclose(obj.center_of_mass, 0.0, atol=1e-15)
+    bbox = make_object(asymmetric_mesh, "m")
+    assert np.linalg.norm(bbox.mesh.center_mass) > 1e-4  # the two rules really differ here
+
+
+def test_area_weighting_ignores_tessellation(asymmetric_mesh):
+    # subdivide one end only: vertex PCA moves, area PCA does not
+    mesh = asymmetric_mesh.copy()
+    dense = mesh.vertices[mesh.faces].mean(axis=1)[:, 0] > 0.02
+    vertices, faces = trimesh.remesh.subdivide(
+        mesh.vertices, mesh.faces, face_index=np.flatnonzero(dense)
+    )
+    for _ in range(2):
+        vertices, faces = trimesh.remesh.subdivide(vertices, faces)
+    refined = trimesh.Trimesh(vertices, faces)
+    R_area = principal_axes(mesh, "area")
+    R_area_refined = principal_axes(refined, "area")
+    np.testing.assert_allclose(R_area_refined, R_area, atol=1e-9)
+    assert np.abs(principal_axes(refined, "vertices") - R_area).max() > 1e-3
+
+
+def test_principal_axes_is_a_proper_rotation(asymmetric_mesh):
+    for weighting in ("vertices", "area"):
+        R = principal_axes(asymmetric_mesh, weighting)
+        np.testing.assert_allclose(R @ R.T, np.eye(3), atol=1e-12)
+        assert np.linalg.det(R) == pytest.approx(1.0)
+
+
+def test_frame_none_keeps_coordinates(asymmetric_mesh):
+    obj = make_object(asymmetric_mesh, "m", ObjectConfig(frame="none"))
+    np.testing.assert_allclose(
+        np.sort(obj.mesh.vertices, axis=0), np.sort(asymmetric_mesh.vertices, axis=0)
+    )
+    np.testing.assert_allclose(obj.center_of_mass, asymmetric_mesh.bounds.mean(axis=0))
+
+
+def test_mass_properties_of_a_box_are_exact():
+    dims = np.array([0.04, 0.03, 0.02])
+    obj = make_object(trimesh.creation.box(dims), "box", ObjectConfig(mass=2.0))
+    props = obj.mass_properties
+    assert not props.approximate
+    assert props.volume == pytest.approx(np.prod(dims))
+    # principal frame sorts extents decreasing; I = m/12 (b² + c²) about each axis
+    e = np.sort(dims)[::-1]
+    expected = (
+        2.0 / 12 * np.array([e[1] ** 2 + e[2] ** 2, e[0] ** 2 + e[2] ** 2, e[0] ** 2 + e[1] ** 2])
+    )
+    np.testing.assert_allclose(np.diag(props.inertia), expected, rtol=1e-10)

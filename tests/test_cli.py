@@ -1,0 +1,127 @@
+import json
+
+import pytest
+import trimesh
+from typer.testing import CliRunner
+
+import dexnet
+from dexnet.cli import app
+
+runner = CliRunner()
+
+COMMANDS = [
+    [],
+    ["objects"],
+    ["objects", "list"],
+    ["objects", "show"],
+    ["objects", "stable-poses"],
+    ["objects", "report"],
+    ["config"],
+    ["config", "show"],
+]
+
+
+@pytest.mark.parametrize("command", COMMANDS, ids=lambda c: " ".join(c) or "dexnet")
+def test_every_command_has_help_with_text(command):
+    result = runner.invoke(app, [*command, "--help"])
+    assert result.exit_code == 0, result.output
+    assert "Usage" in result.output
+    if len(command) == 2:
+        assert "Example" in result.output
+
+
+def test_version():
+    result = runner.invoke(app, ["--version"])
+    assert result.exit_code == 0
+    assert result.output.strip() == f"dexnet {dexnet.__version__}"
+
+
+def test_objects_list_prints_one_key_per_line():
+    result = runner.invoke(app, ["objects", "list"])
+    assert result.exit_code == 0
+    lines = result.output.strip().splitlines()
+    assert lines == dexnet.objects.list_keys("builtin")
+
+
+def test_show_and_stable_poses_write_pngs(tmp_path):
+    key = dexnet.objects.list_keys("builtin")[0]
+    result = runner.invoke(app, ["objects", "show", key, "--out", str(tmp_path / "v.png")])
+    assert result.exit_code == 0, result.output
+    assert (tmp_path / "v.png").read_bytes()[:4] == b"\x89PNG"
+    result = runner.invoke(
+        app,
+        [
+            "objects",
+            "stable-poses",
+            key,
+            "--out",
+            str(tmp_path / "p.png"),
+            "--min-probability",
+            "0",
+        ],
+    )
+    assert result.exit_code == 0, result.output
+    assert "stable poses" in result.output
+    assert (tmp_path / "p.png").stat().st_size > 1000
+
+
+def test_bad_input_is_one_clear_line_without_traceback(tmp_path):
+    path = tmp_path / "empty.obj"
+    path.write_text("")
+    result = runner.invoke(app, ["objects", "show", str(path)])
+    assert result.exit_code == 1
+    assert "empty.obj" in result.output and "empty" in result.output
+    assert "Traceback" not in result.output
+
+
+def test_millimeter_file_needs_scale(tmp_path):
+    path = tmp_path / "part_mm.stl"
+    trimesh.creation.box([50.0, 40.0, 30.0]).export(path)
+    result = runner.invoke(app, ["objects", "show", str(path)])
+    assert result.exit_code == 1 and "--scale 0.001" in result.output
+    result = runner.invoke(app, ["objects", "show", str(path), "--scale", "0.001"])
+    assert result.exit_code == 0, result.output
+    assert "0.0500" in result.output
+
+
+def test_report_writes_files_and_resumes(tmp_path):
+    out = tmp_path / "report"
+    args = ["objects", "report", "--source", "builtin", "--out", str(out), "--limit", "3"]
+    result = runner.invoke(app, args)
+    assert result.exit_code == 0, result.output
+    summary = json.loads((out / "summary.json").read_text())
+    assert len(summary["objects"]) == 3
+    for record in summary["objects"]:
+        assert record["num_poses"] == len(record["probabilities"])
+        assert sum(record["probabilities"]) <= 1 + 1e-9
+        assert (out / record["preview"]).is_file()
+    assert sum(r["num_poses"] > 0 for r in summary["objects"]) >= 2
+    assert "| key |" in (out / "report.md").read_text()
+    assert (out / "overview.png").is_file()
+    again = runner.invoke(app, args)
+    assert again.exit_code == 0
+    assert "3 reused" in again.output
+    assert json.loads((out / "summary.json").read_text())["objects"] == summary["objects"]
+
+
+def test_report_lists_failures_without_stopping(tmp_path):
+    folder = tmp_path / "meshes"
+    folder.mkdir()
+    trimesh.creation.box([0.05, 0.04, 0.03]).export(folder / "good.stl")
+    (folder / "bad.obj").write_text("")
+    result = runner.invoke(
+        app, ["objects", "report", "--source", str(folder), "--out", str(tmp_path / "r")]
+    )
+    assert result.exit_code == 0, result.output
+    summary = json.loads((tmp_path / "r" / "summary.json").read_text())
+    assert [r["key"] for r in summary["objects"]] == ["meshes/good"]
+    assert summary["failures"][0]["key"] == "meshes/bad"
+    assert "empty" in summary["failures"][0]["error"]
+
+
+def test_config_show_is_loadable_yaml(tmp_path):
+    result = runner.invoke(app, ["config", "show"])
+    assert result.exit_code == 0
+    path = tmp_path / "c.yaml"
+    path.write_text(result.output)
+    assert dexnet.config.load_config(path) == dexnet.config.DexnetConfig()
