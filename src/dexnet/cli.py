@@ -23,8 +23,9 @@ app = typer.Typer(
     add_completion=False,
     pretty_exceptions_enable=False,
 )
-objects_app = typer.Typer(help="Object meshes: list, inspect, stable poses, reports.",
-                          no_args_is_help=True)  # fmt: skip
+objects_app = typer.Typer(
+    help="Object meshes: list, inspect, stable poses, reports.", no_args_is_help=True
+)
 config_app = typer.Typer(help="Configuration files.", no_args_is_help=True)
 app.add_typer(objects_app, name="objects")
 app.add_typer(config_app, name="config")
@@ -65,10 +66,14 @@ def _version_callback(value: bool) -> None:
 def main(
     version: Annotated[
         bool,
-        typer.Option("--version", callback=_version_callback, is_eager=True,
-                     help="Print the version and exit."),
+        typer.Option(
+            "--version",
+            callback=_version_callback,
+            is_eager=True,
+            help="Print the version and exit.",
+        ),
     ] = False,
-) -> None:  # fmt: skip
+) -> None:
     """Dexterity Network: objects, robust grasp metrics, synthetic depth data, GQ-CNNs."""
 
 
@@ -162,9 +167,12 @@ def objects_stable_poses(
         from dexnet.viz.meshes import save_stable_pose_grid
 
         save_stable_pose_grid(
-            obj.mesh, [p.T_table_obj for p in poses], [p.probability for p in poses], out,
+            obj.mesh,
+            [p.T_table_obj for p in poses],
+            [p.probability for p in poses],
+            out,
             title=obj.key,
-        )  # fmt: skip
+        )
         console.print(f"wrote {out}")
 
 
@@ -188,14 +196,23 @@ def objects_report(
     cfg = _config(config)
     keys = dexnet.objects.list_keys(source)
     keys = keys[:limit] if limit is not None else keys
-    columns = (TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
-               TextColumn("{task.fields[key]}"), TimeRemainingColumn())  # fmt: skip
+    columns = (
+        TextColumn("{task.description}"),
+        BarColumn(),
+        MofNCompleteColumn(),
+        TextColumn("{task.fields[key]}"),
+        TimeRemainingColumn(),
+    )
     with Progress(*columns, console=err_console, transient=False) as bar:
         task = bar.add_task("objects", total=len(keys), key="")
         report = write_object_report(
-            source, out, cfg, keys=keys, previews=previews,
+            source,
+            out,
+            cfg,
+            keys=keys,
+            previews=previews,
             progress=lambda key: bar.update(task, advance=1, key=key),
-        )  # fmt: skip
+        )
     n_poses = sum(r["num_poses"] for r in report.records)
     console.print(
         f"{len(report.records)} objects, {n_poses} stable poses, {len(report.failures)} failed "

@@ -19,6 +19,7 @@ from dexnet.errors import ConfigError
 __all__ = [
     "DexnetConfig",
     "ObjectConfig",
+    "RobustQualityConfig",
     "StablePoseConfig",
     "load_config",
     "save_config",
@@ -76,12 +77,41 @@ class StablePoseConfig(_Model):
     max_poses: int | None = Field(None, ge=1, description="Keep at most this many, likeliest.")
 
 
+class RobustQualityConfig(_Model):
+    """Monte-Carlo robust grasp quality (thesis eq. 2.2.4, 3.2, 4.1; DESIGN section 5).
+
+    Perturbations are zero-mean Gaussians: the grasp pose and the object pose on se(3)
+    (translation σ in meters, rotation σ in radians), the friction coefficient (truncated to
+    [0, 1]) and the center of mass. Defaults lie inside the Dex-Net 2.0 ranges of DESIGN.md
+    (gripper σ_t 0.001–0.005, object σ_t 0.005–0.01); the original configs varied them by
+    dataset.
+    """
+
+    metric: Literal["ferrari_canny", "force_closure", "wrench_resistance"] = Field(
+        "ferrari_canny", description="Metric averaged over the samples (2.0: ferrari_canny)."
+    )
+    num_samples: int = Field(25, ge=1, description="Samples per grasp [orig: 25].")
+    friction_coef: float = Field(0.5, ge=0, description="Nominal μ [4.1].")
+    friction_sigma: float = Field(0.1, ge=0, description="σ_γ [4.1, 5.3.5].")
+    grasp_sigma_translation: float = Field(0.0025, ge=0, description="Gripper σ_t, m.")
+    grasp_sigma_rotation: float = Field(0.001, ge=0, description="Gripper σ_r, rad [orig].")
+    object_sigma_translation: float = Field(0.005, ge=0, description="Object σ_t, m [orig].")
+    object_sigma_rotation: float = Field(0.01, ge=0, description="Object σ_r, rad [orig].")
+    com_sigma: float = Field(
+        0.0, ge=0, description="Center-of-mass σ, m (parallel-jaw labels: not perturbed)."
+    )
+    label_threshold: float = Field(
+        0.002, ge=0, description="Positive label: robust metric above this [4.2: δ = 0.002]."
+    )
+
+
 class DexnetConfig(_Model):
     """Top-level configuration file: one section per stage."""
 
     seed: int = Field(0, ge=0, description="Global seed; stages derive their generators.")
     objects: ObjectConfig = ObjectConfig()
     stable_poses: StablePoseConfig = StablePoseConfig()
+    robust_quality: RobustQualityConfig = RobustQualityConfig()
 
     @model_validator(mode="after")
     def _check_rescale(self) -> DexnetConfig:

@@ -119,9 +119,12 @@ def compute_stable_poses(
     if unstable.size:
         neighbors, edges = _triangle_neighbors(hull)
         successor[unstable] = _topple_targets(
-            triangles[unstable], normals[unstable], projected[unstable],
-            neighbors[unstable], hull.vertices[edges[unstable]],
-        )  # fmt: skip
+            triangles[unstable],
+            normals[unstable],
+            projected[unstable],
+            neighbors[unstable],
+            hull.vertices[edges[unstable]],
+        )
     sinks = _resolve_sinks(successor, -heights)
     mass = np.bincount(sinks, weights=face_probability, minlength=len(triangles))
     labels = _coplanar_labels(hull)

@@ -160,11 +160,13 @@ def _process(src, key: str, config: DexnetConfig, out_dir: Path, previews: bool)
 
 def _config_fingerprint(config: DexnetConfig, previews: bool) -> str:
     payload = json.dumps(
-        {"objects": config.objects.model_dump(mode="json"),
-         "stable_poses": config.stable_poses.model_dump(mode="json"),
-         "previews": previews},
+        {
+            "objects": config.objects.model_dump(mode="json"),
+            "stable_poses": config.stable_poses.model_dump(mode="json"),
+            "previews": previews,
+        },
         sort_keys=True,
-    )  # fmt: skip
+    )
     return hashlib.sha256(payload.encode()).hexdigest()[:16]
 
 
