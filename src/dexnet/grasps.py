@@ -23,7 +23,9 @@ __all__ = [
     "ParallelJawGrasp",
     "SuctionGrasp",
     "grasp_frames",
+    "load_grasps",
     "reference_approach",
+    "save_grasps",
 ]
 
 _AXIS_TOL = 1e-9  # below this norm (meters or unitless) an axis is "zero length"
@@ -211,3 +213,61 @@ class SuctionGrasp:
             )
         object.__setattr__(self, "point", point)
         object.__setattr__(self, "approach", approach / norm)
+
+
+def save_grasps(path, grasps: list[ParallelJawGrasp], metadata: dict | None = None, **arrays):
+    """Write parallel-jaw grasps (and per-grasp arrays such as metrics) to an ``.npz`` file.
+
+    The file holds ``centers`` (N, 3), ``axes`` (N, 3), ``widths`` (N,), ``approach_angles``
+    (N,) in meters / radians, object frame, every extra array given (first axis N) and a JSON
+    ``metadata`` string. Written to a temporary name and renamed, so a file is never partial.
+    """
+    import json
+    import os
+    from pathlib import Path
+
+    path = Path(path)
+    n = len(grasps)
+    for name, value in arrays.items():
+        if len(value) != n:
+            raise ValueError(f"array {name!r} has {len(value)} rows for {n} grasps")
+    data = {
+        "centers": np.array([g.center for g in grasps]).reshape(n, 3),
+        "axes": np.array([g.axis for g in grasps]).reshape(n, 3),
+        "widths": np.array([g.width for g in grasps]),
+        "approach_angles": np.array([g.approach_angle for g in grasps]),
+        "metadata": np.array(json.dumps(metadata or {})),
+        **{k: np.asarray(v) for k, v in arrays.items()},
+    }
+    tmp = path.with_name(path.name + ".tmp.npz")
+    np.savez(tmp, **data)
+    os.replace(tmp, path)
+
+
+def load_grasps(path) -> tuple[list[ParallelJawGrasp], dict, dict[str, np.ndarray]]:
+    """Read a file written by :func:`save_grasps`: grasps, metadata, extra arrays.
+
+    Raises
+    ------
+    DexnetError
+        Missing file or not a grasp file.
+    """
+    import json
+    from pathlib import Path
+
+    path = Path(path)
+    try:
+        with np.load(path) as data:
+            arrays = {k: data[k] for k in data.files}
+    except (OSError, ValueError) as exc:
+        raise DexnetError(f"{path}: not a readable grasp file ({exc})") from exc
+    required = ("centers", "axes", "widths", "approach_angles")
+    missing = [k for k in required if k not in arrays]
+    if missing:
+        raise DexnetError(f"{path}: not a grasp file (missing {', '.join(missing)})")
+    grasps = [
+        ParallelJawGrasp(c, a, w, t)
+        for c, a, w, t in zip(*(arrays.pop(k) for k in required), strict=True)
+    ]
+    metadata = json.loads(str(arrays.pop("metadata", "{}")))
+    return grasps, metadata, arrays

@@ -123,14 +123,14 @@ def close_jaws(
     origins = starts[None, :, :, :] + shift[:, :, None, :]  # (k, n, 2, 3)
     k = len(offsets)
     ray_dirs = np.broadcast_to(directions[None], origins.shape)
-    limit = np.broadcast_to(travel[None, :, None], (k, n, 2))
-    distance, _, normal = caster.first_hit(
-        origins.reshape(-1, 3), ray_dirs.reshape(-1, 3), limit.reshape(-1)
-    )
+    # unlimited rays: a first hit that leaves the surface means the jaw starts inside, even
+    # when that exit lies beyond the jaw's travel
+    distance, _, normal = caster.first_hit(origins.reshape(-1, 3), ray_dirs.reshape(-1, 3))
     distance = distance.reshape(k, n, 2)
     normal = normal.reshape(k, n, 2, 3)
     leaving = np.einsum("knjc,njc->knj", np.nan_to_num(normal), directions) > 0
     inside = (np.isfinite(distance) & leaving).any(axis=0)  # (n, 2)
+    distance = np.where(distance <= travel[None, :, None], distance, np.inf)
     best = np.argmin(distance, axis=0)  # (n, 2) first ray to touch
     d_best = np.take_along_axis(distance, best[None], axis=0)[0]
     n_best = np.take_along_axis(normal, best[None, ..., None], axis=0)[0]

@@ -1,0 +1,1 @@
+"""Command groups of the ``dexnet`` command line, one module per group."""
