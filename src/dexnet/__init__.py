@@ -14,6 +14,25 @@ try:
 except PackageNotFoundError:  # running from a source tree that was not installed
     __version__ = "0.0.0+unknown"
 
-from dexnet import errors, geometry, objects
+from dexnet import (
+    errors,
+    geometry,
+    grasps,
+    grippers,
+    objects,
+    quality,
+    render,
+    sampling,
+)
 
-__all__ = ["__version__", "errors", "geometry", "objects"]
+__all__ = [
+    "__version__",
+    "errors",
+    "geometry",
+    "grasps",
+    "grippers",
+    "objects",
+    "quality",
+    "render",
+    "sampling",
+]

@@ -16,6 +16,7 @@ from dexnet.commands.common import ConfigOption, console, friendly_errors
 from dexnet.commands.grasps import grasps_app
 from dexnet.commands.objects import objects_app
 from dexnet.config import load_config
+from dexnet.render.commands import render_command
 
 app = typer.Typer(
     name="dexnet",
@@ -28,6 +29,7 @@ config_app = typer.Typer(help="Configuration files.", no_args_is_help=True)
 app.add_typer(objects_app, name="objects")
 app.add_typer(grasps_app, name="grasps")
 app.add_typer(config_app, name="config")
+app.command("render")(render_command)
 
 
 def _version_callback(value: bool) -> None:

@@ -21,6 +21,7 @@ __all__ = [
     "ObjectConfig",
     "RobustQualityConfig",
     "StablePoseConfig",
+    "SuctionQualityConfig",
     "load_config",
     "save_config",
     "update_config",
@@ -105,6 +106,26 @@ class RobustQualityConfig(_Model):
     )
 
 
+class SuctionQualityConfig(_Model):
+    """Robust suction wrench resistance (Dex-Net 3.0, thesis 7.2.3, 7.7.3, 7.7.4).
+
+    All σ are standard deviations of zero-mean Gaussians (the thesis writes N(0, σ I)):
+    the disturbing wrench is gravity on the object's mass plus force noise; the target point
+    and approach are perturbed, as are the object pose (se(3)) and center of mass.
+    """
+
+    num_samples: int = Field(25, ge=1, description="Samples per grasp [7.7.4].")
+    friction_coef: float = Field(0.5, ge=0, description="Nominal μ [7.7.3].")
+    friction_sigma: float = Field(0.1, ge=0, description="σ of μ, truncated to [0, 1].")
+    wrench_sigma: float = Field(0.01, ge=0, description="Force noise σ, N [7.7.3].")
+    point_sigma: float = Field(0.001, ge=0, description="Target point σ, m [7.7.3].")
+    approach_sigma: float = Field(0.1, ge=0, description="Approach rotation σ, rad [7.7.3].")
+    object_sigma_translation: float = Field(0.001, ge=0, description="Object σ_t, m [7.7.3].")
+    object_sigma_rotation: float = Field(0.1, ge=0, description="Object σ_r, rad [7.7.3].")
+    com_sigma: float = Field(0.0025, ge=0, description="Center-of-mass σ, m [7.7.3].")
+    label_threshold: float = Field(0.5, ge=0, le=1, description="Positive: RWR > τ [7.7.4].")
+
+
 class DexnetConfig(_Model):
     """Top-level configuration file: one section per stage."""
 
@@ -112,6 +133,7 @@ class DexnetConfig(_Model):
     objects: ObjectConfig = ObjectConfig()
     stable_poses: StablePoseConfig = StablePoseConfig()
     robust_quality: RobustQualityConfig = RobustQualityConfig()
+    suction_quality: SuctionQualityConfig = SuctionQualityConfig()
 
     @model_validator(mode="after")
     def _check_rescale(self) -> DexnetConfig:

@@ -36,3 +36,23 @@ class UnknownNameError(DexnetError, KeyError):
 
 class IntrinsicsError(DexnetError, ValueError):
     """Camera intrinsics are malformed or inconsistent with the image they are used on."""
+
+
+class RenderError(DexnetError, RuntimeError):
+    """A renderer failed at run time (context creation, shader compilation, ...)."""
+
+
+class BackendUnavailableError(RenderError):
+    """A render backend's libraries are missing; the message says what to install."""
+
+
+class SceneError(DexnetError, ValueError):
+    """A scene is invalid: empty, a mesh without faces, a non-rigid or non-finite pose."""
+
+
+class CameraError(DexnetError, ValueError):
+    """A camera pose or a camera pose file is malformed or inconsistent with the intrinsics."""
+
+
+class DepthImageError(DexnetError, ValueError):
+    """A depth image has the wrong shape, dtype or units, or cannot be repaired."""

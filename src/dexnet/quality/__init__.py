@@ -11,6 +11,14 @@ from __future__ import annotations
 from dexnet.quality.ferrari_canny import epsilon_from_wrenches, ferrari_canny, force_closure
 from dexnet.quality.metrics import METRICS, ClosedGrasps, close_grasps, evaluate, get_metric
 from dexnet.quality.robust import RobustResult, robust
+from dexnet.quality.suction import (
+    SealResult,
+    SuctionResistance,
+    planarity_centroid,
+    robust_suction,
+    suction_seal,
+    suction_wrench_resistance,
+)
 from dexnet.quality.wrench_resistance import (
     ResistanceResult,
     gravity_wrench,
@@ -23,6 +31,8 @@ __all__ = [
     "ClosedGrasps",
     "ResistanceResult",
     "RobustResult",
+    "SealResult",
+    "SuctionResistance",
     "close_grasps",
     "epsilon_from_wrenches",
     "evaluate",
@@ -30,7 +40,11 @@ __all__ = [
     "force_closure",
     "get_metric",
     "gravity_wrench",
+    "planarity_centroid",
     "resist_wrench",
     "robust",
+    "robust_suction",
+    "suction_seal",
+    "suction_wrench_resistance",
     "wrench_resistance",
 ]

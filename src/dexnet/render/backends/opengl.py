@@ -1,0 +1,263 @@
+"""OpenGL 3.3 rasterizer on OSMesa (Mesa's CPU llvmpipe): depth and labels in one pass.
+
+Each fragment writes ``(z_camera, label)`` into a single-sample float32 RG target; the
+camera-frame z is a perspective-correct varying, so a pixel's depth is the exact depth of the
+surface at the pixel center up to float32 round-off (no depth-buffer linearization). The
+24-bit depth buffer only decides which surface is nearest. The projection matrix maps the
+OpenCV camera frame straight to clip space, with pixel ``(u, v)`` centered at window
+coordinate ``(u + 0.5, v + 0.5)``, so image row 0 is read first and nothing is flipped.
+
+Requirements: ``apt-get install libosmesa6`` and ``pip install PyOpenGL>=3.1.7``.
+``PYOPENGL_PLATFORM`` is set to ``osmesa`` before OpenGL is imported unless already set.
+Contexts are per process: a forked worker creates its own on first use.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import os
+import threading
+import weakref
+from collections import OrderedDict
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from dexnet.errors import BackendUnavailableError, RenderError
+from dexnet.render.backends import Backend, RenderItem
+from dexnet.render.backends.frustum import visible_depth_range
+from dexnet.render.tolerances import GPU_MESH_CACHE_SIZE
+
+__all__ = ["OpenGLBackend", "projection_matrix"]
+
+_INSTALL_HINT = "install it with `apt-get install libosmesa6` and `pip install PyOpenGL>=3.1.7`"
+
+_VERTEX_SHADER = """#version 330 core
+layout(location = 0) in vec3 position;
+uniform mat4 projection;
+uniform mat4 model_view;
+out float camera_z;
+void main() {
+    vec4 p = model_view * vec4(position, 1.0);
+    camera_z = p.z;
+    gl_Position = projection * p;
+}
+"""
+_FRAGMENT_SHADER = """#version 330 core
+in float camera_z;
+uniform float label;
+layout(location = 0) out vec2 depth_label;
+void main() { depth_label = vec2(camera_z, label); }
+"""
+
+
+def _import_gl():
+    """Import PyOpenGL on the OSMesa platform, or raise BackendUnavailableError."""
+    platform = os.environ.setdefault("PYOPENGL_PLATFORM", "osmesa")
+    if platform != "osmesa":
+        raise BackendUnavailableError(
+            f"the opengl backend needs PYOPENGL_PLATFORM=osmesa, but it is {platform!r}; "
+            "unset it or use backend='raycast'"
+        )
+    try:
+        from OpenGL import GL, osmesa
+    except Exception as error:  # ImportError, or PyOpenGL failing to load libOSMesa
+        raise BackendUnavailableError(
+            f"the opengl backend could not load PyOpenGL with OSMesa ({error}); {_INSTALL_HINT}"
+        ) from error
+    return GL, osmesa
+
+
+def projection_matrix(intrinsics, near: float, far: float) -> NDArray[np.float32]:
+    """(4, 4) float32 clip-from-camera matrix for an OpenCV camera frame.
+
+    ``x_ndc = 2 (u + 0.5) / width - 1`` and ``y_ndc = 2 (v + 0.5) / height - 1`` with
+    ``(u, v)`` the pixel coordinates of :class:`~dexnet.geometry.CameraIntrinsics`; camera z
+    in ``[near, far]`` maps to ``z_ndc`` in ``[-1, 1]``; ``w_clip = z``.
+    """
+    w, h = intrinsics.width, intrinsics.height
+    return np.array(
+        [
+            [2 * intrinsics.fx / w, 2 * intrinsics.skew / w, 2 * (intrinsics.cx + 0.5) / w - 1, 0],
+            [0, 2 * intrinsics.fy / h, 2 * (intrinsics.cy + 0.5) / h - 1, 0],
+            [0, 0, (far + near) / (far - near), -2 * far * near / (far - near)],
+            [0, 0, 1, 0],
+        ],
+        dtype=np.float32,
+    )
+
+
+@dataclass
+class _GpuMesh:
+    ref: weakref.ref
+    key: int
+    vao: int
+    buffers: tuple[int, int]
+    count: int
+
+
+class _Context:
+    """One OSMesa context with a shader program, framebuffers and uploaded meshes."""
+
+    def __init__(self) -> None:
+        self.gl, osmesa = _import_gl()
+        gl = self.gl
+        attributes = [
+            osmesa.OSMESA_FORMAT, osmesa.OSMESA_RGBA, osmesa.OSMESA_DEPTH_BITS, 24,
+            osmesa.OSMESA_PROFILE, osmesa.OSMESA_CORE_PROFILE,
+            osmesa.OSMESA_CONTEXT_MAJOR_VERSION, 3, osmesa.OSMESA_CONTEXT_MINOR_VERSION, 3, 0,
+        ]  # fmt: skip
+        try:
+            self.context = osmesa.OSMesaCreateContextAttribs(
+                (ctypes.c_int * len(attributes))(*attributes), None
+            )
+        except Exception as error:
+            raise BackendUnavailableError(f"OSMesa context creation failed ({error}); "
+                                          f"{_INSTALL_HINT}") from error  # fmt: skip
+        if not self.context:
+            raise RenderError("OSMesa could not create an OpenGL 3.3 core context")
+        self._osmesa = osmesa
+        self._dummy = np.zeros((1, 1, 4), dtype=np.uint8)  # default framebuffer (unused)
+        self.make_current()
+        self.program = self._link_program()
+        self.uniforms = {
+            name: gl.glGetUniformLocation(self.program, name)
+            for name in ("projection", "model_view", "label")
+        }
+        self.framebuffers: dict[tuple[int, int], tuple[int, int, int, NDArray]] = {}
+        self.meshes: OrderedDict[int, _GpuMesh] = OrderedDict()
+
+    def make_current(self) -> None:
+        ok = self._osmesa.OSMesaMakeCurrent(
+            self.context, self._dummy, self.gl.GL_UNSIGNED_BYTE, 1, 1
+        )
+        if not ok:
+            raise RenderError("OSMesaMakeCurrent failed")
+        self.thread = threading.get_ident()
+
+    def _link_program(self) -> int:
+        gl = self.gl
+        program = gl.glCreateProgram()
+        for source, kind in [(_VERTEX_SHADER, gl.GL_VERTEX_SHADER),
+                             (_FRAGMENT_SHADER, gl.GL_FRAGMENT_SHADER)]:  # fmt: skip
+            shader = gl.glCreateShader(kind)
+            gl.glShaderSource(shader, source)
+            gl.glCompileShader(shader)
+            if not gl.glGetShaderiv(shader, gl.GL_COMPILE_STATUS):
+                raise RenderError(f"shader compilation failed: {gl.glGetShaderInfoLog(shader)}")
+            gl.glAttachShader(program, shader)
+        gl.glLinkProgram(program)
+        if not gl.glGetProgramiv(program, gl.GL_LINK_STATUS):
+            raise RenderError(f"shader link failed: {gl.glGetProgramInfoLog(program)}")
+        return program
+
+    def framebuffer(self, width: int, height: int) -> tuple[int, NDArray[np.float32]]:
+        """Single-sample RG32F + depth framebuffer of this size and its readback buffer."""
+        gl = self.gl
+        if (width, height) not in self.framebuffers:
+            fbo = gl.glGenFramebuffers(1)
+            gl.glBindFramebuffer(gl.GL_FRAMEBUFFER, fbo)
+            color, depth = gl.glGenRenderbuffers(2)
+            for buffer, fmt, attachment in [(color, gl.GL_RG32F, gl.GL_COLOR_ATTACHMENT0),
+                                            (depth, gl.GL_DEPTH_COMPONENT24,
+                                             gl.GL_DEPTH_ATTACHMENT)]:  # fmt: skip
+                gl.glBindRenderbuffer(gl.GL_RENDERBUFFER, buffer)
+                gl.glRenderbufferStorage(gl.GL_RENDERBUFFER, fmt, width, height)
+                gl.glFramebufferRenderbuffer(gl.GL_FRAMEBUFFER, attachment, gl.GL_RENDERBUFFER,
+                                             buffer)  # fmt: skip
+            if gl.glCheckFramebufferStatus(gl.GL_FRAMEBUFFER) != gl.GL_FRAMEBUFFER_COMPLETE:
+                raise RenderError(f"framebuffer of {width}x{height} is incomplete")
+            readback = np.empty((height, width, 2), dtype=np.float32)
+            self.framebuffers[(width, height)] = (fbo, color, depth, readback)
+        fbo, _, _, readback = self.framebuffers[(width, height)]
+        return fbo, readback
+
+    def mesh(self, mesh) -> _GpuMesh:
+        """Uploaded buffers of ``mesh``, re-uploaded when its vertices or faces changed."""
+        key = hash(mesh)  # trimesh content hash, cached until the arrays change
+        entry = self.meshes.get(id(mesh))
+        if entry is not None and entry.ref() is mesh and entry.key == key:
+            self.meshes.move_to_end(id(mesh))
+            return entry
+        if entry is not None:
+            self._free(id(mesh))
+        gl = self.gl
+        vertices = np.ascontiguousarray(mesh.vertices, dtype=np.float32)
+        faces = np.ascontiguousarray(mesh.faces, dtype=np.uint32)
+        vao = gl.glGenVertexArrays(1)
+        gl.glBindVertexArray(vao)
+        vbo, ebo = gl.glGenBuffers(2)
+        gl.glBindBuffer(gl.GL_ARRAY_BUFFER, vbo)
+        gl.glBufferData(gl.GL_ARRAY_BUFFER, vertices.nbytes, vertices, gl.GL_STATIC_DRAW)
+        gl.glEnableVertexAttribArray(0)
+        gl.glVertexAttribPointer(0, 3, gl.GL_FLOAT, False, 0, None)
+        gl.glBindBuffer(gl.GL_ELEMENT_ARRAY_BUFFER, ebo)
+        gl.glBufferData(gl.GL_ELEMENT_ARRAY_BUFFER, faces.nbytes, faces, gl.GL_STATIC_DRAW)
+        gl.glBindVertexArray(0)
+        entry = _GpuMesh(weakref.ref(mesh), key, vao, (vbo, ebo), faces.size)
+        self.meshes[id(mesh)] = entry
+        self._evict()
+        return entry
+
+    def _free(self, mesh_id: int) -> None:
+        entry = self.meshes.pop(mesh_id)
+        self.gl.glDeleteVertexArrays(1, [entry.vao])
+        self.gl.glDeleteBuffers(2, list(entry.buffers))
+
+    def _evict(self) -> None:
+        for mesh_id in [i for i, e in self.meshes.items() if e.ref() is None]:
+            self._free(mesh_id)
+        while len(self.meshes) > GPU_MESH_CACHE_SIZE:
+            self._free(next(iter(self.meshes)))
+
+
+class OpenGLBackend(Backend):
+    """Rasterize with OpenGL on OSMesa; see the module docstring."""
+
+    name = "opengl"
+
+    def __init__(self) -> None:
+        _import_gl()  # fail at lookup time, with the install hint, if PyOpenGL is missing
+        self._context: _Context | None = None
+        self._pid = os.getpid()
+
+    def _current(self) -> _Context:
+        if self._context is None or self._pid != os.getpid():
+            self._context, self._pid = _Context(), os.getpid()  # forked: a new context
+        elif self._context.thread != threading.get_ident():
+            self._context.make_current()
+        return self._context
+
+    def render(
+        self, items: Sequence[RenderItem], camera
+    ) -> tuple[NDArray[np.float32], NDArray[np.uint16]]:
+        """Render ``items`` seen by ``camera``; see :meth:`Backend.render`."""
+        height, width = camera.shape
+        depth_range = visible_depth_range(items, camera)
+        if depth_range is None:
+            return np.zeros((height, width), np.float32), np.zeros((height, width), np.uint16)
+        context = self._current()
+        gl = context.gl
+        fbo, readback = context.framebuffer(width, height)
+        gl.glBindFramebuffer(gl.GL_FRAMEBUFFER, fbo)
+        gl.glViewport(0, 0, width, height)
+        gl.glDisable(gl.GL_CULL_FACE)  # meshes may have inconsistent winding
+        gl.glEnable(gl.GL_DEPTH_TEST)
+        gl.glDepthFunc(gl.GL_LESS)
+        gl.glClearColor(0.0, 0.0, 0.0, 0.0)
+        gl.glClear(gl.GL_COLOR_BUFFER_BIT | gl.GL_DEPTH_BUFFER_BIT)
+        gl.glUseProgram(context.program)
+        projection = projection_matrix(camera.intrinsics, *depth_range)
+        gl.glUniformMatrix4fv(context.uniforms["projection"], 1, True, projection)
+        for mesh, T_world_mesh, label in items:
+            entry = context.mesh(mesh)
+            model_view = (camera.T_camera_world @ T_world_mesh).astype(np.float32)
+            gl.glUniformMatrix4fv(context.uniforms["model_view"], 1, True, model_view)
+            gl.glUniform1f(context.uniforms["label"], float(label))
+            gl.glBindVertexArray(entry.vao)
+            gl.glDrawElements(gl.GL_TRIANGLES, entry.count, gl.GL_UNSIGNED_INT, None)
+        gl.glBindVertexArray(0)
+        gl.glReadPixels(0, 0, width, height, gl.GL_RG, gl.GL_FLOAT, readback)
+        return readback[..., 0].copy(), readback[..., 1].astype(np.uint16)

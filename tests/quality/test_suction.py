@@ -1,0 +1,202 @@
+import numpy as np
+import pytest
+import trimesh
+from pydantic import ValidationError
+
+from dexnet.config import ObjectConfig, SuctionQualityConfig
+from dexnet.contacts.suction_ring import grasp_map, ring_constraints
+from dexnet.grasps import InvalidGraspError, SuctionGrasp
+from dexnet.grippers.suction import SuctionGripper
+from dexnet.objects import make_object
+from dexnet.quality.suction import (
+    planarity_centroid,
+    robust_suction,
+    suction_qp_residual,
+    suction_seal,
+    suction_wrench_resistance,
+)
+
+G = 9.81
+CUP = SuctionGripper()
+DOWN = [0.0, 0.0, -1.0]
+
+
+def _obj(mesh, name="m"):
+    return make_object(mesh, name, ObjectConfig(frame="none", center_of_mass="centroid"))
+
+
+@pytest.fixture(scope="module")
+def box():
+    return _obj(trimesh.creation.box([0.1, 0.06, 0.04]), "box")
+
+
+def _top(x=0.0, y=0.0, z=0.02, approach=DOWN):
+    return SuctionGrasp(point=[x, y, z], approach=approach)
+
+
+def test_flat_face_center_seals_with_no_stretch(box):
+    seal = suction_seal(box, CUP, _top())
+    assert seal and seal.reason == "seal formed"
+    np.testing.assert_allclose(seal.center, [0, 0, 0.02], atol=1e-12)
+    np.testing.assert_allclose(seal.stretch, 0, atol=1e-12)
+    np.testing.assert_allclose(seal.apex, [0, 0, 0.02 + CUP.height], atol=1e-12)
+
+
+@pytest.mark.parametrize("mass", [0.1, 1.0, 10.0, 25.0])
+def test_flat_face_center_slack_matches_the_constraint_algebra(box, mass):
+    mu, V, r, kappa = 0.5, CUP.vacuum_force, CUP.radius, CUP.material_limit
+    seal, res = suction_wrench_resistance(box, CUP, _top(), np.r_[0, 0, -mass * G, 0, 0, 0], mu)
+    assert seal
+    # the cup pulls up with f_z = -m g along the approach (down); no moment about the COM line
+    np.testing.assert_allclose(res.alpha[0], [0, 0, -mass * G, 0, 0, 0], atol=1e-9)
+    pull = V - mass * G
+    expected = [mu * pull] * 4 + [r * mu * pull] * 2 + [np.pi * r * kappa] * 4 + [pull]
+    np.testing.assert_allclose(res.slack[0], expected, rtol=1e-9, atol=1e-12)
+    assert bool(res.resisted[0]) is (mass * G <= V)
+
+
+def test_too_heavy_for_the_vacuum(box):
+    _, res = suction_wrench_resistance(box, CUP, _top(), np.r_[0, 0, -30 * G, 0, 0, 0])
+    assert not res.resisted[0] and "vacuum" in res.violated()
+
+
+def test_near_an_edge_no_seal(box):
+    seal = suction_seal(box, CUP, _top(x=0.05 - 0.002))
+    assert not seal and "leaves the object surface" in seal.reason
+
+
+def test_small_sphere_no_seal_large_sphere_seal():
+    small = _obj(trimesh.creation.icosphere(4, radius=0.003))
+    assert not suction_seal(small, CUP, _top(z=0.003))
+    large = _obj(trimesh.creation.icosphere(5, radius=0.1))
+    seal = suction_seal(large, CUP, _top(z=0.1))
+    assert seal
+    # the ring sits r²/2R lower than the pole: cone springs barely change
+    assert seal.stretch.max() < 0.01
+
+
+@pytest.mark.parametrize("kappa", [0.005, 200.0])
+def test_off_center_on_a_long_bar_fails_the_torque_limit_when_heavy(kappa):
+    bar = _obj(trimesh.creation.box([0.3, 0.03, 0.03]), "bar")
+    cup = SuctionGripper(material_limit=kappa)
+    offset = 0.05
+    # moment m g d about the tangent axis y must stay below π r κ / √2
+    heaviest = np.pi * cup.radius * kappa / np.sqrt(2) / (G * offset)
+    for mass, ok in ((0.5 * heaviest, True), (2.0 * heaviest, False)):
+        _, res = suction_wrench_resistance(
+            bar, cup, _top(x=offset, z=0.015), np.r_[0, 0, -mass * G, 0, 0, 0]
+        )
+        assert bool(res.resisted[0]) is ok
+        if not ok:
+            assert res.violated() == ["+ty material"] or res.violated() == ["-ty material"]
+
+
+@pytest.mark.parametrize(
+    ("degrees", "sealed"), [(0, True), (5, True), (10, True), (15, False), (35, False)]
+)
+def test_approach_far_from_the_normal_stretches_the_springs(box, degrees, sealed):
+    a = np.radians(degrees)
+    seal = suction_seal(box, CUP, _top(approach=[np.sin(a), 0, -np.cos(a)]))
+    assert bool(seal) is sealed
+    assert seal.stretch[0] <= 1 / np.cos(a) - 1 + 1e-9  # projected chords stretch ≤ 1/cos
+    # the ring tilts by r tan θ on each side of the apex line, so the cone springs strain most
+    r, h = CUP.radius, CUP.height
+    longest = np.hypot(r, h + r * np.tan(a))
+    assert seal.stretch[1] == pytest.approx(longest / np.hypot(r, h) - 1, rel=1e-6)
+    if not sealed:
+        assert "stretches beyond the limit" in seal.reason
+
+
+def test_hole_inside_the_ring():
+    from shapely.geometry import Point
+
+    plate = Point(0, 0).buffer(0.03, 64).difference(Point(0, 0).buffer(0.003, 32))
+    mesh = trimesh.creation.extrude_polygon(plate, 0.01)
+    seal = suction_seal(_obj(mesh), CUP, _top(x=0.0, y=0.0, z=0.01))
+    assert not seal
+    assert "misses" in seal.reason or "hole" in seal.reason
+    seal_off = suction_seal(_obj(mesh), CUP, _top(x=0.018, y=0.0, z=0.01))
+    assert seal_off
+
+
+def test_bump_inside_the_ring_collides_with_the_cone():
+    base = trimesh.creation.box([0.06, 0.06, 0.02])
+    bump = trimesh.creation.cylinder(0.0015, 0.024, sections=32)
+    bump.apply_translation([0.0045, 0, 0.01])  # top at z = 0.022, 12 mm above the face
+    mesh = trimesh.boolean.union([base, bump], engine="manifold")
+    seal = suction_seal(_obj(mesh), CUP, _top(x=0, y=0, z=0.01))
+    assert not seal and "collide" in seal.reason
+
+
+def test_open_mesh_hole_test_is_undecidable():
+    box = trimesh.creation.box([0.06, 0.06, 0.02])
+    top = np.flatnonzero(box.face_normals[:, 2] > 0.5)
+    open_box = trimesh.Trimesh(box.vertices, np.delete(box.faces, top[:1], axis=0), process=False)
+    obj = make_object(open_box, "open", ObjectConfig(frame="none", repair=False))
+    assert not obj.watertight
+    seal = suction_seal(obj, CUP, _top(x=0.0, y=0.0, z=0.01))
+    assert not seal
+
+
+def test_qp_residual_matches_cvxopt(rng):
+    import cvxopt
+
+    cvxopt.solvers.options["show_progress"] = False
+    for key in ("abstol", "reltol", "feastol"):
+        cvxopt.solvers.options[key] = 1e-12
+    for _ in range(10):
+        frame = np.linalg.qr(rng.normal(size=(3, 3)))[0]
+        frame *= np.sign(np.linalg.det(frame))
+        Gm = grasp_map(frame, rng.normal(scale=0.05, size=3), np.zeros(3))
+        w = np.r_[rng.normal(scale=300, size=3), rng.normal(scale=2, size=3)]
+        A, b = ring_constraints(0.5, CUP.radius, CUP.vacuum_force, CUP.material_limit)
+        ours, alpha = suction_qp_residual(Gm, w, A, b)
+        sol = cvxopt.solvers.qp(
+            cvxopt.matrix(2 * Gm.T @ Gm),
+            cvxopt.matrix(2 * Gm.T @ w),
+            cvxopt.matrix(A),
+            cvxopt.matrix(b),
+        )
+        x = np.array(sol["x"]).ravel()
+        ref = float(np.sum((Gm @ x + w) ** 2))
+        assert ours == pytest.approx(ref, rel=1e-6, abs=1e-8)
+        assert np.all(A @ alpha <= b + 1e-7)
+
+
+def test_robust_is_seeded_and_zero_noise_equals_nominal(box):
+    grasps = [_top(), _top(x=0.03), _top(x=0.049)]
+    quiet = SuctionQualityConfig(
+        num_samples=4,
+        friction_sigma=0,
+        wrench_sigma=0,
+        point_sigma=0,
+        approach_sigma=0,
+        object_sigma_translation=0,
+        object_sigma_rotation=0,
+        com_sigma=0,
+    )
+    cup = SuctionGripper(material_limit=200.0)
+    result = robust_suction(box, cup, grasps, quiet, np.random.default_rng(0))
+    nominal = []
+    for g in grasps:
+        seal, res = suction_wrench_resistance(box, cup, g)
+        nominal.append(float(bool(seal) and res.resisted[0]))
+    np.testing.assert_array_equal(result.mean, nominal)
+    a = robust_suction(box, cup, grasps, rng=np.random.default_rng(5))
+    b = robust_suction(box, cup, grasps, rng=np.random.default_rng(5))
+    np.testing.assert_array_equal(a.samples, b.samples)
+    assert a.mean[0] > a.mean[2]  # center beats the edge
+
+
+def test_planarity_centroid_prefers_flat_patches_near_the_centroid(box):
+    sphere = _obj(trimesh.creation.icosphere(3, radius=0.02))
+    scores = planarity_centroid(box, CUP, [_top(), _top(x=0.03)])
+    assert scores[0] > scores[1] > 0
+    assert planarity_centroid(sphere, CUP, [_top(z=0.02)])[0] == 0  # curved: not planar
+
+
+def test_bad_suction_inputs():
+    with pytest.raises(ValidationError, match="radius"):
+        SuctionGripper(radius=0.0)
+    with pytest.raises(InvalidGraspError, match="zero length"):
+        SuctionGrasp(point=[0, 0, 0], approach=[0, 0, 0])
