@@ -1,5 +1,6 @@
 import json
 
+import numpy as np
 import pytest
 import trimesh
 from typer.testing import CliRunner
@@ -18,6 +19,10 @@ COMMANDS = [
     ["objects", "report"],
     ["config"],
     ["config", "show"],
+    ["grasps"],
+    ["grasps", "sample"],
+    ["grasps", "analyze"],
+    ["render"],
 ]
 
 
@@ -125,3 +130,58 @@ def test_config_show_is_loadable_yaml(tmp_path):
     path = tmp_path / "c.yaml"
     path.write_text(result.output)
     assert dexnet.config.load_config(path) == dexnet.config.DexnetConfig()
+
+
+@pytest.mark.parametrize("gripper", ["yumi", "suction"])
+def test_grasps_sample_and_analyze(tmp_path, gripper):
+    grasps = tmp_path / "g.npz"
+    result = runner.invoke(
+        app,
+        [
+            "grasps",
+            "sample",
+            "builtin/box-01",
+            "--gripper",
+            gripper,
+            "-n",
+            "12",
+            "--out",
+            str(grasps),
+            "--png",
+            str(tmp_path / "g.png"),
+        ],
+    )
+    assert result.exit_code == 0, result.output
+    loaded, metadata, _ = dexnet.grasps.load_grasps(grasps)
+    assert len(loaded) == 12 and metadata["object"] == "builtin/box-01"
+    assert (tmp_path / "g.png").stat().st_size > 1000
+    out = tmp_path / "m.npz"
+    result = runner.invoke(
+        app,
+        [
+            "grasps",
+            "analyze",
+            "builtin/box-01",
+            str(grasps),
+            "--gripper",
+            gripper,
+            "--samples",
+            "5",
+            "--out",
+            str(out),
+        ],
+    )
+    assert result.exit_code == 0, result.output
+    _, metadata, arrays = dexnet.grasps.load_grasps(out)
+    name = "robust_wrench_resistance" if gripper == "suction" else "robust_ferrari_canny"
+    assert arrays[name].shape == (12,) and np.all(arrays[name] >= 0)
+    np.testing.assert_array_equal(
+        arrays["label"], arrays[name] > (0.5 if gripper == "suction" else 0.002)
+    )
+
+
+def test_analyze_rejects_a_non_grasp_file(tmp_path):
+    bad = tmp_path / "bad.npz"
+    np.savez(bad, x=np.zeros(3))
+    result = runner.invoke(app, ["grasps", "analyze", "builtin/box-01", str(bad)])
+    assert result.exit_code == 1 and "not a grasp file" in result.output

@@ -215,12 +215,14 @@ class SuctionGrasp:
         object.__setattr__(self, "approach", approach / norm)
 
 
-def save_grasps(path, grasps: list[ParallelJawGrasp], metadata: dict | None = None, **arrays):
-    """Write parallel-jaw grasps (and per-grasp arrays such as metrics) to an ``.npz`` file.
+def save_grasps(path, grasps: list, metadata: dict | None = None, **arrays):
+    """Write grasps (and per-grasp arrays such as metrics) to an ``.npz`` file.
 
-    The file holds ``centers`` (N, 3), ``axes`` (N, 3), ``widths`` (N,), ``approach_angles``
-    (N,) in meters / radians, object frame, every extra array given (first axis N) and a JSON
-    ``metadata`` string. Written to a temporary name and renamed, so a file is never partial.
+    Parallel-jaw grasps are stored as ``centers`` (N, 3), ``axes`` (N, 3), ``widths`` (N,),
+    ``approach_angles`` (N,); suction grasps as ``points`` (N, 3) and ``approaches`` (N, 3)
+    (meters / radians, object frame). Every extra array given (first axis N) and a JSON
+    ``metadata`` string are stored too. Written to a temporary name and renamed, so a file is
+    never partial.
     """
     import json
     import os
@@ -231,11 +233,22 @@ def save_grasps(path, grasps: list[ParallelJawGrasp], metadata: dict | None = No
     for name, value in arrays.items():
         if len(value) != n:
             raise ValueError(f"array {name!r} has {len(value)} rows for {n} grasps")
+    if n and all(isinstance(g, SuctionGrasp) for g in grasps):
+        fields = {
+            "points": np.array([g.point for g in grasps]).reshape(n, 3),
+            "approaches": np.array([g.approach for g in grasps]).reshape(n, 3),
+        }
+    elif all(isinstance(g, ParallelJawGrasp) for g in grasps):
+        fields = {
+            "centers": np.array([g.center for g in grasps]).reshape(n, 3),
+            "axes": np.array([g.axis for g in grasps]).reshape(n, 3),
+            "widths": np.array([g.width for g in grasps]).reshape(n),
+            "approach_angles": np.array([g.approach_angle for g in grasps]).reshape(n),
+        }
+    else:
+        raise ValueError("grasps must be all ParallelJawGrasp or all SuctionGrasp")
     data = {
-        "centers": np.array([g.center for g in grasps]).reshape(n, 3),
-        "axes": np.array([g.axis for g in grasps]).reshape(n, 3),
-        "widths": np.array([g.width for g in grasps]),
-        "approach_angles": np.array([g.approach_angle for g in grasps]),
+        **fields,
         "metadata": np.array(json.dumps(metadata or {})),
         **{k: np.asarray(v) for k, v in arrays.items()},
     }
@@ -244,7 +257,7 @@ def save_grasps(path, grasps: list[ParallelJawGrasp], metadata: dict | None = No
     os.replace(tmp, path)
 
 
-def load_grasps(path) -> tuple[list[ParallelJawGrasp], dict, dict[str, np.ndarray]]:
+def load_grasps(path) -> tuple[list, dict, dict[str, np.ndarray]]:
     """Read a file written by :func:`save_grasps`: grasps, metadata, extra arrays.
 
     Raises
@@ -261,6 +274,13 @@ def load_grasps(path) -> tuple[list[ParallelJawGrasp], dict, dict[str, np.ndarra
             arrays = {k: data[k] for k in data.files}
     except (OSError, ValueError) as exc:
         raise DexnetError(f"{path}: not a readable grasp file ({exc})") from exc
+    metadata = json.loads(str(arrays.pop("metadata", "{}")))
+    if "points" in arrays and "approaches" in arrays:
+        grasps = [
+            SuctionGrasp(p, v)
+            for p, v in zip(arrays.pop("points"), arrays.pop("approaches"), strict=True)
+        ]
+        return grasps, metadata, arrays
     required = ("centers", "axes", "widths", "approach_angles")
     missing = [k for k in required if k not in arrays]
     if missing:
@@ -269,5 +289,4 @@ def load_grasps(path) -> tuple[list[ParallelJawGrasp], dict, dict[str, np.ndarra
         ParallelJawGrasp(c, a, w, t)
         for c, a, w, t in zip(*(arrays.pop(k) for k in required), strict=True)
     ]
-    metadata = json.loads(str(arrays.pop("metadata", "{}")))
     return grasps, metadata, arrays

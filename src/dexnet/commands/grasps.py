@@ -36,16 +36,23 @@ def grasps_sample(
     scale: ScaleOption = None,
     config: ConfigOption = None,
 ) -> None:
-    """Sample antipodal parallel-jaw grasps on an object (thesis 3.2.2).
+    """Sample grasps on an object: antipodal pairs or suction points.
+
+    Parallel jaw: antipodal pairs (thesis 3.2.2); suction: surface points approached along the
+    inward normal (thesis 7.7.3).
 
     Example: dexnet grasps sample builtin/union-01 --gripper yumi -n 100 --png grasps.png
     """
-    from dexnet.sampling import antipodal_grasps
+    from dexnet.sampling import antipodal_grasps, suction_grasps
 
     cfg = config_from(config, scale)
     obj = dexnet.objects.load(key, cfg.objects)
     grip = dexnet.grippers.get_gripper(gripper)
-    grasps = antipodal_grasps(obj, grip, num_grasps, rng=np.random.default_rng(seed))
+    rng = np.random.default_rng(seed)
+    if isinstance(grip, dexnet.grippers.SuctionGripper):
+        grasps = suction_grasps(obj, grip, num_grasps, rng=rng)
+    else:
+        grasps = antipodal_grasps(obj, grip, num_grasps, rng=rng)
     metadata = {
         "object": obj.key,
         "gripper": grip.model_dump(),
@@ -83,45 +90,37 @@ def grasps_analyze(
 
     Example: dexnet grasps analyze builtin/union-01 grasps.npz --png analyzed.png
     """
-    from dexnet.quality import evaluate, robust
-
     cfg = config_from(config, scale)
     if samples is not None:
-        cfg = update_config(cfg, {"robust_quality.num_samples": samples})
-    quality_cfg = cfg.robust_quality
+        section = "suction_quality" if gripper == "suction" else "robust_quality"
+        cfg = update_config(cfg, {f"{section}.num_samples": samples})
     obj = dexnet.objects.load(key, cfg.objects)
     grip = dexnet.grippers.get_gripper(gripper)
     grasps, metadata, _ = load_grasps(grasp_file)
-    nominal = evaluate("ferrari_canny", obj, grasps, grip, quality_cfg.friction_coef)
-    closure = (nominal > 0).astype(np.float64)
-    result = robust(quality_cfg.metric, obj, grasps, grip, quality_cfg, np.random.default_rng(seed))
-    name = f"robust_{quality_cfg.metric}"
-    label = result.mean > quality_cfg.label_threshold
+    rng = np.random.default_rng(seed)
+    if isinstance(grip, dexnet.grippers.SuctionGripper):
+        name, threshold, arrays, nominal_name = _analyze_suction(obj, grip, grasps, cfg, rng)
+        metadata = {**metadata, "suction_quality": cfg.suction_quality.model_dump()}
+    else:
+        name, threshold, arrays, nominal_name = _analyze_parallel_jaw(obj, grip, grasps, cfg, rng)
+        metadata = {**metadata, "robust_quality": cfg.robust_quality.model_dump()}
+    result_mean, std_error, nominal = (
+        arrays[name],
+        arrays[f"{name}_std_error"],
+        arrays[nominal_name],
+    )
+    label = arrays["label"]
     out = out or grasp_file.with_name(grasp_file.stem + "-metrics.npz")
-    metadata = {**metadata, "robust_quality": quality_cfg.model_dump(), "analyze_seed": seed}
-    save_grasps(
-        out,
-        grasps,
-        metadata,
-        ferrari_canny=nominal,
-        force_closure=closure,
-        **{name: result.mean, f"{name}_std_error": result.std_error, "label": label},
-    )
-    order = np.argsort(-result.mean)
+    save_grasps(out, grasps, {**metadata, "analyze_seed": seed}, **arrays)
+    order = np.argsort(-result_mean)
     table = Table(
-        title=f"{obj.key}: {len(grasps)} grasps, {int(label.sum())} positive "
-        f"({name} > {quality_cfg.label_threshold})"
+        title=f"{obj.key}: {len(grasps)} grasps, {int(label.sum())} positive ({name} > {threshold})"
     )
-    for column in ("rank", "grasp", "width (m)", "ferrari_canny", name, "± s.e."):
+    for column in ("rank", "grasp", nominal_name, name, "± s.e."):
         table.add_column(column, justify="right")
     for rank, i in enumerate(order[:10]):
         table.add_row(
-            str(rank),
-            str(i),
-            f"{grasps[i].width:.3f}",
-            f"{nominal[i]:.4f}",
-            f"{result.mean[i]:.4f}",
-            f"{result.std_error[i]:.4f}",
+            str(rank), str(i), f"{nominal[i]:.4f}", f"{result_mean[i]:.4f}", f"{std_error[i]:.4f}"
         )
     console.print(table)
     console.print(f"→ {out}")
@@ -129,6 +128,55 @@ def grasps_analyze(
         from dexnet.viz.grasps import save_grasp_figure
 
         save_grasp_figure(
-            obj.mesh, grasps, png, values=result.mean, label=name, title=f"{obj.key}: {name}"
+            obj.mesh, grasps, png, values=result_mean, label=name, title=f"{obj.key}: {name}"
         )
         console.print(f"wrote {png}")
+
+
+def _analyze_parallel_jaw(obj, grip, grasps, cfg, rng):
+    """Nominal Ferrari-Canny, force closure and the configured robust metric."""
+    from dexnet.quality import evaluate, robust
+
+    quality_cfg = cfg.robust_quality
+    nominal = evaluate("ferrari_canny", obj, grasps, grip, quality_cfg.friction_coef)
+    result = robust(quality_cfg.metric, obj, grasps, grip, quality_cfg, rng)
+    name = f"robust_{quality_cfg.metric}"
+    arrays = {
+        "ferrari_canny": nominal,
+        "force_closure": (nominal > 0).astype(np.float64),
+        name: result.mean,
+        f"{name}_std_error": result.std_error,
+        "label": result.mean > quality_cfg.label_threshold,
+    }
+    return name, quality_cfg.label_threshold, arrays, "ferrari_canny"
+
+
+def _analyze_suction(obj, cup, grasps, cfg, rng):
+    """Seal, spring stretch, wrench resistance, planarity-centroid and robust RWR."""
+    from dexnet.quality.suction import (
+        planarity_centroid,
+        resist_with_ring,
+        robust_suction,
+        seal_grasps,
+    )
+    from dexnet.quality.wrench_resistance import GRAVITY
+
+    quality_cfg = cfg.suction_quality
+    points = np.array([g.point for g in grasps]).reshape(-1, 3)
+    approaches = np.array([g.approach for g in grasps]).reshape(-1, 3)
+    seal = seal_grasps(obj, cup, points, approaches)
+    gravity = np.r_[0.0, 0.0, -obj.mass * GRAVITY, 0.0, 0.0, 0.0]
+    resist = resist_with_ring(
+        seal.frame, seal.center, obj.center_of_mass, gravity, quality_cfg.friction_coef, cup
+    )
+    result = robust_suction(obj, cup, grasps, quality_cfg, rng)
+    arrays = {
+        "seal": seal.sealed,
+        "spring_stretch": seal.max_stretch,
+        "wrench_resistance": (seal.sealed & resist.resisted).astype(np.float64),
+        "planarity_centroid": planarity_centroid(obj, cup, grasps),
+        "robust_wrench_resistance": result.mean,
+        "robust_wrench_resistance_std_error": result.std_error,
+        "label": result.mean > quality_cfg.label_threshold,
+    }
+    return "robust_wrench_resistance", quality_cfg.label_threshold, arrays, "wrench_resistance"

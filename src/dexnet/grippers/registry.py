@@ -6,10 +6,11 @@ from pathlib import Path
 
 from dexnet.errors import UnknownNameError
 from dexnet.grippers.parallel_jaw import ParallelJawGripper
+from dexnet.grippers.suction import SuctionGripper
 
 __all__ = ["get_gripper", "gripper_names"]
 
-_PRESETS = {"yumi": ParallelJawGripper.yumi}
+_PRESETS = {"yumi": ParallelJawGripper.yumi, "suction": SuctionGripper}
 
 
 def gripper_names() -> list[str]:
@@ -17,7 +18,7 @@ def gripper_names() -> list[str]:
     return sorted(_PRESETS)
 
 
-def get_gripper(spec: str | Path) -> ParallelJawGripper:
+def get_gripper(spec: str | Path) -> ParallelJawGripper | SuctionGripper:
     """A preset gripper by name, or one read from a ``params.json`` file or its folder.
 
     Raises

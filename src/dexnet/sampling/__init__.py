@@ -1,4 +1,4 @@
-"""Grasp candidates: antipodal parallel-jaw grasps on meshes, uniform surface samples.
+"""Grasp candidates on meshes: antipodal parallel-jaw pairs, suction points, surface samples.
 
 >>> grasps = dexnet.sampling.antipodal_grasps(obj, gripper, n=100, rng=rng)
 """
@@ -13,6 +13,7 @@ from dexnet.sampling.antipodal import (
     sample_friction_cone,
 )
 from dexnet.sampling.selection import GraspSelector, SelectionOrder, grasp_distances
+from dexnet.sampling.suction import SuctionSamplerConfig, suction_grasps
 from dexnet.sampling.surface import sample_surface
 
 __all__ = [
@@ -20,9 +21,11 @@ __all__ = [
     "AntipodalSamplerConfig",
     "GraspSelector",
     "SelectionOrder",
+    "SuctionSamplerConfig",
     "antipodal_candidates",
     "antipodal_grasps",
     "grasp_distances",
     "sample_friction_cone",
     "sample_surface",
+    "suction_grasps",
 ]

@@ -21,13 +21,13 @@ def save_grasp_figure(
     title: str = "",
     contacts: np.ndarray | None = None,
 ) -> Path:
-    """Save a PNG of the object with each grasp drawn as its closing line.
+    """Save a PNG of the object with each grasp drawn (jaw line, or suction approach stem).
 
     Parameters
     ----------
     mesh : trimesh.Trimesh
         Object, object frame, meters.
-    grasps : sequence of ParallelJawGrasp
+    grasps : sequence of ParallelJawGrasp or SuctionGrasp
     path : str or Path
         Output PNG.
     values : (N,) float, optional
@@ -49,7 +49,10 @@ def save_grasp_figure(
         draw_mesh(ax, mesh, color=(0.75, 0.75, 0.78))
         ax.computed_zorder = False
         for j, grasp in enumerate(grasps):
-            ends = np.array(grasp.endpoints)
+            if hasattr(grasp, "endpoints"):  # parallel jaw: the closing line
+                ends = np.array(grasp.endpoints)
+            else:  # suction: a 1 cm stem ending at the target point
+                ends = np.array([grasp.point - 0.01 * grasp.approach, grasp.point])
             if contacts is not None and np.isfinite(contacts[j]).all():
                 ends = contacts[j]
             color = cmap(norm(values[j])) if values is not None else "tab:red"
