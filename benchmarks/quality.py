@@ -5,7 +5,9 @@ Measured side by side in one run on the same grasps:
   (qhull + one min-norm QP per facet, solved with cvxopt as the original did);
 - wrench resistance per grasp: dexnet (NNLS / SOCP) vs the original QP in cvxopt;
 - robust Ferrari-Canny, 25 samples per grasp, batched, with its stages (closing, metric);
-- antipodal sampling of 100 grasps per object.
+- antipodal sampling of 100 grasps per object;
+- suction: seal + wrench resistance per grasp (batched) vs a per-grasp loop with the
+  constrained QP in cvxopt, and robust wrench resistance with 25 samples per grasp.
 
     python benchmarks/quality.py [--objects builtin/union-01 builtin/box-01 ...] [--reference 20]
 """
@@ -21,9 +23,11 @@ import numpy as np
 
 import dexnet
 from dexnet.contacts import wrench_basis
-from dexnet.grippers import ParallelJawGripper
+from dexnet.contacts.suction_ring import grasp_map, ring_constraints
+from dexnet.grippers import ParallelJawGripper, SuctionGripper
 from dexnet.quality import close_grasps, ferrari_canny, gravity_wrench, robust, wrench_resistance
-from dexnet.sampling import antipodal_grasps
+from dexnet.quality.suction import resist_with_ring, robust_suction, seal_grasps
+from dexnet.sampling import antipodal_grasps, suction_grasps
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "quality"))
 from reference import cvxopt_bounded_nnls, reference_epsilon
@@ -126,6 +130,59 @@ def main() -> None:
         f"{mean['wr'] * 1e3:.3f} ms vs cvxopt {mean['wr_ref'] * 1e3:.2f} ms "
         f"({mean['wr_ref'] / mean['wr']:.1f}x); robust Ferrari-Canny (25 samples) "
         f"{mean['robust'] * 1e3:.2f} ms/grasp"
+    )
+    suction_section(args.objects, args.grasps, args.reference)
+
+
+def _cvxopt_loop(seal, center_of_mass, gravity, A, b, count):
+    """The obvious per-grasp implementation: one constrained QP per grasp in cvxopt."""
+    import cvxopt
+
+    for i in range(count):
+        G = grasp_map(seal.frame[i], seal.center[i], center_of_mass)
+        cvxopt.solvers.qp(
+            cvxopt.matrix(2 * G.T @ G),
+            cvxopt.matrix(2 * G.T @ gravity),
+            cvxopt.matrix(A),
+            cvxopt.matrix(b),
+        )
+
+
+def suction_section(keys: list[str], n: int, reference: int) -> None:
+    """Time seal + wrench resistance and robust wrench resistance on suction grasps."""
+    import cvxopt
+
+    cvxopt.solvers.options["show_progress"] = False
+    cup = SuctionGripper()
+    print(f"\n{'object':22s} {'seal+WR ms':>10s} {'cvxopt loop ms':>14s} {'RWR(25) ms':>10s}")
+    rows = []
+    for key in keys:
+        obj = dexnet.objects.load(key)
+        grasps = suction_grasps(obj, cup, n, rng=np.random.default_rng(0))
+        points = np.array([g.point for g in grasps])
+        approaches = np.array([g.approach for g in grasps])
+        gravity = np.r_[0, 0, -obj.mass * 9.81, 0, 0, 0]
+
+        def ours(points=points, approaches=approaches, obj=obj, gravity=gravity):
+            seal = seal_grasps(obj, cup, points, approaches)
+            return seal, resist_with_ring(
+                seal.frame, seal.center, obj.center_of_mass, gravity, 0.5, cup
+            )
+
+        (seal, _), t_ours = _timed(ours)
+        A, b = ring_constraints(0.5, cup.radius, cup.vacuum_force, cup.material_limit)
+
+        count = min(reference, len(grasps))
+        _, t_loop = _timed(_cvxopt_loop, seal, obj.center_of_mass, gravity, A, b, count)
+        _, t_rwr = _timed(robust_suction, obj, cup, grasps, None, np.random.default_rng(1))
+        row = (t_ours / len(grasps), t_loop / count, t_rwr / len(grasps))
+        rows.append(row)
+        print(f"{key:22s} {row[0] * 1e3:10.3f} {row[1] * 1e3:14.3f} {row[2] * 1e3:10.3f}")
+    mean = np.mean(rows, axis=0)
+    print(
+        f"\nmean suction: seal + wrench resistance {mean[0] * 1e3:.3f} ms/grasp (per-grasp cvxopt "
+        f"QP alone {mean[1] * 1e3:.2f} ms, {mean[1] / mean[0]:.0f}x); robust wrench resistance "
+        f"(25 samples) {mean[2] * 1e3:.2f} ms/grasp"
     )
 
 

@@ -20,7 +20,7 @@ def test_points_on_surface_approach_along_inward_normal(box):
     grasps = suction_grasps(box, CUP, 60, rng=np.random.default_rng(0))
     assert len(grasps) == 60
     points = np.array([g.point for g in grasps])
-    closest, distance, faces = trimesh.proximity.closest_point(box.mesh, points)
+    _, distance, faces = trimesh.proximity.closest_point(box.mesh, points)
     np.testing.assert_allclose(distance, 0, atol=1e-12)
     approaches = np.array([g.approach for g in grasps])
     np.testing.assert_allclose(np.abs(approaches).max(axis=1), 1.0, atol=1e-12)  # box normals

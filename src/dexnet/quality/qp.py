@@ -24,6 +24,7 @@ def bounded_nonnegative_least_squares(
     groups: np.ndarray | None = None,
     limits: np.ndarray | None = None,
     regularizer: float = DEFAULT_REGULARIZER,
+    stop_above: float = np.inf,
 ) -> tuple[np.ndarray, float]:
     """Solve min ‖A x − b‖² + λ‖x‖² subject to x ≥ 0 and per-group sums ≤ limits.
 
@@ -39,19 +40,25 @@ def bounded_nonnegative_least_squares(
         Upper bound on the sum of x over each group.
     regularizer : float
         λ > 0.
+    stop_above : float
+        If the residual without the group limits is already above this, return that
+        solution: the limits can only raise the residual (callers that only need to know
+        whether the residual is small skip the limited solve).
 
     Returns
     -------
     x : (m,) float64
-        The unique minimizer.
+        The unique minimizer (of the unlimited problem when stopped early).
     residual : float
-        ‖A x − b‖² (without the regularizer).
+        ‖A x − b‖² (without the regularizer); a lower bound when stopped early.
     """
     A = np.asarray(A, dtype=np.float64)
     b = np.asarray(b, dtype=np.float64)
     m = A.shape[1]
     augmented = np.vstack([A, np.sqrt(regularizer) * np.eye(m)])
     x, _ = nnls(augmented, np.concatenate([b, np.zeros(m)]), maxiter=50 * m)
+    if np.sum((A @ x - b) ** 2) > stop_above:
+        return x, float(np.sum((A @ x - b) ** 2))
     if groups is not None and limits is not None:
         sums = np.bincount(groups, weights=x, minlength=len(limits))
         if np.any(sums > np.asarray(limits) * (1 + 1e-9)):

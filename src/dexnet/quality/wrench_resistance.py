@@ -38,7 +38,8 @@ class ResistanceResult:
     coefficients : (m,) float64
         Optimal α over the basis columns.
     residual : float
-        ‖G α + w‖².
+        ‖G α + w‖² (for a wrench that is not resisted, a lower bound: the force limits are
+        not applied once the unlimited residual already exceeds the threshold).
     """
 
     resisted: bool
@@ -98,7 +99,7 @@ def resist_wrench(
     target[3:] *= torque_scaling
     limits = np.full(int(groups.max()) + 1, force_limit)
     alpha, residual = bounded_nonnegative_least_squares(
-        basis.T, target, groups, limits, regularizer
+        basis.T, target, groups, limits, regularizer, stop_above=wrench_norm_thresh
     )
     resisted = residual < wrench_norm_thresh
     quality = 1.0 / (np.linalg.norm(alpha) + FINGER_FORCE_EPS) - 1.0 / (2 * force_limit)
