@@ -56,3 +56,7 @@ class CameraError(DexnetError, ValueError):
 
 class DepthImageError(DexnetError, ValueError):
     """A depth image has the wrong shape, dtype or units, or cannot be repaired."""
+
+
+class DatasetError(DexnetError, ValueError):
+    """A dataset or database on disk is missing, corrupt, or inconsistent with its manifest."""
