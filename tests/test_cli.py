@@ -23,6 +23,11 @@ COMMANDS = [
     ["grasps", "sample"],
     ["grasps", "analyze"],
     ["render"],
+    ["generate"],
+    ["generate", "database"],
+    ["generate", "dataset"],
+    ["dataset"],
+    ["dataset", "info"],
 ]
 
 
@@ -185,3 +190,41 @@ def test_analyze_rejects_a_non_grasp_file(tmp_path):
     np.savez(bad, x=np.zeros(3))
     result = runner.invoke(app, ["grasps", "analyze", "builtin/box-01", str(bad)])
     assert result.exit_code == 1 and "not a grasp file" in result.output
+
+
+def test_generate_and_dataset_info(tmp_path):
+    config = tmp_path / "gen.yaml"
+    config.write_text(
+        "database:\n  keys: [builtin/box-03, builtin/extrusion-05]\n  num_grasps: 30\n"
+        "  grippers: [yumi]\nrobust_quality:\n  num_samples: 5\n"
+        "dataset:\n  images_per_pose: 3\n"
+    )
+    result = runner.invoke(
+        app,
+        ["generate", "database", str(tmp_path / "db"), "--config", str(config), "--workers", "1"],
+    )
+    assert result.exit_code == 0, result.output
+    assert "2 computed" in result.output
+    result = runner.invoke(
+        app,
+        [
+            "generate",
+            "dataset",
+            str(tmp_path / "db"),
+            str(tmp_path / "ds"),
+            "--config",
+            str(config),
+            "--workers",
+            "1",
+        ],
+    )
+    assert result.exit_code == 0, result.output
+    result = runner.invoke(app, ["dataset", "info", str(tmp_path / "ds")])
+    assert result.exit_code == 0, result.output
+    assert "| builtin/box-03 |" in result.output and "positive" in result.output
+    assert (tmp_path / "ds" / "card.png").stat().st_size > 1000
+
+
+def test_dataset_info_on_a_non_dataset(tmp_path):
+    result = runner.invoke(app, ["dataset", "info", str(tmp_path)])
+    assert result.exit_code == 1 and "not a dexnet dataset" in result.output

@@ -13,6 +13,7 @@ import typer
 
 import dexnet
 from dexnet.commands.common import ConfigOption, console, friendly_errors
+from dexnet.commands.generate import dataset_app, generate_app
 from dexnet.commands.grasps import grasps_app
 from dexnet.commands.objects import objects_app
 from dexnet.config import load_config
@@ -28,6 +29,8 @@ app = typer.Typer(
 config_app = typer.Typer(help="Configuration files.", no_args_is_help=True)
 app.add_typer(objects_app, name="objects")
 app.add_typer(grasps_app, name="grasps")
+app.add_typer(generate_app, name="generate")
+app.add_typer(dataset_app, name="dataset")
 app.add_typer(config_app, name="config")
 app.command("render")(render_command)
 

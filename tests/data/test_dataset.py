@@ -6,15 +6,22 @@ import pytest
 from dexnet.data import FieldSpec, ShardWriter, TrainingDataset, schema_for
 from dexnet.errors import DatasetError
 
-SCHEMA = {"x": FieldSpec("float32", (2, 2)), "object_ids": FieldSpec("int32", ()),
-          "pose_ids": FieldSpec("int32", ()), "image_ids": FieldSpec("int64", ())}
+SCHEMA = {
+    "x": FieldSpec("float32", (2, 2)),
+    "object_ids": FieldSpec("int32", ()),
+    "pose_ids": FieldSpec("int32", ()),
+    "image_ids": FieldSpec("int64", ()),
+}
 
 
 def _rows(start, n):
     i = np.arange(start, start + n)
-    return {"x": np.broadcast_to(i[:, None, None], (n, 2, 2)).astype(np.float32),
-            "object_ids": (i // 10).astype(np.int32), "pose_ids": (i % 3).astype(np.int32),
-            "image_ids": (i // 4).astype(np.int64)}
+    return {
+        "x": np.broadcast_to(i[:, None, None], (n, 2, 2)).astype(np.float32),
+        "object_ids": (i // 10).astype(np.int32),
+        "pose_ids": (i % 3).astype(np.int32),
+        "image_ids": (i // 4).astype(np.int64),
+    }
 
 
 def _write(root, total=95, block=7, shard_rows=20, meta=None):
@@ -95,8 +102,11 @@ def test_splits_keep_groups_on_one_side(tmp_path, by):
     ds = _write(tmp_path / "d")
     train, val = ds.split(by, 0.25, seed=1)
     assert len(train) + len(val) == len(ds) and len(np.intersect1d(train, val)) == 0
-    key = {"image": ds.read("image_ids"), "object": ds.read("object_ids"),
-           "pose": ds.read("object_ids") * 100_000 + ds.read("pose_ids")}[by]
+    key = {
+        "image": ds.read("image_ids"),
+        "object": ds.read("object_ids"),
+        "pose": ds.read("object_ids") * 100_000 + ds.read("pose_ids"),
+    }[by]
     assert not set(key[train]) & set(key[val])
 
 

@@ -51,12 +51,17 @@ class FieldSpec:
     description: str = ""
 
     def to_json(self) -> dict:
+        """JSON form stored in the manifest."""
         return {"dtype": self.dtype, "shape": list(self.shape), "description": self.description}
 
     @classmethod
     def from_json(cls, data: Mapping) -> FieldSpec:
-        return cls(str(data["dtype"]), tuple(int(s) for s in data["shape"]),
-                   str(data.get("description", "")))  # fmt: skip
+        """Inverse of :meth:`to_json`."""
+        return cls(
+            str(data["dtype"]),
+            tuple(int(s) for s in data["shape"]),
+            str(data.get("description", "")),
+        )
 
 
 def file_checksum(path: Path) -> str:
@@ -130,8 +135,7 @@ class ShardWriter:
         same = (
             manifest.get("schema") == {k: v.to_json() for k, v in self.schema.items()}
             and manifest.get("shard_rows") == self.shard_rows
-            and manifest.get("metadata", {}).get("fingerprint")
-            == self.metadata.get("fingerprint")
+            and manifest.get("metadata", {}).get("fingerprint") == self.metadata.get("fingerprint")
         )
         if not same:
             raise DatasetError(
@@ -156,8 +160,9 @@ class ShardWriter:
         for name, spec in self.schema.items():
             value = np.asarray(rows[name], dtype=spec.dtype)
             if value.shape[1:] != spec.shape:
-                raise DatasetError(f"field {name!r}: rows of shape {value.shape[1:]}, expected "
-                                   f"{spec.shape}")  # fmt: skip
+                raise DatasetError(
+                    f"field {name!r}: rows of shape {value.shape[1:]}, expected {spec.shape}"
+                )
             self._buffer[name].append(value)
         self._buffered += n
         while self._buffered >= self.shard_rows:
@@ -194,15 +199,18 @@ class ShardWriter:
         self._write_manifest(complete=False)
 
     def _write_manifest(self, complete: bool) -> None:
-        write_json_atomic(self.root / MANIFEST, {
-            "format": FORMAT,
-            "schema": {k: v.to_json() for k, v in self.schema.items()},
-            "shard_rows": self.shard_rows,
-            "num_rows": self.rows_written,
-            "shards": self._shards,
-            "metadata": self.metadata,
-            "complete": complete,
-        })  # fmt: skip
+        write_json_atomic(
+            self.root / MANIFEST,
+            {
+                "format": FORMAT,
+                "schema": {k: v.to_json() for k, v in self.schema.items()},
+                "shard_rows": self.shard_rows,
+                "num_rows": self.rows_written,
+                "shards": self._shards,
+                "metadata": self.metadata,
+                "complete": complete,
+            },
+        )
 
     def close(self) -> None:
         """Write the remaining rows as the last shard and mark the dataset complete."""
@@ -217,7 +225,9 @@ def _read_manifest(path: Path) -> dict:
     except (OSError, ValueError) as exc:
         raise DatasetError(f"{path}: unreadable manifest ({exc})") from exc
     if manifest.get("format") != FORMAT:
-        raise DatasetError(f"{path}: not a dexnet dataset manifest (format {manifest.get('format')!r})")
+        raise DatasetError(
+            f"{path}: not a dexnet dataset manifest (format {manifest.get('format')!r})"
+        )
     return manifest
 
 

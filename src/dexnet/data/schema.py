@@ -16,9 +16,12 @@ __all__ = ["PARALLEL_JAW_FIELDS", "SUCTION_FIELDS", "schema_for"]
 
 def _common(size: int) -> dict[str, FieldSpec]:
     return {
-        "depth_images": FieldSpec("float32", (size, size, 1),
-                                  "grasp-aligned depth thumbnail, meters"),
-        "grasp_depths": FieldSpec("float32", (), "depth of the grasp center along the optical axis, m"),
+        "depth_images": FieldSpec(
+            "float32", (size, size, 1), "grasp-aligned depth thumbnail, meters"
+        ),
+        "grasp_depths": FieldSpec(
+            "float32", (), "depth of the grasp center along the optical axis, m"
+        ),
         "grasp_centers": FieldSpec("float32", (2,), "grasp center in the full image (u, v), px"),
         "labels": FieldSpec("uint8", (), "1 = robust grasp (metric above threshold)"),
         "metrics": FieldSpec("float32", (), "robust metric value (label source)"),
@@ -26,7 +29,7 @@ def _common(size: int) -> dict[str, FieldSpec]:
         "pose_ids": FieldSpec("int32", (), "stable pose index of the object"),
         "image_ids": FieldSpec("int64", (), "global rendered-image index"),
         "grasp_ids": FieldSpec("int32", (), "grasp index in the object database"),
-    }  # fmt: skip
+    }
 
 
 def schema_for(gripper: str, size: int = 32) -> dict[str, FieldSpec]:

@@ -1,0 +1,143 @@
+"""``dexnet generate ...`` and ``dexnet dataset ...``: build databases and datasets."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated
+
+import typer
+from rich.progress import (
+    BarColumn,
+    MofNCompleteColumn,
+    Progress,
+    TextColumn,
+    TimeElapsedColumn,
+    TimeRemainingColumn,
+)
+
+from dexnet.commands.common import ConfigOption, console, err_console, friendly_errors
+from dexnet.config import load_config
+
+generate_app = typer.Typer(
+    help="Generate object databases and training datasets.", no_args_is_help=True
+)
+dataset_app = typer.Typer(help="Inspect training datasets.", no_args_is_help=True)
+
+ExecutorOption = Annotated[str, typer.Option(help="'local' (processes), 'inline' or 'ray'.")]
+WorkersOption = Annotated[int | None, typer.Option(help="Worker processes (default: all cores).")]
+AddressOption = Annotated[
+    str | None, typer.Option(help="Ray cluster address (with --executor ray).")
+]
+
+
+def _config(path: Path | None):
+    from dexnet.data.config import GenerationConfig
+
+    return load_config(path, GenerationConfig)
+
+
+def _run_with_progress(label: str, func, **kwargs):
+    columns = (
+        TextColumn("{task.description}"),
+        BarColumn(),
+        MofNCompleteColumn(),
+        TextColumn("{task.fields[key]}"),
+        TimeElapsedColumn(),
+        TimeRemainingColumn(),
+    )
+    with Progress(*columns, console=err_console) as bar:
+        task = bar.add_task(label, total=None, key="")
+
+        def progress(key, done, total):
+            bar.update(task, completed=done, total=total, key=key)
+
+        return func(progress=progress, **kwargs)
+
+
+def _report(summary, what: str) -> None:
+    console.print(
+        f"{what}: {len(summary.done)} computed, {len(summary.reused)} reused, "
+        f"{len(summary.failures)} failed" + (f", {summary.rows} rows" if summary.rows else "")
+    )
+    for key, error in summary.failures.items():
+        err_console.print(f"  [yellow]failed[/] {key}: {error}", highlight=False)
+
+
+@generate_app.command("database")
+@friendly_errors
+def generate_database_command(
+    database: Annotated[Path, typer.Argument(help="Database folder (created or completed).")],
+    config: ConfigOption = None,
+    executor: ExecutorOption = "local",
+    workers: WorkersOption = None,
+    address: AddressOption = None,
+) -> None:
+    """Objects → stable poses → grasps → robust metrics (resumable, incremental).
+
+    Example: dexnet generate database db/ --config configs/dexnet2.yaml --workers 2
+    """
+    from dexnet.data.generate import generate_database
+
+    summary = _run_with_progress(
+        "database",
+        generate_database,
+        root=database,
+        config=_config(config),
+        executor=executor,
+        workers=workers,
+        address=address,
+    )
+    _report(summary, "database")
+
+
+@generate_app.command("dataset")
+@friendly_errors
+def generate_dataset_command(
+    database: Annotated[Path, typer.Argument(help="Database from `dexnet generate database`.")],
+    dataset: Annotated[Path, typer.Argument(help="Dataset folder (created; resumes).")],
+    config: ConfigOption = None,
+    executor: ExecutorOption = "local",
+    workers: WorkersOption = None,
+    address: AddressOption = None,
+) -> None:
+    """Database → rendered images → grasp thumbnails + labels, in checksummed shards.
+
+    Example: dexnet generate dataset db/ dataset/ --config configs/dexnet2.yaml
+    """
+    from dexnet.data.generate import generate_dataset
+
+    summary = _run_with_progress(
+        "dataset",
+        generate_dataset,
+        db_root=database,
+        out_root=dataset,
+        config=_config(config),
+        executor=executor,
+        workers=workers,
+        address=address,
+    )
+    _report(summary, "dataset")
+
+
+@dataset_app.command("info")
+@friendly_errors
+def dataset_info_command(
+    dataset: Annotated[Path, typer.Argument(help="Dataset folder.")],
+    png: Annotated[
+        Path | None, typer.Option(help="Card figure (default: <dataset>/card.png).")
+    ] = None,
+    verify: Annotated[bool, typer.Option(help="Check every shard checksum.")] = True,
+) -> None:
+    """Print a dataset card (counts, label balance, metrics) and save a figure of it.
+
+    Example: dexnet dataset info dataset/
+    """
+    from dexnet.data.card import dataset_card, save_card_figure
+    from dexnet.data.dataset import TrainingDataset
+
+    ds = TrainingDataset(dataset)
+    if verify:
+        ds.verify()
+    console.print(dataset_card(ds), markup=False, highlight=False)
+    path = save_card_figure(ds, png or Path(dataset) / "card.png")
+    console.print(f"wrote {path}")

@@ -1,0 +1,87 @@
+"""Dataset card: counts per object and pose, label balance, metric histograms, thumbnails."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from dexnet.data.dataset import TrainingDataset
+
+__all__ = ["dataset_card", "save_card_figure"]
+
+
+def dataset_card(dataset: TrainingDataset) -> str:
+    """A markdown summary of a dataset."""
+    labels = dataset.read("labels")
+    objects = dataset.read("object_ids")
+    poses = dataset.read("pose_ids")
+    metrics = dataset.read("metrics")
+    keys = dataset.metadata.get("objects", [])
+    n = len(labels)
+    lines = [
+        f"# Dataset {dataset.root}",
+        "",
+        f"- rows: {n} in {len(dataset.shards)} shards of {dataset.manifest['shard_rows']}",
+        f"- gripper: {dataset.metadata.get('gripper', '?')}, seed {dataset.metadata.get('seed')}",
+        f"- positive: {int(labels.sum())} ({labels.mean() if n else 0:.1%})",
+        f"- images: {len(np.unique(dataset.read('image_ids')))}, "
+        f"objects: {len(np.unique(objects))}",
+        f"- metric: mean {metrics.mean() if n else 0:.4g}, "
+        f"median {np.median(metrics) if n else 0:.4g}",
+        f"- checksum: {dataset.checksum()}",
+    ]
+    failures = dataset.metadata.get("failures", {})
+    if failures:
+        lines += ["", "## Objects that failed", ""] + [f"- `{k}`: {v}" for k, v in failures.items()]
+    lines += ["", "| object | pose | rows | positive |", "|---|---|---|---|"]
+    for o in np.unique(objects):
+        for p in np.unique(poses[objects == o]):
+            sel = (objects == o) & (poses == p)
+            name = keys[o] if o < len(keys) else str(o)
+            lines.append(f"| {name} | {p} | {int(sel.sum())} | {labels[sel].mean():.1%} |")
+    return "\n".join(lines) + "\n"
+
+
+def save_card_figure(
+    dataset: TrainingDataset, path: str | Path, samples: int = 32, seed: int = 0
+) -> Path:
+    """PNG: metric histogram by label, label balance per object, a grid of thumbnails."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    labels = dataset.read("labels")
+    metrics = dataset.read("metrics")
+    objects = dataset.read("object_ids")
+    rng = np.random.default_rng(seed)
+    pick = np.sort(rng.choice(len(labels), size=min(samples, len(labels)), replace=False))
+    images = dataset.read("depth_images", pick)[..., 0]
+    fig = plt.figure(figsize=(12, 8))
+    grid = fig.add_gridspec(3, 8)
+    ax = fig.add_subplot(grid[0, :4])
+    bins = np.linspace(metrics.min(), metrics.max() + 1e-12, 40)
+    for value, color in ((0, "tab:red"), (1, "tab:green")):
+        ax.hist(metrics[labels == value], bins=bins, alpha=0.7, color=color, label=f"label {value}")
+    ax.set(xlabel="robust metric", ylabel="rows", yscale="log")
+    ax.legend()
+    ax = fig.add_subplot(grid[0, 4:])
+    unique = np.unique(objects)
+    ax.bar(range(len(unique)), [labels[objects == o].mean() for o in unique], color="tab:blue")
+    ax.set(xlabel="object id", ylabel="positive fraction")
+    for k, index in enumerate(pick[:16]):
+        a = fig.add_subplot(grid[1 + k // 8, k % 8])
+        a.imshow(images[k], cmap="viridis")
+        a.set_title(
+            f"{'+' if labels[index] else '-'} {metrics[index]:.3g}",
+            fontsize=8,
+            color="tab:green" if labels[index] else "tab:red",
+        )
+        a.axis("off")
+    fig.suptitle(f"{len(labels)} rows, {labels.mean():.1%} positive")
+    fig.tight_layout()
+    path = Path(path)
+    fig.savefig(path, dpi=80)
+    plt.close(fig)
+    return path

@@ -1,0 +1,259 @@
+"""The generation stages: objects → database (``generate_database``) → dataset.
+
+Both stages split work by object and run it on an executor (inline, local processes, Ray).
+They resume: the database keeps every finished object (atomic per-object files), and the
+dataset stage keeps every finished object's rows (``units/``, atomic) and every complete shard,
+then packs rows in sorted object order, so an interrupted and resumed run (even after SIGKILL)
+writes exactly the bytes of an uninterrupted one. Objects that fail are listed, not fatal.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+import dexnet
+from dexnet.data.config import GenerationConfig, fingerprint
+from dexnet.data.database import ObjectDatabase, safe_name
+from dexnet.data.dataset import ShardWriter, TrainingDataset
+from dexnet.data.executors import TaskFailure, get_executor
+from dexnet.data.schema import schema_for
+from dexnet.errors import DatasetError
+
+__all__ = ["StageSummary", "generate_database", "generate_dataset"]
+
+Progress = Callable[[str, int, int], None]  # (object key, done, total)
+
+
+@dataclass
+class StageSummary:
+    """Outcome of a stage run.
+
+    Attributes
+    ----------
+    done : list of str
+        Objects computed in this run.
+    reused : list of str
+        Objects already up to date from an earlier run.
+    failures : dict of str to str
+        Object key → error message.
+    rows : int
+        Dataset rows written (dataset stage).
+    """
+
+    done: list[str] = field(default_factory=list)
+    reused: list[str] = field(default_factory=list)
+    failures: dict[str, str] = field(default_factory=dict)
+    rows: int = 0
+
+
+def _selected_keys(config: GenerationConfig) -> list[str]:
+    keys = config.database.keys or dexnet.objects.list_keys(config.database.source)
+    return keys[: config.database.limit] if config.database.limit else list(keys)
+
+
+def _database_task(item) -> str:
+    """Worker: compute (or complete) one object's record and store it; returns its status."""
+    from dexnet.data.stage_database import build_object_record
+
+    root, key, config_json = item
+    config = GenerationConfig.model_validate_json(config_json)
+    db = ObjectDatabase(root)
+    existing = db.read(key) if key in db else None
+    record = build_object_record(key, config, existing)
+    if existing is not None and _same_fingerprints(existing, record):
+        return "reused"
+    db.write(key, record)
+    return "done"
+
+
+def _same_fingerprints(a: dict, b: dict) -> bool:
+    if a["@attrs"].get("fingerprint") != b["@attrs"].get("fingerprint"):
+        return False
+    fa = {k: v["@attrs"].get("fingerprint") for k, v in a.get("grippers", {}).items()}
+    fb = {k: v["@attrs"].get("fingerprint") for k, v in b.get("grippers", {}).items()}
+    return fa == fb
+
+
+def generate_database(
+    root: str | Path,
+    config: GenerationConfig | None = None,
+    executor: str = "local",
+    workers: int | None = None,
+    address: str | None = None,
+    progress: Progress | None = None,
+) -> StageSummary:
+    """Objects → stable poses → grasps → robust metrics, one HDF5 record per object.
+
+    Parameters
+    ----------
+    root : str or Path
+        Database folder (created; existing objects are kept and completed).
+    config : GenerationConfig, optional
+    executor : {"local", "inline", "ray"}
+    workers : int, optional
+        Worker processes (default: all cores).
+    address : str, optional
+        Ray cluster address.
+    progress : callable, optional
+        Called as ``progress(key, done, total)`` after each object.
+
+    Returns
+    -------
+    StageSummary
+    """
+    config = config or GenerationConfig()
+    db = ObjectDatabase(root)
+    keys = _selected_keys(config)
+    db.write_info(
+        {"config": config.model_dump(mode="json"), "keys": keys, "dexnet": dexnet.__version__}
+    )
+    summary = StageSummary()
+    config_json = config.model_dump_json()
+    runner = get_executor(executor, workers, address)
+    try:
+        items = [(str(db.root), key, config_json) for key in keys]
+        for count, (item, result) in enumerate(runner.map(_database_task, items), start=1):
+            key = item[1]
+            if isinstance(result, TaskFailure):
+                summary.failures[key] = result.error
+            else:
+                (summary.reused if result == "reused" else summary.done).append(key)
+            if progress is not None:
+                progress(key, count, len(items))
+    finally:
+        runner.close()
+    return summary
+
+
+def _dataset_task(item) -> int:
+    """Worker: render one object's rows into ``units/<object>.npz``; returns the row count."""
+    from dexnet.data.stage_dataset import render_object_rows
+
+    db_root, out_root, key, object_id, config_json, fp = item
+    config = GenerationConfig.model_validate_json(config_json)
+    path = Path(out_root) / "units" / f"{safe_name(key)}.npz"
+    if path.is_file() and _unit_fingerprint(path) == fp:
+        return -1  # reused
+    record = ObjectDatabase(db_root).read(key)
+    if config.dataset.gripper not in record.get("grippers", {}):
+        raise DatasetError(f"{key}: the database has no {config.dataset.gripper} grasps")
+    rows = render_object_rows(record, object_id, config)
+    tmp = path.with_name(path.name + ".tmp.npz")
+    np.savez(tmp, __fingerprint__=np.array(fp), **rows)
+    os.replace(tmp, path)
+    return len(rows["labels"])
+
+
+def _unit_fingerprint(path: Path) -> str:
+    try:
+        with np.load(path) as data:
+            return str(data["__fingerprint__"])
+    except (OSError, ValueError, KeyError):
+        return ""
+
+
+def generate_dataset(
+    db_root: str | Path,
+    out_root: str | Path,
+    config: GenerationConfig | None = None,
+    executor: str = "local",
+    workers: int | None = None,
+    address: str | None = None,
+    progress: Progress | None = None,
+) -> StageSummary:
+    """Database → scenes → renders → thumbnails + labels, as a sharded training dataset.
+
+    Parameters
+    ----------
+    db_root : str or Path
+        Database from :func:`generate_database`.
+    out_root : str or Path
+        Dataset folder (created; an interrupted run resumes).
+    config, executor, workers, address, progress
+        As for :func:`generate_database`.
+
+    Returns
+    -------
+    StageSummary
+    """
+    config = config or GenerationConfig()
+    db = ObjectDatabase(db_root)
+    keys = [k for k in _selected_keys(config) if k in db]
+    if not keys:
+        raise DatasetError(f"{db.root}: none of the selected objects are in the database")
+    out = Path(out_root)
+    (out / "units").mkdir(parents=True, exist_ok=True)
+    for leftover in (out / "units").glob("*.tmp.npz"):
+        leftover.unlink()
+    fp = fingerprint(config) + "-" + str(config.seed)
+    summary = StageSummary()
+    finished = _finished_dataset(out, fp)
+    if finished is not None:
+        summary.reused, summary.rows = list(keys), len(finished)
+        return summary
+    runner = get_executor(executor, workers, address)
+    items = [
+        (str(db.root), str(out), key, i, config.model_dump_json(), fp) for i, key in enumerate(keys)
+    ]
+    try:
+        for count, (item, result) in enumerate(runner.map(_dataset_task, items), start=1):
+            key = item[2]
+            if isinstance(result, TaskFailure):
+                summary.failures[key] = result.error
+            else:
+                (summary.reused if result < 0 else summary.done).append(key)
+            if progress is not None:
+                progress(key, count, len(items))
+    finally:
+        runner.close()
+    summary.rows = _pack(out, keys, config, fp, summary.failures)
+    shutil.rmtree(out / "units", ignore_errors=True)
+    return summary
+
+
+def _finished_dataset(out: Path, fp: str) -> TrainingDataset | None:
+    """The complete dataset in ``out`` made with fingerprint ``fp``, if there is one."""
+    try:
+        dataset = TrainingDataset(out)
+    except DatasetError:
+        return None
+    if dataset.metadata.get("fingerprint") != fp:
+        raise DatasetError(f"{out}: holds a dataset made with another config; use another folder")
+    return dataset
+
+
+def _pack(out: Path, keys: list[str], config: GenerationConfig, fp: str, failures: dict) -> int:
+    """Pack the object units into shards in object order (skipping rows already packed)."""
+    kind = "suction" if config.dataset.gripper == "suction" else "parallel_jaw"
+    schema = schema_for(kind, config.dataset.thumbnail.size)
+    metadata = {
+        "fingerprint": fp,
+        "objects": keys,
+        "config": config.model_dump(mode="json"),
+        "seed": config.seed,
+        "gripper": config.dataset.gripper,
+        "kind": kind,
+        "dexnet": dexnet.__version__,
+        "failures": failures,
+    }
+    writer = ShardWriter(out, schema, config.dataset.shard_rows, metadata)
+    skip = writer.rows_written
+    for key in keys:
+        if key in failures:
+            continue
+        with np.load(out / "units" / f"{safe_name(key)}.npz") as unit:
+            rows = {name: unit[name] for name in schema}
+        n = len(rows["labels"])
+        if skip >= n:
+            skip -= n
+            continue
+        writer.append({name: value[skip:] for name, value in rows.items()})
+        skip = 0
+    writer.close()
+    return len(TrainingDataset(out))

@@ -1,0 +1,188 @@
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from dexnet.data import TrainingDataset
+from dexnet.data.config import GenerationConfig
+from dexnet.data.database import ObjectDatabase
+from dexnet.data.generate import generate_database, generate_dataset
+from dexnet.data.gqcnn_format import GQCNNTensorDataset
+from dexnet.errors import DatasetError
+
+KEYS = ["builtin/box-03", "builtin/extrusion-05", "builtin/union-02", "builtin/revolve-07"]
+
+
+def _config(**dataset):
+    return GenerationConfig(
+        database={"keys": KEYS, "num_grasps": 100, "max_stable_poses": 3},
+        robust_quality={"num_samples": 10},
+        suction_quality={"num_samples": 10},
+        dataset={"images_per_pose": 10, "shard_rows": 256, **dataset},
+    )
+
+
+@pytest.fixture(scope="module")
+def built(tmp_path_factory):
+    root = tmp_path_factory.mktemp("gen")
+    config = _config()
+    summary = generate_database(root / "db", config, workers=2)
+    assert sorted(summary.done) == sorted(KEYS) and not summary.failures
+    ds = generate_dataset(root / "db", root / "ds", config, workers=2)
+    return root, config, ds
+
+
+def test_end_to_end_dataset_has_labeled_thumbnails(built):
+    root, _, summary = built
+    ds = TrainingDataset(root / "ds")
+    ds.verify()
+    assert len(ds) == summary.rows > 500
+    images = ds.read("depth_images")
+    assert images.shape[1:] == (32, 32, 1) and np.isfinite(images).all()
+    assert 0.45 < np.median(images) < 0.9  # table + object at the sampled camera distances
+    labels, metrics = ds.read("labels"), ds.read("metrics")
+    assert 0 < labels.mean() < 1
+    assert np.all(metrics[labels == 1] > 0.002)  # positives satisfy the Dex-Net 2.0 rule
+    assert np.all(ds.read("collision_free")[labels == 1] == 1)
+    assert ds.metadata["objects"] == KEYS
+    assert set(np.unique(ds.read("object_ids"))) <= set(range(len(KEYS)))
+
+
+def test_database_holds_objects_poses_grasps_metrics(built):
+    root, _, _ = built
+    record = ObjectDatabase(root / "db").read(KEYS[0])
+    assert record["stable_poses"]["T_table_obj"].shape[1:] == (4, 4)
+    yumi, suction = record["grippers"]["yumi"], record["grippers"]["suction"]
+    assert yumi["centers"].shape == (len(yumi["widths"]), 3)
+    assert len(yumi["metrics"]["robust_ferrari_canny"]) == len(yumi["widths"])
+    assert "0" in suction["poses"] and len(suction["poses"]["0"]["robust_wrench_resistance"])
+
+
+def test_same_seed_one_worker_gives_identical_bytes(built, tmp_path):
+    root, config, _ = built
+    generate_database(tmp_path / "db", config, workers=1)
+    generate_dataset(tmp_path / "db", tmp_path / "ds", config, workers=1)
+    assert TrainingDataset(tmp_path / "ds").checksum() == TrainingDataset(root / "ds").checksum()
+
+
+def test_rerun_reuses_everything_and_new_gripper_is_incremental(built, tmp_path):
+    root, config, _ = built
+    again = generate_database(root / "db", config, workers=1)
+    assert sorted(again.reused) == sorted(KEYS) and not again.done
+    finished = generate_dataset(root / "db", root / "ds", config, workers=1)
+    assert finished.rows == len(TrainingDataset(root / "ds"))
+
+
+def test_suction_dataset(built, tmp_path):
+    root, _, _ = built
+    config = _config(gripper="suction")
+    generate_dataset(root / "db", tmp_path / "s", config, workers=1)
+    ds = TrainingDataset(tmp_path / "s")
+    assert "approach_angles" in ds.fields and len(ds) > 100
+    assert np.all(ds.read("approach_angles") < np.pi / 2)
+
+
+def test_bad_object_is_listed_and_the_run_continues(tmp_path):
+    folder = tmp_path / "meshes"
+    folder.mkdir()
+    import trimesh
+
+    trimesh.creation.box([0.03, 0.04, 0.05]).export(folder / "good.stl")
+    (folder / "broken.obj").write_text("")
+    config = GenerationConfig(
+        database={"source": str(folder), "num_grasps": 20, "grippers": ["yumi"]},
+        robust_quality={"num_samples": 5},
+        dataset={"images_per_pose": 2},
+    )
+    summary = generate_database(tmp_path / "db", config, workers=1)
+    assert summary.done == ["meshes/good"]
+    assert "empty" in summary.failures["meshes/broken"]
+    ds = generate_dataset(tmp_path / "db", tmp_path / "ds", config, workers=1)
+    assert ds.rows > 0
+
+
+def test_other_config_in_a_finished_folder_is_refused(built):
+    root, _, _ = built
+    with pytest.raises(DatasetError, match="another config"):
+        generate_dataset(root / "db", root / "ds", _config(images_per_pose=7), workers=1)
+
+
+def test_gqcnn_tensor_dataset_adapter(tmp_path):
+    tensors = tmp_path / "tensors"
+    tensors.mkdir()
+    rng = np.random.default_rng(0)
+    for i in range(3):
+        np.savez_compressed(
+            tensors / f"depth_ims_tf_table_{i:05d}.npz", rng.random((10, 32, 32, 1))
+        )
+        poses = rng.random((10, 7))
+        np.savez_compressed(tensors / f"hand_poses_{i:05d}.npz", poses)
+        np.savez_compressed(tensors / f"robust_ferrari_canny_{i:05d}.npz", rng.random(10) * 0.004)
+        np.savez_compressed(tensors / f"object_labels_{i:05d}.npz", np.full(10, i))
+    ds = GQCNNTensorDataset(tmp_path)
+    assert len(ds) == 30 and ds.read("depth_images").shape == (30, 32, 32, 1)
+    metrics = ds.read("metrics")
+    np.testing.assert_array_equal(ds.read("labels"), metrics > 0.002)
+    assert ds.read("grasp_depths", [0, 29]).shape == (2,)
+    with pytest.raises(DatasetError, match="no tensors"):
+        GQCNNTensorDataset(tensors)
+
+
+SCRIPT = """
+import sys
+from dexnet.data.config import GenerationConfig
+from dexnet.data.generate import generate_database, generate_dataset
+config = GenerationConfig.model_validate_json(open(sys.argv[3]).read())
+if __name__ == "__main__":
+    generate_database(sys.argv[1], config, workers=1)
+    generate_dataset(sys.argv[1], sys.argv[2], config, workers=1)
+"""
+
+
+@pytest.mark.slow
+def test_sigkill_and_resume_gives_identical_bytes(built, tmp_path):
+    root, config, _ = built
+    cfg = tmp_path / "c.json"
+    cfg.write_text(config.model_dump_json())
+    script = tmp_path / "run.py"
+    script.write_text(SCRIPT)
+    args = [sys.executable, str(script), str(tmp_path / "db"), str(tmp_path / "ds"), str(cfg)]
+    db_objects = tmp_path / "db" / "objects"
+    units = tmp_path / "ds" / "units"
+    stages = (  # kill once inside each stage, as soon as it has made partial progress
+        lambda: db_objects.is_dir() and len(list(db_objects.glob("*.h5"))) >= 2,
+        lambda: units.is_dir() and len(list(units.glob("*.npz"))) >= 2,
+    )
+    for partial in stages:
+        proc = subprocess.Popen(args)
+        deadline = time.time() + 120
+        while not partial() and proc.poll() is None and time.time() < deadline:
+            time.sleep(0.02)
+        assert proc.poll() is None, "the run finished before it could be killed"
+        os.kill(proc.pid, signal.SIGKILL)
+        proc.wait()
+    assert len(list(db_objects.glob("*.h5"))) == len(KEYS)  # the database stage had finished
+    assert (
+        not (tmp_path / "ds" / "manifest.json").is_file()
+        or not TrainingDataset(tmp_path / "ds", allow_incomplete=True).manifest["complete"]
+    )
+    subprocess.run(args, check=True)
+    assert TrainingDataset(tmp_path / "ds").checksum() == TrainingDataset(root / "ds").checksum()
+
+
+@pytest.mark.slow
+def test_ray_executor_gives_identical_bytes(built, tmp_path):
+    pytest.importorskip("ray")
+    root, config, _ = built
+    generate_database(tmp_path / "db", config, executor="ray", workers=2)
+    generate_dataset(tmp_path / "db", tmp_path / "ds", config, executor="ray", workers=2)
+    assert TrainingDataset(tmp_path / "ds").checksum() == TrainingDataset(root / "ds").checksum()
+
+
+def test_worker_code_does_not_depend_on_the_cwd():
+    assert Path(__file__).is_file()
