@@ -62,3 +62,17 @@ def test_models_are_frozen():
     with pytest.raises(Exception, match="frozen"):
         config.mass = 2.0  # type: ignore[misc]
     assert math.isclose(config.mass, 1.0)
+
+
+def test_shipped_generation_presets_load_and_share_one_database():
+    from pathlib import Path
+
+    from dexnet.data.config import GenerationConfig
+    from dexnet.data.stage_database import object_fingerprint
+
+    root = Path(__file__).resolve().parents[1] / "configs"
+    pj = load_config(root / "dexnet2.yaml", GenerationConfig)
+    suction = load_config(root / "dexnet3.yaml", GenerationConfig)
+    assert pj.dataset.gripper == "yumi" and suction.dataset.gripper == "suction"
+    assert suction.dataset.camera.radius_range == (0.5, 0.7)  # thesis 7.7.3
+    assert object_fingerprint(pj) == object_fingerprint(suction)

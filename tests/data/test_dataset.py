@@ -114,3 +114,25 @@ def test_schemas():
     pj, suction = schema_for("parallel_jaw"), schema_for("suction", 96)
     assert pj["depth_images"].shape == (32, 32, 1) and "grasp_angles" in pj
     assert suction["depth_images"].shape == (96, 96, 1) and "approach_angles" in suction
+
+
+def test_disk_full_keeps_complete_shards_and_resumes(tmp_path, monkeypatch):
+    import errno
+
+    real_save = np.save
+    calls = {"n": 0}
+
+    def failing_save(handle, array):
+        calls["n"] += 1
+        if calls["n"] == 6:  # the second shard's second field
+            raise OSError(errno.ENOSPC, "No space left on device")
+        return real_save(handle, array)
+
+    monkeypatch.setattr(np, "save", failing_save)
+    w = ShardWriter(tmp_path / "d", SCHEMA, 20, {"fingerprint": "a"})
+    with pytest.raises(DatasetError, match=r"No space left on device.*resumes from there"):
+        for s in range(0, 60, 10):
+            w.append(_rows(s, 10))
+    assert not list((tmp_path / "d" / "shards").glob("*.tmp"))  # nothing half-written left
+    monkeypatch.setattr(np, "save", real_save)
+    assert _write(tmp_path / "d", total=95, block=7).checksum() == _write(tmp_path / "e").checksum()
