@@ -135,7 +135,8 @@ def test_open_mesh_hole_test_is_undecidable():
     obj = make_object(open_box, "open", ObjectConfig(frame="none", repair=False))
     assert not obj.watertight
     seal = suction_seal(obj, CUP, _top(x=0.0, y=0.0, z=0.01))
-    assert not seal
+    assert not seal and "undecidable" in seal.reason
+    assert suction_seal(obj, CUP, _top(x=0.015, y=-0.015, z=0.01))  # away from the gap: fine
 
 
 def test_qp_residual_matches_cvxopt(rng):

@@ -33,7 +33,7 @@ SEAL_REASONS = {
     MISSES: "the approach line misses the object",
     OFF_SURFACE: "the contact ring leaves the object surface (edge or gap)",
     HOLE: "the surface has a hole inside the contact ring",
-    UNDECIDABLE: "hole test undecidable: a ray inside the ring misses an open mesh",
+    UNDECIDABLE: "hole test undecidable: the mesh is open (not watertight) under the cup",
     PERIMETER: "a perimeter spring stretches beyond the limit",
     CONE: "a cone spring stretches beyond the limit",
     FLEXION: "a flexion spring stretches beyond the limit",
@@ -190,8 +190,11 @@ def seal_batch(
     ]
     for code, failed in checks:  # later checks take precedence: the most basic failure wins
         reason[failed] = code
-    if not watertight:  # a miss inside the ring of an open mesh may be a hole or a gap
-        reason[(reason == HOLE)] = UNDECIDABLE
+    if not watertight:
+        # a ray that enters an open mesh through a gap and meets a back face, or a miss inside
+        # the ring: hole or not cannot be told from an open surface
+        backface = np.isfinite(distance) & ~facing
+        reason[(reason == HOLE) | (backface.any(axis=1) & (reason != SEALED))] = UNDECIDABLE
     stretch[~(hit[:, 0] & hit[:, m:].all(axis=1))] = np.inf  # no contact ring on the surface
     return SealBatch(
         sealed=reason == SEALED,
