@@ -113,17 +113,24 @@ def generate_database(
     db.write_info(
         {"config": config.model_dump(mode="json"), "keys": keys, "dexnet": dexnet.__version__}
     )
-    summary = StageSummary()
     config_json = config.model_dump_json()
-    runner = get_executor(executor, workers, address)
+    items = [(str(db.root), key, config_json) for key in keys]
+    return _run_tasks(_database_task, items, 1, (executor, workers, address), progress)
+
+
+def _run_tasks(func, items: list, key_at: int, executor: tuple, progress) -> StageSummary:
+    """Run ``func`` over per-object items; results "reused" or a negative count mean reused."""
+    summary = StageSummary()
+    runner = get_executor(*executor)
     try:
-        items = [(str(db.root), key, config_json) for key in keys]
-        for count, (item, result) in enumerate(runner.map(_database_task, items), start=1):
-            key = item[1]
+        for count, (item, result) in enumerate(runner.map(func, items), start=1):
+            key = item[key_at]
             if isinstance(result, TaskFailure):
                 summary.failures[key] = result.error
+            elif result == "reused" or (isinstance(result, int) and result < 0):
+                summary.reused.append(key)
             else:
-                (summary.reused if result == "reused" else summary.done).append(key)
+                summary.done.append(key)
             if progress is not None:
                 progress(key, count, len(items))
     finally:
@@ -192,26 +199,13 @@ def generate_dataset(
     for leftover in (out / "units").glob("*.tmp.npz"):
         leftover.unlink()
     fp = fingerprint(config) + "-" + str(config.seed)
-    summary = StageSummary()
     finished = _finished_dataset(out, fp)
     if finished is not None:
-        summary.reused, summary.rows = list(keys), len(finished)
-        return summary
-    runner = get_executor(executor, workers, address)
+        return StageSummary(reused=list(keys), rows=len(finished))
     items = [
         (str(db.root), str(out), key, i, config.model_dump_json(), fp) for i, key in enumerate(keys)
     ]
-    try:
-        for count, (item, result) in enumerate(runner.map(_dataset_task, items), start=1):
-            key = item[2]
-            if isinstance(result, TaskFailure):
-                summary.failures[key] = result.error
-            else:
-                (summary.reused if result < 0 else summary.done).append(key)
-            if progress is not None:
-                progress(key, count, len(items))
-    finally:
-        runner.close()
+    summary = _run_tasks(_dataset_task, items, 2, (executor, workers, address), progress)
     summary.rows = _pack(out, keys, config, fp, summary.failures)
     shutil.rmtree(out / "units", ignore_errors=True)
     return summary
