@@ -39,8 +39,9 @@ def build_object_record(key: str, config: GenerationConfig, existing: dict | Non
     dict
         Nested record for :func:`dexnet.data.database.write_record`.
     """
-    source = dexnet.objects.get_source(config.database.source)
-    obj = source.load(key, config.objects)
+    prefix = key.split("/", 1)[0]  # keys of registered sources load from their own source
+    spec = prefix if prefix in dexnet.objects.source_names() else config.database.source
+    obj = dexnet.objects.get_source(spec).load(key, config.objects)
     poses = dexnet.objects.stable_poses(obj, config.stable_poses)[
         : config.database.max_stable_poses
     ]

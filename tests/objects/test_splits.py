@@ -1,0 +1,11 @@
+from dexnet.objects.splits import heldout_keys, training_keys
+
+
+def test_splits_are_disjoint_and_cover_each_source():
+    for source in ("builtin", "pybullet"):
+        train, held = set(training_keys(source)), set(heldout_keys(source))
+        assert train and held and not train & held
+    assert all(k.startswith("builtin/revolve-") for k in heldout_keys("builtin"))
+    held_py = heldout_keys("pybullet")
+    assert "pybullet/random_urdfs/800" in held_py and "pybullet/duck" in held_py
+    assert "pybullet/random_urdfs/799" in training_keys("pybullet")
