@@ -186,3 +186,14 @@ def test_ray_executor_gives_identical_bytes(built, tmp_path):
 
 def test_worker_code_does_not_depend_on_the_cwd():
     assert Path(__file__).is_file()
+
+
+def test_parallel_writers_do_not_remove_each_others_files(tmp_path):
+    from dexnet.data.database import ObjectDatabase
+
+    db = ObjectDatabase(tmp_path)
+    pending = db.path("builtin/box-00").with_name("x.h5.tmp")
+    pending.write_bytes(b"being written by another worker")
+    ObjectDatabase(tmp_path)  # a worker opening the database must leave it alone
+    assert pending.is_file()
+    assert db.remove_leftovers() == 1 and not pending.exists()

@@ -117,10 +117,18 @@ class ObjectDatabase:
     """
 
     def __init__(self, root: str | Path):
-        self.root = Path(root)
+        self.root = Path(root).resolve()
         (self.root / "objects").mkdir(parents=True, exist_ok=True)
-        for leftover in (self.root / "objects").glob("*.tmp"):
-            leftover.unlink()  # a write interrupted by a kill; the object is recomputed
+
+    def remove_leftovers(self) -> int:
+        """Delete temporary files of writes interrupted by a kill (their objects are redone).
+
+        Call only when no writer is running (the stage driver does, before starting tasks).
+        """
+        leftovers = list((self.root / "objects").glob("*.tmp"))
+        for path in leftovers:
+            path.unlink(missing_ok=True)
+        return len(leftovers)
 
     def path(self, key: str) -> Path:
         """File of one object."""

@@ -109,6 +109,7 @@ def generate_database(
     """
     config = config or GenerationConfig()
     db = ObjectDatabase(root)
+    db.remove_leftovers()
     keys = _selected_keys(config)
     db.write_info(
         {"config": config.model_dump(mode="json"), "keys": keys, "dexnet": dexnet.__version__}
@@ -194,7 +195,7 @@ def generate_dataset(
     keys = [k for k in _selected_keys(config) if k in db]
     if not keys:
         raise DatasetError(f"{db.root}: none of the selected objects are in the database")
-    out = Path(out_root)
+    out = Path(out_root).resolve()  # workers (e.g. on Ray) may run in another directory
     (out / "units").mkdir(parents=True, exist_ok=True)
     for leftover in (out / "units").glob("*.tmp.npz"):
         leftover.unlink()
