@@ -5,6 +5,7 @@ seed: 0
 objects:
   rescale: min_extent
   rescale_to: 0.04
+  rescale_only_shrinks: true
 database:
   source: builtin
   grippers: [yumi, suction]

@@ -61,6 +61,11 @@ class ObjectConfig(_Model):
         "with the gripper width [4.2.2]; the default keeps the true size.",
     )
     rescale_to: float = Field(0.05, gt=0, description="Meters; YuMi opening width [4.2.2].")
+    rescale_only_shrinks: bool = Field(
+        False,
+        description='Apply the rescale rule only to objects larger than rescale_to ("fit '
+        'within the gripper width" [4.2.2]); smaller ones keep their size.',
+    )
     mass: float = Field(DEFAULT_MASS, gt=0, description="Kilograms; 1.0 as in [4.2.2, 7.7.3].")
     allow_open: bool = Field(
         True,

@@ -112,3 +112,12 @@ def test_mass_properties_of_a_box_are_exact():
         2.0 / 12 * np.array([e[1] ** 2 + e[2] ** 2, e[0] ** 2 + e[2] ** 2, e[0] ** 2 + e[1] ** 2])
     )
     np.testing.assert_allclose(np.diag(props.inertia), expected, rtol=1e-10)
+
+
+def test_rescale_only_shrinks_keeps_small_objects(asymmetric_mesh):
+    config = ObjectConfig(rescale="min_extent", rescale_to=0.01, rescale_only_shrinks=True)
+    shrunk = make_object(asymmetric_mesh, "m", config)
+    assert shrunk.extents.min() == pytest.approx(0.01, rel=1e-12)
+    kept = make_object(asymmetric_mesh, "m", config.model_copy(update={"rescale_to": 0.5}))
+    assert kept.scale == 1.0
+    np.testing.assert_allclose(kept.extents, make_object(asymmetric_mesh, "m").extents)

@@ -71,7 +71,11 @@ class DatasetConfig(_Model):
 class GenerationConfig(DexnetConfig):
     """A whole generation run: objects, metrics, database and dataset sections."""
 
-    objects: ObjectConfig = ObjectConfig(rescale="min_extent", rescale_to=0.04)
+    # fit the smallest dimension inside the YuMi opening, leaving 1 cm [4.2.2]; smaller
+    # objects (thin parts) keep their size instead of being blown up
+    objects: ObjectConfig = ObjectConfig(
+        rescale="min_extent", rescale_to=0.04, rescale_only_shrinks=True
+    )
     database: DatabaseConfig = DatabaseConfig()
     dataset: DatasetConfig = DatasetConfig()
 

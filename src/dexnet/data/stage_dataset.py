@@ -81,6 +81,7 @@ def render_object_rows(record: dict, object_id: int, config: GenerationConfig) -
 
 
 def _rows_for_image(depth, camera, T_camera_obj, grasps, config) -> dict | None:
+    from dexnet.geometry import transform_points
     from dexnet.render.image_grasps import (
         in_image,
         project_grasps,
@@ -93,7 +94,11 @@ def _rows_for_image(depth, camera, T_camera_obj, grasps, config) -> dict | None:
     margin = 0.5 * ds.thumbnail.crop_size
     index = np.arange(len(grasps["metric"]))
     if grasps["kind"] == "parallel_jaw":
-        keep = grasps["aligned"]
+        # both jaw tips must lie in front of the camera to project
+        half = 0.5 * grasps["widths"][:, None] * grasps["axes"]
+        tips = np.concatenate([grasps["centers"] - half, grasps["centers"] + half])
+        in_front = (transform_points(T_camera_obj, tips)[:, 2] > 0).reshape(2, -1).all(axis=0)
+        keep = grasps["aligned"] & in_front
         image = project_grasps(
             None,
             T_camera_obj,
@@ -106,9 +111,9 @@ def _rows_for_image(depth, camera, T_camera_obj, grasps, config) -> dict | None:
             image.centers, image.depths, depth, ds.occlusion_tolerance
         )
     else:
-        keep = np.ones(len(index), dtype=bool)
+        keep = transform_points(T_camera_obj, grasps["points"])[:, 2] > 0
         image = project_suction_grasps(
-            grasps["points"], grasps["approaches"], T_camera_obj, camera.intrinsics
+            grasps["points"][keep], grasps["approaches"][keep], T_camera_obj, camera.intrinsics
         )
         facing = image.approach_angles < 0.5 * np.pi  # approach points away from the camera
         visible = (

@@ -144,6 +144,8 @@ def make_object(
         com = mass_properties(work, config.mass, config.center_of_mass, name).center_of_mass
         work.apply_translation(-com)
         rescale = rescale_factor(work, config.rescale, config.rescale_to)
+        if config.rescale_only_shrinks:
+            rescale = min(rescale, 1.0)
         if rescale != 1.0:
             work.apply_scale(rescale)
             check_units(work, f"{name} (after rescale x{rescale:.4g})")
