@@ -16,6 +16,7 @@ from dexnet.commands.common import ConfigOption, console, friendly_errors
 from dexnet.commands.generate import dataset_app, generate_app
 from dexnet.commands.grasps import grasps_app
 from dexnet.commands.objects import objects_app
+from dexnet.commands.plan import plan_command, serve_command
 from dexnet.config import load_config
 from dexnet.render.commands import render_command
 
@@ -33,6 +34,8 @@ app.add_typer(generate_app, name="generate")
 app.add_typer(dataset_app, name="dataset")
 app.add_typer(config_app, name="config")
 app.command("render")(render_command)
+app.command("plan")(plan_command)
+app.command("serve")(serve_command)
 
 
 def _version_callback(value: bool) -> None:

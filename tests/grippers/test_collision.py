@@ -6,10 +6,10 @@ import numpy as np
 import pytest
 import trimesh
 
-from conftest import random_rigid
 from dexnet.grasps import ParallelJawGrasp, grasp_frames
 from dexnet.grippers import ParallelJawGripper
 from dexnet.grippers.collision import BOX_NAMES, GripperCollisionChecker
+from rigid_helpers import random_rigid
 
 # box object: 3 cm across x (the grasp axis), 10 cm along y, 3 cm tall (z), centered
 BOX_SIZE = (0.03, 0.10, 0.03)

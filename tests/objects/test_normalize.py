@@ -2,9 +2,9 @@ import numpy as np
 import pytest
 import trimesh
 
-from conftest import random_rigid
 from dexnet.config import ObjectConfig
 from dexnet.objects import make_object, principal_axes
+from rigid_helpers import random_rigid
 
 
 def _covariance(points):

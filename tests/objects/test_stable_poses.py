@@ -3,10 +3,10 @@ import pytest
 import trimesh
 from scipy.spatial import ConvexHull
 
-from conftest import random_rigid
 from dexnet.config import StablePoseConfig
 from dexnet.errors import InvalidMeshError
 from dexnet.objects import compute_stable_poses, make_object, stable_poses
+from rigid_helpers import random_rigid
 
 
 def _trimesh_reference(mesh, com):

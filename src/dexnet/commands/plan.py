@@ -1,0 +1,196 @@
+"""``dexnet plan`` (plan a grasp on a depth image) and ``dexnet serve`` (the HTTP service).
+
+Both are plain typer command functions; mount them with
+``app.command("plan")(plan_command)`` and ``app.command("serve")(serve_command)``.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import sys
+from pathlib import Path
+from typing import Annotated
+
+import numpy as np
+import typer
+from rich.table import Table
+
+from dexnet.commands.common import console, friendly_errors
+from dexnet.errors import CameraError, ConfigError, IntrinsicsError
+
+__all__ = ["plan_command", "serve_command"]
+
+ModelOption = Annotated[
+    list[Path] | None,
+    typer.Option("--model", "-m", help="GQ-CNN model directory (repeat: one per gripper)."),
+]
+
+
+def _camera_pose(path: Path) -> np.ndarray:
+    from dexnet.render.tf_files import read_tf
+
+    if path.suffix == ".tf":
+        return read_tf(path).matrix
+    try:
+        matrix = np.load(path) if path.suffix == ".npy" else np.loadtxt(path)
+    except (OSError, ValueError) as error:
+        raise CameraError(f"cannot read a 4x4 T_world_camera from {path}: {error}") from None
+    return np.asarray(matrix, dtype=np.float64)
+
+
+def _intrinsics(path, values, shape):
+    from dexnet.geometry import CameraIntrinsics
+    from dexnet.policy.inputs import intrinsics_from_values
+
+    if path is not None:
+        return CameraIntrinsics.load(path)
+    if any(v is None for v in values):
+        raise IntrinsicsError(
+            "camera intrinsics are required: pass --intrinsics cam.intr or "
+            "all of --fx --fy --cx --cy"
+        )
+    return intrinsics_from_values(*values, width=shape[1], height=shape[0])
+
+
+def _models(paths: list[Path] | None):
+    if not paths:
+        return []
+    try:
+        from dexnet.learn import load_model
+    except ImportError as error:
+        raise ConfigError(f"loading models needs dexnet.learn ({error})") from None
+    return [load_model(path) for path in paths]
+
+
+def _summary(action, png: Path | None) -> None:
+    q = "n/a" if action.q is None else f"{action.q:.3f}"
+    verdict = "[bold red]DECLINED[/] (q below the threshold)" if action.declined else "[green]ok[/]"
+    console.print(f"[bold]{action.policy}[/] → {action.gripper} grasp, q = {q}, {verdict}")
+    g = action.grasp_dict()
+    line = (
+        f"  center (u, v) = ({g['center_px'][0]:.1f}, {g['center_px'][1]:.1f}) px, "
+        f"angle = {math.degrees(g['angle']):.1f}°, depth = {g['depth']:.3f} m"
+    )
+    if g["type"] == "parallel_jaw":
+        line += f", width = {g['width']:.1f} px ({g['width_m']:.3f} m)"
+    else:
+        line += f", approach angle = {math.degrees(g['approach_angle']):.1f}°"
+    console.print(line, highlight=False)
+    position = ", ".join(f"{x:+.4f}" for x in action.pose[:3, 3])
+    console.print(f"  pose T_camera_grasp: position ({position}) m", highlight=False)
+    table = Table(title="top grasps")
+    for column in ("#", "q", "gripper", "u", "v", "angle °", "depth m"):
+        table.add_column(column, justify="right")
+    for rank, item in enumerate(action.top_k):
+        table.add_row(
+            str(rank),
+            "n/a" if item.q is None else f"{item.q:.3f}",
+            item.gripper,
+            f"{item.center_px[0]:.1f}",
+            f"{item.center_px[1]:.1f}",
+            f"{math.degrees(item.angle):.1f}",
+            f"{item.depth:.3f}",
+        )
+    console.print(table)
+    timing = ", ".join(f"{k} {v * 1000:.1f}" for k, v in action.timing.items())
+    console.print(f"  timing (ms): {timing}", highlight=False)
+    if png is not None:
+        console.print(f"wrote {png}")
+
+
+@friendly_errors
+def plan_command(
+    depth: Annotated[
+        Path, typer.Option(help="Depth image: .npy (float m or uint16 mm) or 16-bit PNG (mm).")
+    ],
+    intrinsics: Annotated[Path | None, typer.Option(help="Camera intrinsics (.intr JSON).")] = None,
+    segmask: Annotated[Path | None, typer.Option(help="Object mask (PNG/.npy, nonzero).")] = None,
+    camera_pose: Annotated[
+        Path | None, typer.Option(help="T_world_camera: .tf file or 4x4 .npy/text (table z=0).")
+    ] = None,
+    policy: Annotated[str, typer.Option(help="Policy name (see --list-policies).")] = "cem",
+    model: ModelOption = None,
+    quality: Annotated[
+        str | None, typer.Option(help="Heuristic quality for ranking/cem instead of a model.")
+    ] = None,
+    top_k: Annotated[int, typer.Option(help="Grasps to report.", min=1, max=100)] = 5,
+    threshold: Annotated[
+        float, typer.Option(help="Decline when the best q is below this.", min=0.0, max=1.0)
+    ] = 0.0,
+    seed: Annotated[int, typer.Option(help="Random seed (same seed, same plan).")] = 0,
+    depth_scale: Annotated[
+        float | None, typer.Option(help="Meters per unit of integer depth (uint16: 0.001).")
+    ] = None,
+    fx: Annotated[float | None, typer.Option(help="Focal length x, px (instead of .intr).")] = None,
+    fy: Annotated[float | None, typer.Option(help="Focal length y, px.")] = None,
+    cx: Annotated[float | None, typer.Option(help="Principal point u, px.")] = None,
+    cy: Annotated[float | None, typer.Option(help="Principal point v, px.")] = None,
+    as_json: Annotated[bool, typer.Option("--json", help="Print one JSON object.")] = False,
+    png: Annotated[Path | None, typer.Option(help="PNG with the grasps drawn.")] = Path("plan.png"),
+    list_policies: Annotated[
+        bool, typer.Option("--list-policies", help="List the policies and exit.")
+    ] = False,
+) -> None:
+    """Plan a grasp on a depth image and print it (and draw it to a PNG).
+
+    Example: dexnet plan --depth d.npy --intrinsics cam.intr --segmask m.png --policy igq
+    """
+    import dexnet.policy as P
+    from dexnet.policy.inputs import read_image
+
+    if list_policies:
+        for name, text in P.describe_policies().items():
+            need = " (needs --model or --quality)" if P.requires_model(name) else ""
+            console.print(f"{name:22s} {text}{need}", highlight=False)
+        return
+    image = read_image(depth)
+    mask = read_image(segmask) if segmask is not None else None
+    intr = _intrinsics(intrinsics, (fx, fy, cx, cy), np.shape(image))
+    pose = _camera_pose(camera_pose) if camera_pose is not None else None
+    observation = P.Observation.create(image, intr, mask, pose, depth_scale=depth_scale)
+    models = _models(model)
+    options = {"top_k": top_k, "confidence_threshold": threshold, "seed": seed}
+    if quality is not None:
+        options["quality"] = quality
+    chosen = P.canonical_name(policy)
+    argument = models if chosen == "composite" else (models[0] if models else None)
+    action = P.load(chosen, argument or None, **options).plan(observation)
+    if png is not None:
+        from dexnet.policy.figures import save_plan_figure
+
+        save_plan_figure(observation.depth, action, png, mask=observation.segmask)
+    if as_json:
+        out = action.to_dict()
+        out["png"] = None if png is None else str(png)
+        sys.stdout.write(json.dumps(out) + "\n")
+    else:
+        _summary(action, png)
+
+
+@friendly_errors
+def serve_command(
+    host: Annotated[str, typer.Option(help="Address to bind (loopback by default).")] = "127.0.0.1",
+    port: Annotated[int, typer.Option(help="TCP port.", min=0, max=65535)] = 8000,
+    model: Annotated[
+        list[str] | None,
+        typer.Option("--model", "-m", help="Model to load, PATH or NAME=PATH (repeatable)."),
+    ] = None,
+    default_policy: Annotated[str | None, typer.Option(help="Policy when none is asked.")] = None,
+    max_upload_mb: Annotated[float, typer.Option(help="Largest request body, MiB.", min=0.01)] = 32,
+) -> None:
+    """Serve grasp planning over HTTP: POST /plan, GET /health, and a web page at /.
+
+    Example: dexnet serve --model gqcnn=models/gqcnn-2.0 --port 8000
+    """
+    from dexnet.serve import ServeConfig, create_app, run
+
+    named = {}
+    for item in model or []:
+        name, _, path = item.partition("=") if "=" in item else (Path(item).name, "", item)
+        named[name] = path
+    loaded = dict(zip(named, _models([Path(p) for p in named.values()]), strict=True))
+    config = ServeConfig(max_upload_bytes=int(max_upload_mb * 2**20), default_policy=default_policy)
+    app = create_app(loaded, config)
+    console.print(f"dexnet serve on http://{host}:{port}/  models: {', '.join(loaded) or 'none'}")
+    run(app, host=host, port=port)

@@ -1,0 +1,69 @@
+"""Composite policy: plan with each gripper's policy, execute the best q [8.3, 8.3.4].
+
+``π(y) = argmax(max_{u_s} Q_s(y, u_s), max_{u_p} Q_p(y, u_p))``: each member policy (CEM
+per gripper in Dex-Net 4.0) plans independently and the actions are merged by q. With the
+heuristic members (IGQ and planarity-centroid, whose q both decay with the distance to the
+mask centroid) this is the "Heuristic (Composite)" baseline of 8.4.4: the grasp closer to
+the centroid wins.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import replace
+
+from dexnet.errors import ConfigError
+from dexnet.policy.base import Policy, ScoredCandidates
+from dexnet.policy.config import PolicyConfig
+
+__all__ = ["CompositePolicy"]
+
+
+class CompositePolicy(Policy):
+    """Best action over several policies (usually one per gripper).
+
+    Parameters
+    ----------
+    policies : sequence of Policy
+        Scored policies (q not None); each plans with its own settings and the generator
+        passed to :meth:`plan`, in order.
+    config : PolicyConfig, optional
+        Top-k and threshold of the merged result.
+    """
+
+    name = "composite"
+
+    def __init__(self, policies: Sequence[Policy], config: PolicyConfig | None = None) -> None:
+        super().__init__(config)
+        self.policies = tuple(policies)
+        if not self.policies or not all(isinstance(p, Policy) for p in self.policies):
+            raise ConfigError("a composite policy needs at least one member Policy")
+        names: dict[str, str] = {}
+        for member in self.policies:
+            names.update(member.gripper_names)
+        self._gripper_names = names
+
+    @property
+    def gripper_names(self) -> dict[str, str]:
+        """Union of the members' gripper names."""
+        return self._gripper_names
+
+    def evaluate(self, observation, rng, timing) -> list[ScoredCandidates]:
+        """Every member's scored candidates (stage times prefixed with the member name)."""
+        out = []
+        for member in self.policies:
+            member_timing: dict[str, float] = {}
+            out += member.evaluate(observation, rng, member_timing)
+            for stage, seconds in member_timing.items():
+                timing[f"{member.name}.{stage}"] = seconds
+        if any(s.q is None for s in out):
+            raise ConfigError("composite members must score their candidates (not 'random')")
+        return out
+
+    def _actions(self, observation, scored, rng) -> list:
+        """Members' actions keep their own policy name (who planned it)."""
+        actions = super()._actions(observation, scored, rng)
+        owner = next(
+            (p.name for p in self.policies if scored.candidates.kind in p.gripper_names), self.name
+        )
+        return [replace(a, policy=owner) for a in actions] if actions else actions

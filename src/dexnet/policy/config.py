@@ -1,0 +1,198 @@
+"""Typed configuration of the grasp samplers and planning policies (thesis defaults).
+
+Every model is frozen and rejects unknown keys. Defaults are the thesis values [Alg. 1,
+Alg. 2, 4.3, 7.4.2, 8.3.4] and, where the thesis is silent, the original gqcnn configs
+("orig"). Lengths are meters, angles radians, image quantities pixels of the full image.
+"""
+
+from __future__ import annotations
+
+import math
+
+from pydantic import BaseModel, ConfigDict, Field, model_validator
+
+__all__ = [
+    "AntipodalSamplerConfig",
+    "CEMConfig",
+    "FullyConvolutionalConfig",
+    "HeuristicConfig",
+    "PolicyConfig",
+    "SuctionSamplerConfig",
+]
+
+
+class _Model(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class AntipodalSamplerConfig(_Model):
+    """Antipodal pairs from depth edges and gradient normals [Alg. 1, orig].
+
+    Friction ramp: pairs are drawn ``samples_per_friction`` at a time from the edge pairs
+    within the gripper's reach and kept when antipodal for the current μ; μ starts at
+    ``min_friction_coef`` and grows by ``friction_coef_step`` up to 1 until
+    ``num_grasps`` grasps (pairs × depths) are found.
+    """
+
+    num_grasps: int = Field(1000, ge=1, description="Grasps M wanted (pairs × depths) [Alg. 1].")
+    gradient_threshold: float = Field(
+        0.0025,
+        gt=0,
+        description="Edge if |∇y| > g, meters per downsampled pixel [Alg. 1]. Algorithm 1 "
+        "writes |∇y|² > g; the original code thresholds the magnitude, and only that finds "
+        "object edges with g = 0.0025 (see dexnet.policy.sampling).",
+    )
+    min_friction_coef: float = Field(0.4, gt=0, description="First μ of the ramp [Alg. 1].")
+    friction_coef_step: float = Field(0.2, ge=0, description="μ increment δμ [Alg. 1].")
+    max_friction_coef: float = Field(1.0, gt=0, description="Last μ of the ramp [Alg. 1].")
+    samples_per_friction: int = Field(
+        1000, ge=1, description="Pairs drawn per friction coefficient N [Alg. 1]."
+    )
+    gaussian_sigma: float = Field(
+        1.0, ge=0, description="Gaussian smoothing before gradients, pixels (orig)."
+    )
+    downsample: int = Field(
+        2, ge=1, le=8, description="Edge detection on an image downsampled by this (orig 2-4)."
+    )
+    min_depth_offset: float = Field(
+        0.005, ge=0, description="First grasp depth below the center surface, m (orig)."
+    )
+    max_depth_offset: float = Field(
+        0.05, ge=0, description="Last grasp depth below the center surface, m (orig)."
+    )
+    depth_step: float = Field(0.01, gt=0, description="Depth discretization δh, m [Alg. 1].")
+    finger_clearance: float = Field(
+        0.0,
+        ge=0,
+        description="Grasp depth must stay this far above the surface under both open jaw "
+        "tips (the table or a neighbour), m. Plays the role of Alg. 1's h > 0 when no camera "
+        "pose is given.",
+    )
+    center_window: int = Field(
+        1, ge=0, description="Half size of the window whose minimum is the center depth (orig)."
+    )
+    min_dist_from_boundary: int = Field(
+        16, ge=0, description="Grasp centers at least this far from the image border, px."
+    )
+
+    @model_validator(mode="after")
+    def _check(self) -> AntipodalSamplerConfig:
+        if self.max_depth_offset < self.min_depth_offset:
+            raise ValueError(
+                f"max_depth_offset ({self.max_depth_offset}) < min_depth_offset "
+                f"({self.min_depth_offset})"
+            )
+        if self.max_friction_coef < self.min_friction_coef:
+            raise ValueError(
+                f"max_friction_coef ({self.max_friction_coef}) < min_friction_coef "
+                f"({self.min_friction_coef})"
+            )
+        return self
+
+    @property
+    def depth_offsets(self) -> list[float]:
+        """Offsets below the center surface, ``min, min + step, ...`` up to ``max``, m."""
+        span = (self.max_depth_offset - self.min_depth_offset) / self.depth_step
+        count = math.floor(span + 1e-9) + 1
+        return [self.min_depth_offset + i * self.depth_step for i in range(count)]
+
+
+class SuctionSamplerConfig(_Model):
+    """Suction points on the (masked) surface, approach = inward point-cloud normal (orig)."""
+
+    num_grasps: int = Field(1000, ge=1, description="Candidates wanted.")
+    gaussian_sigma: float = Field(
+        1.0, ge=0, description="Smoothing of the depth image before normals, pixels (orig)."
+    )
+    normal_window: int = Field(
+        2, ge=1, description="Normals from the points this many pixels left/right/up/down."
+    )
+    max_approach_angle: float = Field(
+        math.radians(45.0),
+        gt=0,
+        le=math.pi / 2,
+        description="Largest angle between approach and optical axis, rad.",
+    )
+    min_dist_from_boundary: int = Field(
+        16, ge=0, description="Centers at least this far from the image border, px."
+    )
+
+
+class HeuristicConfig(_Model):
+    """Baseline heuristics [4.4.3, 5.3.5, 8.4.4]."""
+
+    centroid_length_scale: float = Field(
+        0.02,
+        gt=0,
+        description="q = exp(-d / scale) for a distance d (m) to the mask centroid: the "
+        "thesis ranks by inverse distance; the exponential keeps that order and q in (0, 1].",
+    )
+    igq_depth_offset: float = Field(
+        0.01,
+        ge=0,
+        description="IGQ sets the depth at a fixed offset below the center pixel [4.4.3]; "
+        "the thesis gives no value.",
+    )
+    planarity_radius: float = Field(
+        0.01, gt=0, description="Sphere radius of the planarity fit, m [8.4.4]."
+    )
+    planarity_mse: float = Field(
+        1e-6, gt=0, description="Planar if the plane-fit MSE (m²) is below this [8.4.4]."
+    )
+    planarity_top_fraction: float = Field(
+        0.05, gt=0, le=1, description="...or in the best fraction of candidates [8.4.4]."
+    )
+    force_closure_friction_coef: float = Field(
+        0.8, gt=0, description="μ of the image force closure baseline [5.3.5]."
+    )
+
+
+class PolicyConfig(_Model):
+    """Options shared by every policy."""
+
+    top_k: int = Field(5, ge=1, le=100, description="Actions returned (best first).")
+    confidence_threshold: float = Field(
+        0.0, ge=0, le=1, description="Decline to grasp when the best q is below this."
+    )
+    seed: int = Field(0, description="Seed of the generator used when plan() gets none.")
+    min_distance_px: float = Field(
+        5.0,
+        ge=0,
+        description="Top-k actions keep centers at least this far apart unless their axes "
+        "differ by more than 15°, px.",
+    )
+
+
+class CEMConfig(_Model):
+    """Cross-entropy method with a Gaussian mixture [Alg. 2]."""
+
+    num_iterations: int = Field(3, ge=1, description="CEM rounds m [Alg. 2].")
+    num_initial: int = Field(100, ge=1, description="Initial antipodal grasps n [Alg. 2].")
+    num_resampled: int = Field(50, ge=1, description="Grasps c resampled per round [Alg. 2].")
+    num_components: int = Field(3, ge=1, description="GMM components k [Alg. 2].")
+    elite_fraction: float = Field(0.25, gt=0, le=1, description="Elite percentage γ [Alg. 2].")
+    friction_coef: float = Field(
+        0.8, gt=0, description="μ of the initial antipodal set, no ramp [Alg. 2]."
+    )
+    covariance_regularization: float = Field(
+        0.01, gt=0, description="Added to GMM covariances (standardized units), orig 0.01."
+    )
+    oversample: int = Field(
+        4, ge=1, description="Draw this many times c from the GMM; keep the first c valid."
+    )
+
+
+class FullyConvolutionalConfig(_Model):
+    """Dense scoring of every pixel, angle and depth bin (FC-GQ-CNN)."""
+
+    num_depth_bins: int = Field(8, ge=1, description="Grasp depths scored per pixel.")
+    num_angle_bins: int = Field(
+        16, ge=1, description="Angle bins of the heuristic map (a model sets its own)."
+    )
+    stride: int = Field(4, ge=1, description="Output stride of the heuristic map, px.")
+    min_depth_offset: float = Field(
+        0.005,
+        ge=0,
+        description="Depth bins run from the mask's nearest depth + this to its farthest "
+        "depth, m (orig offset); bins deeper than the jaw-tip surface are dropped per pixel.",
+    )

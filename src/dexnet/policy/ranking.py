@@ -1,0 +1,122 @@
+"""Sampling policies: uniform random and ranking (sample candidates, score, take the best).
+
+Both draw candidates with the gripper's sampler (:mod:`dexnet.policy.sampling`): antipodal
+edge pairs for a parallel-jaw gripper [Alg. 1], masked surface points for suction. The
+ranking policy is the Dex-Net 2.0 planner ``argmax_{u ∈ C(y)} Q(u, y)`` [4.3]; with a
+heuristic quality it is also the IGQ, image force closure and planarity-centroid baselines.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from dexnet.errors import ConfigError
+from dexnet.grippers import ParallelJawGripper, SuctionGripper
+from dexnet.policy.base import Policy, ScoredCandidates
+from dexnet.policy.candidates import PARALLEL_JAW, SUCTION
+from dexnet.policy.config import AntipodalSamplerConfig, PolicyConfig, SuctionSamplerConfig
+from dexnet.policy.observation import Observation
+from dexnet.policy.quality import GraspQualityFunction
+from dexnet.policy.sampling import antipodal_candidates, suction_candidates
+
+__all__ = ["RandomPolicy", "RankingPolicy", "SamplingPolicy"]
+
+
+class SamplingPolicy(Policy):
+    """A policy that draws candidates for one gripper kind.
+
+    Parameters
+    ----------
+    kind : {"parallel_jaw", "suction"}
+    gripper : ParallelJawGripper or SuctionGripper, optional
+        Default: the YuMi jaws (opening 0.05 m) or the Dex-Net 3.0 cup.
+    sampler : AntipodalSamplerConfig or SuctionSamplerConfig, optional
+        Default: thesis values.
+    config : PolicyConfig, optional
+    """
+
+    def __init__(self, kind: str, gripper=None, sampler=None, config: PolicyConfig | None = None):
+        super().__init__(config)
+        if kind not in (PARALLEL_JAW, SUCTION):
+            raise ConfigError(f"gripper kind must be 'parallel_jaw' or 'suction', got {kind!r}")
+        self.kind = kind
+        if kind == PARALLEL_JAW:
+            self.gripper = gripper or ParallelJawGripper.yumi()
+            self.sampler = sampler or AntipodalSamplerConfig()
+            expected = (ParallelJawGripper, AntipodalSamplerConfig)
+        else:
+            self.gripper = gripper or SuctionGripper()
+            self.sampler = sampler or SuctionSamplerConfig()
+            expected = (SuctionGripper, SuctionSamplerConfig)
+        if not isinstance(self.gripper, expected[0]) or not isinstance(self.sampler, expected[1]):
+            raise ConfigError(
+                f"a {kind} policy needs a {expected[0].__name__} and a {expected[1].__name__}, "
+                f"got {type(self.gripper).__name__} and {type(self.sampler).__name__}"
+            )
+
+    @property
+    def gripper_names(self) -> dict[str, str]:
+        """``{kind: gripper.name}``."""
+        return {self.kind: self.gripper.name}
+
+    def sample(self, observation: Observation, rng: np.random.Generator, **options):
+        """Candidates from the gripper's sampler (options go to the sampler function)."""
+        if self.kind == PARALLEL_JAW:
+            return antipodal_candidates(
+                observation, self.gripper.max_width, self.sampler, rng, **options
+            )
+        return suction_candidates(observation, self.sampler, rng, **options)
+
+
+class RandomPolicy(SamplingPolicy):
+    """Uniform random choice among the sampled candidates (q is None) [4.4.3 "Random"]."""
+
+    name = "random"
+
+    def evaluate(self, observation, rng, timing) -> list[ScoredCandidates]:
+        """Sampled candidates, unscored."""
+        start = time.perf_counter()
+        candidates = self.sample(observation, rng)
+        timing["sample"] = time.perf_counter() - start
+        return [ScoredCandidates(candidates, None)]
+
+
+class RankingPolicy(SamplingPolicy):
+    """Sample candidates, score all with a quality function, return the best.
+
+    Parameters
+    ----------
+    quality : GraspQualityFunction
+        Decides the gripper kind (``quality.gripper``).
+    gripper, sampler, config
+        As for :class:`SamplingPolicy`.
+    """
+
+    name = "ranking"
+
+    def __init__(
+        self,
+        quality: GraspQualityFunction,
+        gripper=None,
+        sampler=None,
+        config: PolicyConfig | None = None,
+    ):
+        if not isinstance(quality, GraspQualityFunction):
+            raise ConfigError(
+                f"quality must implement score(observation, candidates) and name "
+                f"its gripper; got {type(quality).__name__}"
+            )
+        super().__init__(quality.gripper, gripper, sampler, config)
+        self.quality = quality
+
+    def evaluate(self, observation, rng, timing) -> list[ScoredCandidates]:
+        """Sampled candidates with their q."""
+        start = time.perf_counter()
+        candidates = self.sample(observation, rng)
+        timing["sample"] = time.perf_counter() - start
+        start = time.perf_counter()
+        q = self.quality.score(observation, candidates)
+        timing["score"] = time.perf_counter() - start
+        return [ScoredCandidates(candidates, q)]

@@ -1,0 +1,352 @@
+"""Grasp candidates from depth images: antipodal edge pairs [Alg. 1] and suction points.
+
+Antipodal pairs (Algorithm 1 with the refinements of the original gqcnn sampler):
+
+1. smooth the depth image (Gaussian, σ px), downsample it (area average), and mark edges
+   where the gradient magnitude exceeds ``g`` meters per downsampled pixel. Algorithm 1
+   writes ``G_x² + G_y² > g``; the original code thresholds the magnitude, and with
+   g = 0.0025 only the magnitude (2.5 mm per pixel) finds object edges, so we follow it;
+2. the outward normal of an edge pixel is its gradient direction (towards larger depth);
+3. pairs of edge pixels within the gripper's reach are enumerated with a k-d tree, and
+   pairs whose normals cannot both lie in friction cones of the largest μ are dropped:
+   these steps only save draws (Algorithm 1 would reject such pairs anyway);
+4. friction ramp: ``N`` pairs are drawn uniformly per μ and kept when both contacts lie
+   in their cones (the original test: the angle between each normal and the line to the
+   other contact is below atan μ); μ grows by δμ until ``M`` grasps are found;
+5. each pair gives grasps at depths ``z₀ + offset`` for offsets from ``min_depth_offset``
+   to ``max_depth_offset`` in steps of δh, where ``z₀`` is the nearest depth in a small
+   window at the center (orig). A depth is kept while the jaw center stays above the
+   surface under both open jaw tips (no finger would hit the table or a neighbour) and,
+   with a camera pose, above the table (Algorithm 1's ``h > 0``).
+
+Suction points: pixels of the mask drawn uniformly, approach = the inward normal of the
+point cloud of the smoothed image (cross product of central differences), kept when it is
+within ``max_approach_angle`` of the optical axis.
+
+Pixels are ``(u, v)`` = (column, row); depths camera-frame z in meters (DESIGN.md §3).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numpy.typing import NDArray
+
+from dexnet.policy.candidates import ParallelJawCandidates, SuctionCandidates, opening_pixels
+from dexnet.policy.config import AntipodalSamplerConfig, SuctionSamplerConfig
+from dexnet.policy.observation import Observation
+from dexnet.render.image_grasps import ImageGraspBatch, ImageSuctionGraspBatch
+
+__all__ = [
+    "antipodal_candidates",
+    "center_depths",
+    "depth_edges",
+    "depth_limits",
+    "suction_at",
+    "suction_candidates",
+    "suction_region",
+    "surface_normals",
+]
+
+#: At most this many edge pixels enter the pair search (a uniform subset beyond): bounds
+#: the k-d tree pairs in large cluttered scenes without changing the pair distribution.
+MAX_EDGE_PIXELS = 6000
+#: Half size (m) of the patch under a jaw tip (a finger 1 cm thick, outside the opening)
+#: whose nearest depth limits the grasp depth.
+TIP_HALF_SIZE = 0.005
+
+
+def _smooth(depth: NDArray[np.float32], sigma: float) -> NDArray[np.float32]:
+    if sigma <= 0:
+        return depth
+    import cv2
+
+    return cv2.GaussianBlur(depth, (0, 0), sigma, borderType=cv2.BORDER_REPLICATE)
+
+
+def _min_filter(depth: NDArray[np.float32], half: int) -> NDArray[np.float32]:
+    if half <= 0:
+        return depth
+    import cv2
+
+    kernel = np.ones((2 * half + 1, 2 * half + 1), np.uint8)
+    return cv2.erode(depth, kernel, borderType=cv2.BORDER_REPLICATE)
+
+
+def depth_edges(
+    observation: Observation, config: AntipodalSamplerConfig
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Edge pixels and their outward image-plane normals (steps 1-2 of the module doc).
+
+    Returns
+    -------
+    pixels : (E, 2) float64
+        Full-resolution ``(u, v)`` of the downsampled edge pixels' centers, inside the
+        segmask if there is one.
+    normals : (E, 2) float64
+        Unit gradient directions (towards larger depth).
+    """
+    import cv2
+
+    depth = _smooth(observation.depth, config.gaussian_sigma)
+    s = config.downsample
+    height, width = depth.shape
+    if s > 1:
+        depth = cv2.resize(
+            depth, (max(1, width // s), max(1, height // s)), interpolation=cv2.INTER_AREA
+        )
+    if min(depth.shape) < 2:
+        return np.zeros((0, 2)), np.zeros((0, 2))
+    grad_v, grad_u = np.gradient(depth.astype(np.float64))
+    magnitude = np.hypot(grad_u, grad_v)
+    rows, cols = np.nonzero(magnitude > config.gradient_threshold)
+    pixels = np.stack([cols * s + 0.5 * (s - 1), rows * s + 0.5 * (s - 1)], axis=-1).astype(float)
+    normals = np.stack([grad_u[rows, cols], grad_v[rows, cols]], axis=-1)
+    normals /= magnitude[rows, cols, None]
+    keep = observation.in_mask(pixels)
+    return pixels[keep], normals[keep]
+
+
+def _friction_levels(config: AntipodalSamplerConfig, friction_coef: float | None) -> list[float]:
+    if friction_coef is not None:
+        return [friction_coef]
+    if config.friction_coef_step == 0:
+        return [config.min_friction_coef]
+    span = (config.max_friction_coef - config.min_friction_coef) / config.friction_coef_step
+    count = math.floor(span + 1e-9) + 1
+    return [config.min_friction_coef + i * config.friction_coef_step for i in range(count)]
+
+
+def _empty_pj(opening: float) -> ParallelJawCandidates:
+    empty = np.zeros(0)
+    return ParallelJawCandidates(
+        ImageGraspBatch(np.zeros((0, 2)), empty, empty, empty),
+        opening,
+        np.zeros((0, 2, 2)),
+        np.zeros((0, 2, 2)),
+    )
+
+
+def antipodal_candidates(
+    observation: Observation,
+    opening: float,
+    config: AntipodalSamplerConfig,
+    rng: np.random.Generator,
+    *,
+    num_grasps: int | None = None,
+    friction_coef: float | None = None,
+    depth_offsets: list[float] | None = None,
+) -> ParallelJawCandidates:
+    """Antipodal parallel-jaw candidates of a depth image (see the module docstring).
+
+    Parameters
+    ----------
+    observation : Observation
+    opening : float
+        Gripper opening (max width), meters: the widest contact pair and the jaw tips.
+    config : AntipodalSamplerConfig
+    rng : numpy.random.Generator
+    num_grasps : int, optional
+        Overrides ``config.num_grasps``.
+    friction_coef : float, optional
+        One fixed μ instead of the ramp (CEM's initial set [Alg. 2]).
+    depth_offsets : list of float, optional
+        Overrides the offsets below the center surface, meters.
+
+    Returns
+    -------
+    ParallelJawCandidates
+        In random order, pair-major (the depths of a pair are consecutive); may be empty.
+    """
+    wanted = config.num_grasps if num_grasps is None else num_grasps
+    offsets = np.asarray(config.depth_offsets if depth_offsets is None else depth_offsets)
+    intr = observation.intrinsics
+    pixels, normals = depth_edges(observation, config)
+    if len(pixels) > MAX_EDGE_PIXELS:
+        pick = np.sort(rng.choice(len(pixels), MAX_EDGE_PIXELS, replace=False))
+        pixels, normals = pixels[pick], normals[pick]
+    if len(pixels) < 2:
+        return _empty_pj(opening)
+    from scipy.spatial import cKDTree
+
+    focal = max(intr.fx, intr.fy)
+    nearest = float(observation.depth[observation.object_mask].min())
+    levels = _friction_levels(config, friction_coef)
+    pairs = cKDTree(pixels).query_pairs(opening * focal / nearest, output_type="ndarray")
+    if len(pairs):
+        widest = math.atan(max(levels))
+        n1, n2 = normals[pairs[:, 0]], normals[pairs[:, 1]]
+        pairs = pairs[np.sum(n1 * n2, axis=-1) < -math.cos(min(2 * widest, math.pi))]
+    if len(pairs) == 0:
+        return _empty_pj(opening)
+    p1, p2 = pixels[pairs[:, 0]], pixels[pairs[:, 1]]
+    n1, n2 = normals[pairs[:, 0]], normals[pairs[:, 1]]
+    line = p1 - p2
+    line /= np.linalg.norm(line, axis=-1, keepdims=True)
+    cos_beta = np.minimum(np.sum(n1 * line, axis=-1), np.sum(n2 * -line, axis=-1))
+    centers = 0.5 * (p1 + p2)
+    z0 = center_depths(observation, config, centers)
+    ends = intr.deproject(np.stack([p1, p2], axis=1), z0[:, None])
+    height, width = observation.shape
+    margin = config.min_dist_from_boundary
+    feasible = np.linalg.norm(ends[:, 0] - ends[:, 1], axis=-1) <= opening
+    feasible &= observation.in_mask(centers)
+    feasible &= (centers[:, 0] >= margin) & (centers[:, 0] <= width - 1 - margin)
+    feasible &= (centers[:, 1] >= margin) & (centers[:, 1] <= height - 1 - margin)
+    pair_data = (p1, p2, n1, n2, centers, z0)
+    feasible = np.flatnonzero(feasible)  # draws only among pairs that pass the fixed tests
+    if len(feasible) == 0:
+        return _empty_pj(opening)
+    chosen = []
+    found = 0
+    accepted = np.zeros(len(pairs), bool)
+    for mu in levels:
+        pool = feasible[~accepted[feasible]]
+        draws = rng.choice(pool, size=min(len(pool), config.samples_per_friction), replace=False)
+        ok = draws[cos_beta[draws] > math.cos(math.atan(mu))]
+        accepted[ok] = True
+        if len(ok):
+            batch = _with_depths(observation, opening, config, offsets, [x[ok] for x in pair_data])
+            chosen.append(batch)
+            found += len(batch)
+        if found >= wanted:
+            break
+    if not chosen:
+        return _empty_pj(opening)
+    merged = ParallelJawCandidates.concatenate(chosen)
+    return merged.subset(np.arange(min(wanted, len(merged))))
+
+
+def center_depths(
+    observation: Observation, config: AntipodalSamplerConfig, centers: NDArray
+) -> NDArray[np.float64]:
+    """(N,) nearest depth (m) in the ``center_window`` around (N, 2) centers ``(u, v)``."""
+    near = _min_filter(observation.depth, config.center_window)
+    return observation.pixel_values(near, centers).astype(np.float64)
+
+
+def depth_limits(
+    observation: Observation,
+    opening: float,
+    config: AntipodalSamplerConfig,
+    centers: NDArray,
+    angles: NDArray,
+    z0: NDArray,
+) -> NDArray[np.float64]:
+    """(N,) deepest allowed grasp depth (m): above the surface under both open jaw tips.
+
+    The tips are the patches ``[opening/2, opening/2 + 2 TIP_HALF_SIZE]`` from the center
+    along the axis on both sides (the fingers stand outside the opening); with a camera
+    pose the center must also stay above the table.
+    """
+    intr = observation.intrinsics
+    if len(centers) == 0:
+        return np.zeros(0)
+    half_tip = max(1, round(TIP_HALF_SIZE * max(intr.fx, intr.fy) / float(np.median(z0))))
+    tip_surface = _min_filter(observation.depth, half_tip)
+    reach = (0.5 * opening_pixels(angles, z0, opening, intr) + half_tip)[:, None]
+    direction = np.stack([np.cos(angles), np.sin(angles)], axis=-1)
+    tips = [
+        observation.pixel_values(tip_surface, centers + sign * reach * direction)
+        for sign in (-1, 1)
+    ]
+    limit = np.minimum(tips[0], tips[1]).astype(np.float64) - config.finger_clearance
+    table = observation.table_depths(centers)
+    return limit if table is None else np.minimum(limit, table)
+
+
+def _with_depths(obs, opening, config, offsets, pair_data) -> ParallelJawCandidates:
+    """Grasps of pairs at the depths allowed by :func:`depth_limits`."""
+    p1, p2, n1, n2, centers, z0 = pair_data
+    axis = p2 - p1
+    angles = np.arctan2(axis[:, 1], axis[:, 0])
+    angles = (angles + 0.5 * np.pi) % np.pi - 0.5 * np.pi
+    limit = depth_limits(obs, opening, config, centers, angles, z0)
+    depths = z0[:, None] + offsets[None, :]
+    pair, level = np.nonzero(depths <= limit[:, None])
+    d = depths[pair, level]
+    a = angles[pair]
+    grasps = ImageGraspBatch(centers[pair], a, d, opening_pixels(a, d, opening, obs.intrinsics))
+    contacts = np.stack([p1[pair], p2[pair]], axis=1)
+    normals = np.stack([n1[pair], n2[pair]], axis=1)
+    return ParallelJawCandidates(grasps, opening, contacts, normals)
+
+
+def surface_normals(
+    observation: Observation, pixels: NDArray, depth: NDArray[np.float32], window: int
+) -> NDArray[np.float64]:
+    """(N, 3) unit outward normals (towards the camera) at integer pixels ``(u, v)``.
+
+    Cross product of the central differences of the deprojected ``depth`` image over
+    ``window`` pixels (clipped at the border), camera frame.
+    """
+    intr = observation.intrinsics
+    height, width = depth.shape
+    u, v = pixels[:, 0].astype(np.intp), pixels[:, 1].astype(np.intp)
+
+    def point(du: int, dv: int) -> NDArray[np.float64]:
+        uu, vv = np.clip(u + du, 0, width - 1), np.clip(v + dv, 0, height - 1)
+        return intr.deproject(np.stack([uu, vv], axis=-1).astype(float), depth[vv, uu])
+
+    along_u = point(window, 0) - point(-window, 0)
+    along_v = point(0, window) - point(0, -window)
+    normal = -np.cross(along_u, along_v)
+    norm = np.linalg.norm(normal, axis=-1, keepdims=True)
+    normal = np.where(norm > 0, normal / np.where(norm > 0, norm, 1.0), [[0.0, 0.0, -1.0]])
+    return normal
+
+
+def suction_region(observation: Observation, config: SuctionSamplerConfig) -> NDArray[np.bool_]:
+    """(H, W) bool: valid object pixels at least ``min_dist_from_boundary`` from the border."""
+    height, width = observation.shape
+    margin = config.min_dist_from_boundary
+    region = observation.object_mask.copy()
+    if observation.missing is not None:
+        region &= ~observation.missing
+    region[:margin], region[height - margin :] = False, False
+    region[:, :margin], region[:, width - margin :] = False, False
+    return region
+
+
+def suction_at(
+    observation: Observation, config: SuctionSamplerConfig, pixels: NDArray
+) -> SuctionCandidates:
+    """Suction candidates at integer (N, 2) pixels ``(u, v)`` whose approach is allowed."""
+    pixels = np.asarray(pixels).reshape(-1, 2).astype(np.intp)
+    smooth = _smooth(observation.depth, config.gaussian_sigma)
+    approach = -surface_normals(observation, pixels, smooth, config.normal_window)
+    approach_angle = np.arccos(np.clip(approach[:, 2], -1.0, 1.0))
+    keep = approach_angle <= config.max_approach_angle
+    pixels, approach = pixels[keep], approach[keep]
+    depths = observation.depth[pixels[:, 1], pixels[:, 0]].astype(np.float64)
+    return SuctionCandidates(
+        ImageSuctionGraspBatch(
+            pixels.astype(np.float64),
+            np.arctan2(approach[:, 1], approach[:, 0]),
+            approach_angle[keep],
+            depths,
+        )
+    )
+
+
+def suction_candidates(
+    observation: Observation,
+    config: SuctionSamplerConfig,
+    rng: np.random.Generator,
+    *,
+    num_grasps: int | None = None,
+) -> SuctionCandidates:
+    """Suction candidates on the object mask (see the module docstring).
+
+    Returns
+    -------
+    SuctionCandidates
+        Up to ``num_grasps`` (default ``config.num_grasps``), random order; may be empty.
+    """
+    wanted = config.num_grasps if num_grasps is None else num_grasps
+    width = observation.shape[1]
+    flat = np.flatnonzero(suction_region(observation, config))
+    flat = rng.choice(flat, size=min(len(flat), 2 * wanted), replace=False)
+    candidates = suction_at(observation, config, np.stack([flat % width, flat // width], -1))
+    return candidates.subset(np.arange(min(wanted, len(candidates))))

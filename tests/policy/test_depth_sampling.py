@@ -1,0 +1,96 @@
+"""Antipodal and suction candidates on depth images [Alg. 1]."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from dexnet.policy import AntipodalSamplerConfig, SuctionSamplerConfig
+from dexnet.policy.sampling import antipodal_candidates, depth_edges, suction_candidates
+
+
+def test_edges_lie_on_the_object_boundary_with_outward_normals(box_scene):
+    obs = box_scene.observation(masked=False)
+    pixels, normals = depth_edges(obs, AntipodalSamplerConfig())
+    assert len(pixels) > 50
+    np.testing.assert_allclose(np.linalg.norm(normals, axis=1), 1.0)
+    # the normal points towards larger depth: one step along it leaves the object
+    step = np.rint(pixels + 3 * normals).astype(int)
+    back = np.rint(pixels - 3 * normals).astype(int)
+    outside = box_scene.depth[step[:, 1], step[:, 0]]
+    inside = box_scene.depth[back[:, 1], back[:, 0]]
+    assert np.all(outside >= inside) and np.mean(outside > inside) > 0.75
+
+
+def test_candidates_are_antipodal_within_reach_and_on_the_mask(box_scene):
+    obs = box_scene.observation()
+    config = AntipodalSamplerConfig()
+    c = antipodal_candidates(obs, 0.05, config, np.random.default_rng(0))
+    assert 100 < len(c) <= config.num_grasps
+    assert np.all(c.contact_widths(obs.intrinsics) <= 0.05 + 1e-9)
+    assert np.all(obs.in_mask(c.grasps.centers))
+    line = c.contacts[:, 0] - c.contacts[:, 1]
+    line /= np.linalg.norm(line, axis=1, keepdims=True)
+    cos_beta = np.minimum(np.sum(c.normals[:, 0] * line, 1), np.sum(c.normals[:, 1] * -line, 1))
+    assert np.all(cos_beta > math.cos(math.atan(config.max_friction_coef)))
+    top = box_scene.depth[box_scene.mask].min()
+    assert np.all(c.grasps.depths >= top + config.min_depth_offset - 1e-6)
+    assert np.all(c.grasps.depths < 0.7)
+    assert np.all(np.abs(c.grasps.angles) <= np.pi / 2)
+
+
+def test_depths_follow_the_offset_ladder(box_scene):
+    obs = box_scene.observation()
+    config = AntipodalSamplerConfig()
+    assert config.depth_offsets == pytest.approx([0.005, 0.015, 0.025, 0.035, 0.045])
+    c = antipodal_candidates(obs, 0.05, config, np.random.default_rng(1))
+    top = float(box_scene.depth[box_scene.mask].min())  # flat top: z0 = top everywhere inside
+    offsets = np.round((c.grasps.depths - top - 0.005) / 0.01, 6)
+    assert np.all(np.abs(offsets - np.round(offsets)) < 1e-3)
+    assert c.grasps.depths.max() < 0.7  # the 4 cm box: the deepest rung would hit the table
+
+
+def test_friction_ramp_widens_only_when_needed(box_scene):
+    obs = box_scene.observation()
+    strict = antipodal_candidates(
+        obs, 0.05, AntipodalSamplerConfig(), np.random.default_rng(0), friction_coef=0.05
+    )
+    loose = antipodal_candidates(obs, 0.05, AntipodalSamplerConfig(), np.random.default_rng(0))
+    assert len(strict) < len(loose)
+
+
+def test_sampling_is_seeded(box_scene):
+    obs = box_scene.observation()
+    config = AntipodalSamplerConfig()
+    a = antipodal_candidates(obs, 0.05, config, np.random.default_rng(5))
+    b = antipodal_candidates(obs, 0.05, config, np.random.default_rng(5))
+    np.testing.assert_array_equal(a.grasps.centers, b.grasps.centers)
+
+
+def test_a_narrow_gripper_finds_nothing_on_a_wide_object(box_scene):
+    c = antipodal_candidates(
+        box_scene.observation(), 0.01, AntipodalSamplerConfig(), np.random.default_rng(0)
+    )
+    assert len(c) == 0
+
+
+def test_suction_points_on_the_top_face_approach_along_the_optical_axis(box_scene):
+    obs = box_scene.observation()
+    s = suction_candidates(obs, SuctionSamplerConfig(num_grasps=200), np.random.default_rng(0))
+    assert len(s) == 200 and np.all(obs.in_mask(s.grasps.centers))
+    interior = np.abs(s.grasps.depths - 0.66) < 1e-6
+    assert interior.mean() > 0.5
+    assert np.median(s.grasps.approach_angles[interior]) < 0.05
+    assert np.all(s.grasps.approach_angles <= SuctionSamplerConfig().max_approach_angle)
+
+
+def test_suction_normals_on_a_cylinder_tilt_with_the_surface(cylinder_scene):
+    obs = cylinder_scene.observation()
+    s = suction_candidates(obs, SuctionSamplerConfig(), np.random.default_rng(0))
+    # the can lies along world y = image u: the approach leans across it (along v)
+    leaning = s.grasps.approach_angles > 0.2
+    assert leaning.any()
+    direction = np.abs(np.sin(s.grasps.angles[leaning]))
+    assert np.median(direction) > 0.9

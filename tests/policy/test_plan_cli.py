@@ -1,0 +1,131 @@
+"""``dexnet plan`` (the typer command function, mounted on a test app)."""
+
+from __future__ import annotations
+
+import json
+
+import cv2
+import numpy as np
+import pytest
+import typer
+from typer.testing import CliRunner
+
+from dexnet.commands.plan import plan_command
+
+
+def _app() -> typer.Typer:
+    app = typer.Typer()
+
+    @app.callback()
+    def main() -> None:
+        """Test root."""
+
+    app.command("plan")(plan_command)
+    return app
+
+
+@pytest.fixture
+def files(box_scene, tmp_path):
+    np.save(tmp_path / "d.npy", box_scene.depth)
+    cv2.imwrite(str(tmp_path / "m.png"), box_scene.mask.astype(np.uint8) * 255)
+    box_scene.camera.intrinsics.save(tmp_path / "cam.intr")
+    cv2.imwrite(str(tmp_path / "d16.png"), (box_scene.depth * 1000).astype(np.uint16))
+    return tmp_path
+
+
+def _run(*args):
+    return CliRunner().invoke(_app(), ["plan", *args])
+
+
+def test_help_has_an_example():
+    result = _run("--help")
+    assert result.exit_code == 0 and "Example:" in result.output
+
+
+def test_summary_and_png(files):
+    png = files / "plan.png"
+    result = _run(
+        "--depth",
+        str(files / "d.npy"),
+        "--intrinsics",
+        str(files / "cam.intr"),
+        "--segmask",
+        str(files / "m.png"),
+        "--policy",
+        "igq",
+        "--png",
+        str(png),
+    )
+    assert result.exit_code == 0, result.output
+    assert "igq" in result.output and "q = " in result.output and "top grasps" in result.output
+    assert png.stat().st_size > 10_000 and png.read_bytes().startswith(b"\x89PNG")
+
+
+def test_json_output_is_one_object(files):
+    result = _run(
+        "--depth",
+        str(files / "d16.png"),
+        "--fx",
+        "525",
+        "--fy",
+        "525",
+        "--cx",
+        "319.5",
+        "--cy",
+        "239.5",
+        "--segmask",
+        str(files / "m.png"),
+        "--policy",
+        "cem",
+        "--quality",
+        "jaw-clearance",
+        "--json",
+        "--png",
+        str(files / "p.png"),
+    )
+    assert result.exit_code == 0, result.output
+    out = json.loads(result.stdout)
+    assert out["policy"] == "cem" and out["gripper"] == "yumi" and 0 <= out["q"] <= 1
+    assert len(out["grasp"]["center_px"]) == 2 and np.array(out["pose"]).shape == (4, 4)
+    assert out["png"].endswith("p.png") and "total" in out["timing"]
+
+
+def test_list_policies():
+    result = _run("--depth", "unused.npy", "--list-policies")
+    assert result.exit_code == 0 and "fully-convolutional" in result.output
+
+
+@pytest.mark.parametrize(
+    ("extra", "match"),
+    [
+        (["--policy", "cem"], "pass a model"),
+        (["--policy", "/etc/passwd"], "unknown policy"),
+        (["--intrinsics", "MISSING"], "cannot read intrinsics"),
+        (["--segmask", "BADMASK"], "differs from the depth image"),
+        (["--depth", "ZERO"], "no valid pixel"),
+        (["--depth", "RGB"], "shape"),
+        (["--depth", "TEXT"], "not a .npy or PNG"),
+    ],
+)
+def test_bad_input_gives_one_clear_line(files, extra, match):
+    np.save(files / "zero.npy", np.zeros((480, 640), np.float32))
+    np.save(files / "rgb.npy", np.zeros((480, 640, 3), np.float32))
+    (files / "text.npy").write_text("hello")
+    cv2.imwrite(str(files / "bad.png"), np.zeros((10, 10), np.uint8))
+    paths = {
+        "MISSING": str(files / "nope.intr"),
+        "BADMASK": str(files / "bad.png"),
+        "ZERO": str(files / "zero.npy"),
+        "RGB": str(files / "rgb.npy"),
+        "TEXT": str(files / "text.npy"),
+    }
+    args = {
+        "--depth": str(files / "d.npy"),
+        "--intrinsics": str(files / "cam.intr"),
+        "--png": str(files / "x.png"),
+    }
+    for key, value in zip(extra[::2], extra[1::2], strict=True):
+        args[key] = paths.get(value, value)
+    result = _run(*[x for pair in args.items() for x in pair])
+    assert result.exit_code == 1
+    assert match in " ".join(result.output.split()) and "Traceback" not in result.output
