@@ -1,0 +1,63 @@
+"""Physics simulation: tabletop and bin scenes, grasp trials judged by physics (MuJoCo).
+
+>>> world = dexnet.sim.PhysicsWorld()                         # table at z = 0
+>>> world.place_object(obj, T_world_obj); world.settle()
+>>> outcome = world.execute_parallel_jaw(T_world_grasp)       # GraspOutcome(success, reason, ...)
+>>> world, poses = dexnet.sim.drop_heap(objects, rng)         # heap in a bin [thesis 5.3.5]
+>>> outcome = world.execute_suction(point, approach)          # world frame
+>>> world.redrop_escaped(rng); depth, mask = dexnet.render.render(world.scene(), camera)
+
+Engine: MuJoCo. Measured against pybullet 3.2.7 on the same task (a 1 kg, 3 cm bar squeezed
+with 20 N per finger at μ 0.5, lifted 0.15 m, carried, shaken): MuJoCo with elliptic friction
+cones holds it (0.26 mm/s creep) and runs a 3 s trial in ~0.1 s; pybullet lost it during the
+lift with position- or velocity-controlled fingers, friction anchors and 50-200 solver
+iterations. MuJoCo is also actively maintained, deterministic, and has multi-point convex
+mesh contacts and readable constraint forces (for the suction seal). Non-convex objects are
+decomposed with CoACD and cached on disk (:mod:`dexnet.sim.decompose`). Frames follow
+DESIGN.md section 3. ``import dexnet.sim`` does not import MuJoCo; building a world does.
+"""
+
+from __future__ import annotations
+
+from dexnet.sim.config import (
+    BinConfig,
+    DecompositionConfig,
+    HeapConfig,
+    PhysicsConfig,
+    SettleConfig,
+    SimConfig,
+    TrialConfig,
+)
+from dexnet.sim.decompose import CollisionShape, collision_shape
+from dexnet.sim.errors import PhysicsUnavailableError, SimulationError
+from dexnet.sim.heap import drop_heap, drop_objects, escaped, redrop_escaped
+from dexnet.sim.jaw_trial import execute_parallel_jaw
+from dexnet.sim.outcome import REASONS, GraspOutcome
+from dexnet.sim.settle import SettleResult
+from dexnet.sim.suction_trial import execute_suction
+from dexnet.sim.world import PhysicsWorld, WorldState
+
+__all__ = [
+    "REASONS",
+    "BinConfig",
+    "CollisionShape",
+    "DecompositionConfig",
+    "GraspOutcome",
+    "HeapConfig",
+    "PhysicsConfig",
+    "PhysicsUnavailableError",
+    "PhysicsWorld",
+    "SettleConfig",
+    "SettleResult",
+    "SimConfig",
+    "SimulationError",
+    "TrialConfig",
+    "WorldState",
+    "collision_shape",
+    "drop_heap",
+    "drop_objects",
+    "escaped",
+    "execute_parallel_jaw",
+    "execute_suction",
+    "redrop_escaped",
+]

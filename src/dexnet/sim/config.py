@@ -1,0 +1,245 @@
+"""Typed configuration of the physics layer; defaults are thesis values where it gives them.
+
+Every model is frozen and rejects unknown keys. Lengths are meters, times seconds, forces
+newtons. World frame: z up, table plane z = 0 (DESIGN.md section 3).
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Literal
+
+from pydantic import BaseModel, ConfigDict, Field, model_validator
+
+__all__ = [
+    "BinConfig",
+    "DecompositionConfig",
+    "HeapConfig",
+    "PhysicsConfig",
+    "SettleConfig",
+    "SimConfig",
+    "TrialConfig",
+]
+
+
+class _Model(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class PhysicsConfig(_Model):
+    """Engine settings (MuJoCo) and contact parameters."""
+
+    timestep: float = Field(
+        0.002,
+        gt=0,
+        le=0.004,
+        description="Integration step, s. Hand servos and stiff constraints are tuned for "
+        "2 ms; above 4 ms the hand servo (200 rad/s) is no longer stable.",
+    )
+    friction_coef: float = Field(
+        0.5, ge=0, description="Coulomb friction μ of every surface unless overridden [5.3.5]."
+    )
+    torsional_radius: float = Field(
+        0.01,
+        ge=0,
+        description="Contact-patch radius r for torsional friction μ·(2/3)·r (uniform disc): "
+        "the YuMi finger radius (orig params.json).",
+    )
+    rolling_friction: float = Field(
+        1e-4,
+        ge=0,
+        description="Rolling resistance length, m. Not in the thesis; a small value lets round "
+        "objects come to rest instead of rolling forever on an ideal plane.",
+    )
+    impratio: float = Field(
+        10.0,
+        ge=1,
+        description="Frictional-to-normal impedance ratio of MuJoCo's elliptic cones: a box "
+        "held at 2x its weight creeps 0.62 mm/s at 1 and 0.22 mm/s at 10 (measured).",
+    )
+    contact_timeconst: float = Field(
+        0.01,
+        gt=0,
+        description="MuJoCo contact solref time constant of object contacts, s. With the "
+        "impedance below, a resting 1 kg box sinks 0.013 mm and a 20 N squeeze 0.038 mm; "
+        "MuJoCo's defaults (0.02 s; 0.9, 0.95) give 0.11 and 0.28 mm (measured).",
+    )
+    contact_impedance: tuple[float, float] = Field(
+        (0.95, 0.99),
+        description="MuJoCo solimp (d0, dwidth) of object contacts: the fraction of the "
+        "reference acceleration enforced at zero and at 1 mm penetration.",
+    )
+    solver_iterations: int = Field(100, ge=1, description="Newton solver iterations per step.")
+    noslip_iterations: int = Field(
+        0,
+        ge=0,
+        description="MuJoCo no-slip solver passes against the creep of soft friction. A box "
+        "held at 2x its weight creeps 0.26 mm/s without and 0.21 mm/s with 10 passes, which "
+        "cost 45% more time per trial (measured), hence 0.",
+    )
+    gravity: float = Field(9.81, ge=0, description="Gravity along -z, m/s².")
+
+    @model_validator(mode="after")
+    def _check(self) -> PhysicsConfig:
+        if self.contact_timeconst < 2 * self.timestep:
+            raise ValueError(
+                f"contact_timeconst ({self.contact_timeconst}) must be at least 2 timesteps "
+                f"({2 * self.timestep}) for MuJoCo to integrate contacts stably"
+            )
+        if not 0 < self.contact_impedance[0] <= self.contact_impedance[1] < 1:
+            raise ValueError(
+                f"contact_impedance must satisfy 0 < d0 <= dwidth < 1, got {self.contact_impedance}"
+            )
+        return self
+
+
+class DecompositionConfig(_Model):
+    """Collision shapes: convex hull or a convex decomposition (CoACD), cached on disk."""
+
+    method: Literal["auto", "coacd", "hull"] = Field(
+        "auto",
+        description="'auto': convex hull for convex or tiny meshes, CoACD otherwise; 'hull': "
+        "always the convex hull; 'coacd': always decompose.",
+    )
+    convex_volume_ratio: float = Field(
+        0.95,
+        gt=0,
+        le=1,
+        description="'auto' treats a watertight mesh as convex when volume / hull volume is at "
+        "least this.",
+    )
+    min_faces: int = Field(
+        24, ge=4, description="'auto' uses the hull for meshes with fewer faces (tiny meshes)."
+    )
+    threshold: float = Field(
+        0.1,
+        gt=0,
+        le=1,
+        description="CoACD concavity threshold. Its default 0.05 takes 2-7x longer for the "
+        "same volume error on random_urdfs (measured).",
+    )
+    max_convex_hulls: int = Field(16, ge=1, description="Cap on the number of parts.")
+    resolution: int = Field(1000, ge=100, description="CoACD sampling resolution.")
+    mcts_iterations: int = Field(50, ge=1, description="CoACD tree-search iterations.")
+    mcts_nodes: int = Field(10, ge=1, description="CoACD tree-search children per node.")
+    preprocess: Literal["on", "off", "auto"] = Field(
+        "on",
+        description="CoACD manifold preprocessing. 'off' is 1.5x faster on watertight meshes "
+        "but never returns on some (random_urdfs/003, measured).",
+    )
+    preprocess_resolution: int = Field(
+        30, ge=10, description="CoACD remeshing resolution (its default 50 is slower)."
+    )
+    seed: int = Field(0, description="CoACD random seed (decompositions are reproducible).")
+    timeout: float = Field(
+        300.0, gt=0, description="Seconds before CoACD is stopped and the hull used instead."
+    )
+    cache_dir: Path | None = Field(
+        None,
+        description="Where decompositions are cached, keyed by mesh hash. None: "
+        "$DEXNET_CACHE/convex, else ~/.cache/dexnet/convex.",
+    )
+
+
+class BinConfig(_Model):
+    """An open bin standing on the table: the geometry of ``dexnet.render.scene.bin_walls``."""
+
+    inner_size: tuple[float, float] = Field((0.4, 0.3), description="Inside x, y length, m.")
+    height: float = Field(0.1, gt=0, description="Wall height, m.")
+    thickness: float = Field(0.01, gt=0, description="Wall thickness, m.")
+    center: tuple[float, float] = Field((0.0, 0.0), description="Bin center on the table, m.")
+
+    @model_validator(mode="after")
+    def _check(self) -> BinConfig:
+        if min(self.inner_size) <= 0:
+            raise ValueError(f"bin inner_size must be positive, got {self.inner_size}")
+        return self
+
+
+class SettleConfig(_Model):
+    """When a world is at rest: over a window of time no object moves more than a little.
+
+    Poses are compared rather than speeds because resting contacts vibrate at a few mm/s
+    with amplitudes of microns (measured on random_urdfs heaps: 0.01 mm and 0.01° per 0.5 s).
+    """
+
+    window: float = Field(0.2, gt=0, description="Poses are compared this far apart, s.")
+    max_translation: float = Field(
+        2e-4, gt=0, description="Largest move of any object within a window, m (1 mm/s)."
+    )
+    max_rotation: float = Field(
+        0.0035, gt=0, description="Largest rotation of any object within a window, rad (1°/s)."
+    )
+    max_time: float = Field(5.0, gt=0, description="Bound on simulated settling time, s.")
+
+
+class HeapConfig(_Model):
+    """Heaps for bin picking (Dex-Net 2.1, thesis 5.3.5)."""
+
+    drop_height: float = Field(0.2, gt=0, description="Height of the COM at release, m [5.3.5].")
+    xy_range: tuple[float, float] = Field(
+        (-0.1, 0.1), description="Release x and y uniform on this range, m [5.3.5]."
+    )
+    drop_interval: float = Field(
+        0.2,
+        ge=0,
+        description="Objects are released one by one [5.1.1] this far apart in time, s; each "
+        "has fallen 0.2 m before the next appears, so releases never overlap.",
+    )
+    lift_step: float = Field(
+        0.05, gt=0, description="A release pose that overlaps something is raised by this, m."
+    )
+    workspace_radius: float = Field(
+        0.2,
+        gt=0,
+        description="W: objects farther than this from the world z axis are re-dropped "
+        "[5.1.1, 5.3.5], m.",
+    )
+    max_redrops: int = Field(3, ge=0, description="Re-drop rounds before giving up.")
+
+
+class TrialConfig(_Model):
+    """Grasp execution: approach, close or attach, lift, transport, shake, hold check."""
+
+    approach_speed: float = Field(0.1, gt=0, description="Mean approach speed, m/s.")
+    close_time: float = Field(0.6, gt=0, description="Bound on jaw closing time, s.")
+    lift_height: float = Field(0.15, gt=0, description="Straight up in the world, m.")
+    lift_speed: float = Field(0.2, gt=0, description="Mean lifting speed, m/s.")
+    transport_distance: float = Field(0.1, ge=0, description="Sideways after lifting, m.")
+    transport_direction: tuple[float, float] = Field(
+        (1.0, 0.0), description="World xy direction of transport (normalized)."
+    )
+    transport_speed: float = Field(0.2, gt=0, description="Mean transport speed, m/s.")
+    shake_amplitude: float = Field(
+        0.02, ge=0, description="Translation amplitude of the shake along x, y and z, m."
+    )
+    shake_frequency: float = Field(2.0, gt=0, description="Hz; 2 Hz × 2 cm peaks at 0.32 g.")
+    shake_cycles: int = Field(2, ge=0, description="Full oscillations.")
+    hold_time: float = Field(0.2, ge=0, description="Still time before the final check, s.")
+    min_lift_fraction: float = Field(
+        0.5, gt=0, le=1, description="Held means the object rose at least this × lift_height."
+    )
+    suction_overshoot: float = Field(
+        0.01, ge=0, description="The cup moves this far past the target point before a miss, m."
+    )
+    remove_held: bool = Field(
+        True, description="A held object is removed from the world (it reached the receptacle)."
+    )
+    settle_after: bool = Field(True, description="Settle the world after each trial.")
+
+    @model_validator(mode="after")
+    def _check(self) -> TrialConfig:
+        if math.hypot(*self.transport_direction) == 0:
+            raise ValueError(f"transport_direction must be nonzero, got {self.transport_direction}")
+        return self
+
+
+class SimConfig(_Model):
+    """Everything a :class:`dexnet.sim.PhysicsWorld` needs."""
+
+    physics: PhysicsConfig = Field(default_factory=PhysicsConfig)
+    decomposition: DecompositionConfig = Field(default_factory=DecompositionConfig)
+    settle: SettleConfig = Field(default_factory=SettleConfig)
+    heap: HeapConfig = Field(default_factory=HeapConfig)
+    trial: TrialConfig = Field(default_factory=TrialConfig)

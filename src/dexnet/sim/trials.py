@@ -1,0 +1,192 @@
+"""What every grasp trial shares: moving a hand, noticing collisions, carrying, reporting.
+
+A trial runs in phases (approach, close or attach, lift, transport, shake, hold) and stops at
+the first failure. Afterwards the hands are parked, a held object is removed from the world
+(it reached the receptacle, ``TrialConfig.remove_held``) and the world settles.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from dexnet.geometry import invert_transform
+from dexnet.sim import tolerances as tol
+from dexnet.sim.contacts import contacts, owner_name, touching
+from dexnet.sim.hands import drive, euler_zyx, hand_pose, shake_path, smooth_path
+from dexnet.sim.ids import STATIC, HandIds
+from dexnet.sim.outcome import GraspOutcome
+
+if TYPE_CHECKING:
+    from dexnet.sim.world import PhysicsWorld
+
+__all__ = ["Trial"]
+
+
+class Trial:
+    """Book-keeping of one trial with one hand.
+
+    Parameters
+    ----------
+    world : PhysicsWorld
+    hand : HandIds
+        The hand that moves.
+    parts : tuple of int
+        Owner codes of the hand's geoms (e.g. palm and fingers).
+    gripper : str
+        Name reported in the outcome.
+    R_world_hand : (3, 3) float
+        Fixed hand orientation for the whole trial.
+    """
+
+    def __init__(self, world: PhysicsWorld, hand: HandIds, parts, gripper: str, R_world_hand):
+        self.world, self.hand, self.parts, self.gripper = world, hand, tuple(parts), gripper
+        self.angles = euler_zyx(R_world_hand)
+        self.contacted: list[int] = []
+        self.steps = 0
+        self.position = np.zeros(3)
+        self.start_wall = time.perf_counter()
+        self.start_z: dict[int, float] = {}
+
+    # ----------------------------------------------------------------- motion
+    def move(self, position: np.ndarray) -> None:
+        """Advance one step with the hand moving from its position to ``position`` (3,) m."""
+        position = np.asarray(position, dtype=np.float64)
+        velocity = (position - self.position) / self.world.timestep
+        # servo at the current point moving at the path velocity: at the end of the step
+        # the hand is at ``position`` (targeting ``position`` itself would lead by a step)
+        drive(self.world.data, self.hand, self.position, velocity, self.angles)
+        self.world.step()
+        self.position = position
+        self.steps += 1
+        self.record_contacts()
+
+    def follow(self, path: np.ndarray, stop: Callable[[], object] | None = None):
+        """Move through ``path`` (n, 3); return the first truthy ``stop()`` value, or None."""
+        for position in path:
+            self.move(position)
+            if stop is not None:
+                found = stop()
+                if found:
+                    return found
+        return None
+
+    def record_contacts(self) -> None:
+        """Note objects the hand touches, in order of first contact."""
+        owners, _ = contacts(self.world)
+        if len(owners) == 0:
+            return
+        mine = np.isin(owners, self.parts)
+        for row in np.flatnonzero(mine.any(axis=1)):
+            other = owners[row, 1] if mine[row, 0] else owners[row, 0]
+            if other >= 0 and other not in self.contacted:
+                self.contacted.append(int(other))
+
+    def collision(self, depth: float = tol.COLLISION_DEPTH, parts=None) -> str | None:
+        """Name of what a hand part penetrates deeper than ``depth``, or None."""
+        owners, depths = contacts(self.world)
+        parts = self.parts if parts is None else tuple(parts)
+        for (a, b), d in zip(owners, depths, strict=True):
+            if d <= depth:
+                continue
+            if a in parts and b not in self.parts:
+                return owner_name(self.world, int(b))
+            if b in parts and a not in self.parts:
+                return owner_name(self.world, int(a))
+        return None
+
+    # ----------------------------------------------------------------- carrying
+    def mark_heights(self) -> None:
+        """Remember every object's height before lifting."""
+        self.start_z = {
+            e: self.world.pose(owner_name(self.world, e))[2, 3] for e in self._in_world()
+        }
+
+    def lifted(self) -> set[int]:
+        """Objects that rose at least ``min_lift_fraction × lift_height`` since marked."""
+        cfg = self.world.config.trial
+        need = cfg.min_lift_fraction * cfg.lift_height
+        return {
+            e
+            for e, z in self.start_z.items()
+            if self.world.pose(owner_name(self.world, e))[2, 3] - z >= need
+        }
+
+    def carry(self, per_step=None, held: Callable[[], bool] | None = None):
+        """Lift, transport, shake and hold; return ``(phase, detail)`` of a failure or None.
+
+        ``per_step()`` runs every step and returns a failure detail or None (suction seal);
+        ``held()`` is checked at the end of each phase (jaws).
+        """
+        cfg, dt = self.world.config.trial, self.world.timestep
+        start = self.position.copy()
+        top = start + [0.0, 0.0, cfg.lift_height]
+        direction = np.array([*cfg.transport_direction, 0.0])
+        end = top + cfg.transport_distance * direction / np.linalg.norm(direction)
+        phases = (
+            ("lift", smooth_path(start, top, cfg.lift_speed, dt)),
+            ("transport", smooth_path(top, end, cfg.transport_speed, dt)),
+            (
+                "shake",
+                shake_path(end, cfg.shake_amplitude, cfg.shake_frequency, cfg.shake_cycles, dt),
+            ),
+            ("hold", np.repeat(end[None], round(cfg.hold_time / dt), axis=0)),
+        )
+        for name, path in phases:
+            failure = self.follow(path, per_step)
+            if failure:
+                return name, failure
+            if held is not None and not held():
+                return name, f"lost during {name}"
+        return None
+
+    def relative_pose(self, index: int) -> np.ndarray:
+        """(4, 4) ``T_hand_obj`` of object ``index`` now."""
+        T_world_obj = self.world.pose(owner_name(self.world, index))
+        return invert_transform(hand_pose(self.world.data, self.hand)) @ T_world_obj
+
+    # ----------------------------------------------------------------- ending
+    def finish(
+        self,
+        success: bool,
+        reason: str,
+        detail: str,
+        index: int | None = None,
+        slip: float = 0.0,
+    ) -> GraspOutcome:
+        """Clean up (park hands, remove a held object, settle) and build the outcome."""
+        world = self.world
+        lifted = 0.0
+        if index is not None and index in self.start_z:
+            lifted = world.pose(owner_name(world, index))[2, 3] - self.start_z[index]
+        sim_time = self.steps * world.timestep
+        if success and world.config.trial.remove_held:
+            world.remove_object(owner_name(world, index))
+        world._reset_hands()
+        if world.config.trial.settle_after:
+            world.settle()
+        keys = tuple(owner_name(world, i) for i in self.contacted)
+        first = owner_name(world, index) if index is not None else (keys[0] if keys else None)
+        return GraspOutcome(
+            success=success,
+            reason=reason,
+            detail=detail,
+            gripper=self.gripper,
+            object_key_contacted=first,
+            contacted_keys=keys,
+            lifted_height=float(lifted),
+            slip=float(slip),
+            sim_time=sim_time,
+            wall_time=time.perf_counter() - self.start_wall,
+            steps=self.steps,
+        )
+
+    def touches_static(self, index: int) -> bool:
+        """Whether object ``index`` rests on the table or the bin."""
+        return bool(touching(self.world, [index])[index] & set(STATIC))
+
+    def _in_world(self) -> list[int]:
+        return [self.world._entry(k).index for k in self.world.keys]
