@@ -26,6 +26,16 @@ from dexnet import (
     sampling,
 )
 
+
+def __getattr__(name: str):
+    """Import :mod:`dexnet.learn` (and torch) only when it is first used."""
+    if name in ("learn", "bench", "sim", "data", "serve"):
+        import importlib
+
+        return importlib.import_module(f"dexnet.{name}")
+    raise AttributeError(f"module 'dexnet' has no attribute {name!r}")
+
+
 __all__ = [
     "__version__",
     "errors",

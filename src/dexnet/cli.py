@@ -12,9 +12,11 @@ from typing import Annotated
 import typer
 
 import dexnet
+from dexnet.commands.bench import bench_app
 from dexnet.commands.common import ConfigOption, console, friendly_errors
 from dexnet.commands.generate import dataset_app, generate_app
 from dexnet.commands.grasps import grasps_app
+from dexnet.commands.learn import evaluate_command, train_command
 from dexnet.commands.objects import objects_app
 from dexnet.commands.plan import plan_command, serve_command
 from dexnet.config import load_config
@@ -32,8 +34,11 @@ app.add_typer(objects_app, name="objects")
 app.add_typer(grasps_app, name="grasps")
 app.add_typer(generate_app, name="generate")
 app.add_typer(dataset_app, name="dataset")
+app.add_typer(bench_app, name="bench")
 app.add_typer(config_app, name="config")
 app.command("render")(render_command)
+app.command("train")(train_command)
+app.command("evaluate")(evaluate_command)
 app.command("plan")(plan_command)
 app.command("serve")(serve_command)
 

@@ -60,3 +60,7 @@ class DepthImageError(DexnetError, ValueError):
 
 class DatasetError(DexnetError, ValueError):
     """A dataset or database on disk is missing, corrupt, or inconsistent with its manifest."""
+
+
+class ModelError(DexnetError, ValueError):
+    """A model directory is missing or corrupt, or inputs do not fit the model."""

@@ -32,7 +32,10 @@ def T_bar():
 @pytest.fixture(scope="session")
 def convex_cache(request):
     """A decomposition cache that survives test sessions (pytest's cache directory)."""
-    return request.config.cache.mkdir("dexnet-convex")
+    cache = getattr(request.config, "cache", None)  # absent under -p no:cacheprovider
+    if cache is None:
+        return request.getfixturevalue("tmp_path_factory").mktemp("dexnet-convex")
+    return cache.mkdir("dexnet-convex")
 
 
 @pytest.fixture

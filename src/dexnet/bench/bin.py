@@ -1,0 +1,289 @@
+"""Bin-picking benchmark (Dex-Net 2.1 protocol, thesis 5.3): clear a heap with one policy.
+
+Episode ``e`` drops ``num_objects`` held-out objects into the bin with physics
+(``derive_rng(seed, "bench-bin", e)``) and fixes a camera; every policy starts from that same
+settled heap (a world snapshot). An attempt renders the bin (noisy depth, mask = all
+objects), plans, and executes in physics; a held object is removed and the heap settles
+(escaped objects are re-dropped). The episode stops when the bin is empty, after
+``max_consecutive_failures`` failures in a row, or after ``max_attempts``.
+
+Picks per hour charge each attempt its planning time plus a fixed ``motion_time_s`` (the
+robot's motion, 10 s by default, roughly the YuMi cycle of thesis 5.3).
+"""
+
+from __future__ import annotations
+
+import csv
+import hashlib
+import json
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field
+
+from dexnet.bench.judge import BenchPlan, judge_physics
+from dexnet.bench.metrics import wilson_interval
+from dexnet.bench.policies import resolve_policies
+from dexnet.bench.tabletop import bench_noise, load_records
+from dexnet.config import ObjectConfig
+from dexnet.data.config import GenerationConfig
+from dexnet.data.seeding import derive_rng
+from dexnet.errors import DexnetError
+from dexnet.render.config import CameraSamplingConfig, NoiseConfig
+
+__all__ = ["BIN_COLUMNS", "BinBenchConfig", "BinResult", "run_bin"]
+
+EPISODES_FILE = "episodes.jsonl"
+#: Columns of the bin benchmark's ``results.csv``.
+BIN_COLUMNS = (
+    "policy", "episodes", "attempts", "picks", "success_rate", "ci_low", "ci_high",
+    "cleared", "picks_per_hour", "planning_time_s",
+)  # fmt: skip
+
+
+class BinBenchConfig(BaseModel):
+    """Settings of a bin-picking run (all but ``episodes`` enter the fingerprint)."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    seed: int = Field(0, ge=0, description="Global seed.")
+    episodes: int = Field(1, ge=0, description="Heaps to clear, per policy.")
+    num_objects: int = Field(5, ge=1, description="Objects dropped into the bin.")
+    source: str = Field("builtin", description="Object source; its held-out keys are used.")
+    objects: tuple[str, ...] | None = Field(None, description="Object keys instead of held-out.")
+    max_attempts: int | None = Field(None, ge=1, description="Default 2 × num_objects + 10.")
+    max_consecutive_failures: int = Field(10, ge=1, description="Stop after this many in a row.")
+    motion_time_s: float = Field(10.0, ge=0, description="Robot motion per attempt, s.")
+    camera: CameraSamplingConfig = Field(default_factory=CameraSamplingConfig.dexnet_2_1)
+    noise: NoiseConfig = Field(
+        default_factory=lambda: bench_noise(),
+        description="Sensor noise (:func:`dexnet.bench.tabletop.bench_noise`).",
+    )
+    backend: str = Field("opengl", description="Renderer: 'opengl' or 'raycast'.")
+    object_config: ObjectConfig = Field(
+        default_factory=lambda: GenerationConfig().objects,
+        description="Object normalization, the same rule as the training data.",
+    )
+
+    def attempt_limit(self) -> int:
+        """The attempt limit of one episode."""
+        return self.max_attempts or 2 * self.num_objects + 10
+
+    def fingerprint(self, identity: str) -> str:
+        """Hash of the settings that decide one policy's episodes."""
+        data = self.model_dump(mode="json", exclude={"episodes"})
+        text = json.dumps({"v": 1, "config": data, "policy": identity}, sort_keys=True)
+        return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+@dataclass
+class BinResult:
+    """Episode records (each with its attempts) and one summary row per policy."""
+
+    records: list[dict]
+    summary: list[dict]
+    policies: list[str]
+    notes: list[str] = field(default_factory=list)
+    reused: int = 0
+
+
+def _heap(config: BinBenchConfig, episode: int):
+    from dexnet import objects, render
+    from dexnet.objects.splits import heldout_keys
+    from dexnet.sim import PhysicsWorld
+
+    keys = list(config.objects) if config.objects else heldout_keys(config.source)
+    if not keys:
+        raise DexnetError(f"no evaluation objects in source {config.source!r}")
+    rng = derive_rng(config.seed, "bench-bin", episode)
+    chosen = rng.choice(len(keys), config.num_objects, replace=len(keys) < config.num_objects)
+    world = PhysicsWorld(bin=True)
+    world.drop_heap([objects.load(keys[int(i)], config.object_config) for i in chosen], rng)
+    camera = render.sample_cameras(rng, 1, config.camera)[0]
+    return world, camera, world.snapshot()
+
+
+def _attempt(world, camera, bp, rng, config: BinBenchConfig) -> dict:
+    from dexnet import render
+    from dexnet.policy import Observation
+
+    depth, labels = render.render(world.scene(), camera, backend=config.backend)
+    noisy = render.add_noise(depth, rng, config.noise)
+    start = time.perf_counter()
+    try:
+        observation = Observation.create(
+            noisy, camera.intrinsics, labels >= render.LABEL_FIRST_OBJECT, camera.T_world_camera
+        )
+        plan = BenchPlan.from_action(bp.policy.plan(observation, rng=rng), 0.0)
+        error = ""
+    except DexnetError as exc:
+        plan, error = BenchPlan(bp.kind, None, None, declined=True), str(exc)
+    seconds = time.perf_counter() - start
+    record = {"q": plan.q, "declined": plan.declined, "planning_time": seconds,
+              "gripper": plan.kind, "success": False, "reason": "declined", "detail": error,
+              "object": None}  # fmt: skip
+    if plan.declined or plan.pose is None:
+        return record
+    outcome = judge_physics(world, plan, camera.T_world_camera)
+    record.update(success=bool(outcome.success), reason=outcome.reason, detail=outcome.detail)
+    if outcome.success and outcome.object_key_contacted is not None:
+        record["object"] = outcome.object_key_contacted
+        world.remove_object(outcome.object_key_contacted)
+    world.settle()
+    world.redrop_escaped(rng)
+    return record
+
+
+def _episode(world, camera, bp, config: BinBenchConfig, episode: int) -> dict:
+    start_objects = len(world.keys)
+    attempts: list[dict] = []
+    failures = 0
+    while world.keys and len(attempts) < config.attempt_limit():
+        rng = derive_rng(config.seed, "bench-bin", episode, bp.name, len(attempts))
+        record = _attempt(world, camera, bp, rng, config)
+        attempts.append(record)
+        failures = 0 if record["success"] else failures + 1
+        if failures >= config.max_consecutive_failures:
+            break
+    stop = "cleared" if not world.keys else (
+        "failures" if failures >= config.max_consecutive_failures else "attempt_limit"
+    )  # fmt: skip
+    return {
+        "fingerprint": config.fingerprint(bp.identity),
+        "episode": episode,
+        "policy": bp.name,
+        "objects": start_objects,
+        "remaining": len(world.keys),
+        "stop": stop,
+        "attempts": attempts,
+    }
+
+
+def summarize_bin(records: Sequence[dict], policies: Sequence[str], motion_time: float):
+    """One row per policy (columns :data:`BIN_COLUMNS`)."""
+    rows = []
+    for name in policies:
+        eps = [r for r in records if r["policy"] == name]
+        attempts = [a for r in eps for a in r["attempts"]]
+        picks = sum(a["success"] for a in attempts)
+        n, objects = len(attempts), sum(r["objects"] for r in eps)
+        low, high = wilson_interval(picks, n)
+        planning = sum(a["planning_time"] for a in attempts)
+        hours = (planning + motion_time * n) / 3600.0
+        rows.append({
+            "policy": name, "episodes": len(eps), "attempts": n, "picks": picks,
+            "success_rate": picks / n if n else float("nan"), "ci_low": low, "ci_high": high,
+            "cleared": (objects - sum(r["remaining"] for r in eps)) / objects if objects else
+            float("nan"), "picks_per_hour": picks / hours if hours > 0 else float("nan"),
+            "planning_time_s": planning / n if n else float("nan"),
+        })  # fmt: skip
+    return rows
+
+
+def run_bin(
+    out: str | Path,
+    config: BinBenchConfig | None = None,
+    policies: Sequence[str] | None = None,
+    model_pj=None,
+    model_suction=None,
+    progress: Callable[[int, int], None] | None = None,
+) -> BinResult:
+    """Run (or resume) the bin-picking benchmark; write ``episodes.jsonl``, CSV, report, plot.
+
+    Parameters
+    ----------
+    out : str or Path
+        Report directory.
+    config : BinBenchConfig, optional
+    policies : sequence of str, optional
+        Bench names; oracles are tabletop-only and skipped here. Default: every available.
+    model_pj, model_suction : str, path or model, optional
+    progress : callable, optional
+        ``progress(done, total)`` after each (episode, policy).
+
+    Returns
+    -------
+    BinResult
+    """
+    config = config or BinBenchConfig()
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    bench, notes = resolve_policies(policies, model_pj, model_suction)
+    notes += [
+        f"{bp.name}: skipped, the oracle is tabletop-only" for bp in bench if bp.policy is None
+    ]
+    bench = [bp for bp in bench if bp.policy is not None]
+    path = out / EPISODES_FILE
+    old = {(r["fingerprint"], r["episode"], r["policy"]): r for r in load_records(path)}
+    records, reused, done = [], 0, 0
+    with path.open("a") as sink:
+        for e in range(config.episodes):
+            heap = None
+            for bp in bench:
+                hit = old.get((config.fingerprint(bp.identity), e, bp.name))
+                if hit is None:
+                    heap = heap or _heap(config, e)
+                    world, camera, snapshot = heap
+                    world.restore(snapshot)
+                    hit = _episode(world, camera, bp, config, e)
+                    sink.write(json.dumps(hit) + "\n")
+                    sink.flush()
+                else:
+                    reused += 1
+                records.append(hit)
+                done += 1
+                if progress is not None:
+                    progress(done, config.episodes * len(bench))
+    names = [bp.name for bp in bench]
+    result = BinResult(records, summarize_bin(records, names, config.motion_time_s), names,
+                       notes, reused)  # fmt: skip
+    _write_bin_report(out, result, config)
+    return result
+
+
+def _write_bin_report(out: Path, result: BinResult, config: BinBenchConfig) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    with (out / "results.csv").open("w", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=list(BIN_COLUMNS))
+        writer.writeheader()
+        for row in result.summary:
+            writer.writerow(
+                {k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in row.items()}
+            )
+    pct = lambda v: "–" if v != v else f"{100 * v:.1f}%"  # noqa: E731
+    lines = [
+        "# Bin-picking benchmark", "",
+        f"{config.num_objects} objects per heap, {config.episodes} episode(s), stop after "
+        f"{config.max_consecutive_failures} consecutive failures or {config.attempt_limit()} "
+        f"attempts; picks per hour charge {config.motion_time_s:g} s of motion per attempt "
+        "plus planning time.", "",
+        "| Policy | Attempts | Picks | Success | 95% CI | Cleared | Picks/h | Planning (s) |",
+        "|---|---|---|---|---|---|---|---|",
+    ]  # fmt: skip
+    for r in result.summary:
+        lines.append(
+            f"| {r['policy']} | {r['attempts']} | {r['picks']} | {pct(r['success_rate'])} | "
+            f"[{pct(r['ci_low'])}, {pct(r['ci_high'])}] | {pct(r['cleared'])} | "
+            f"{r['picks_per_hour']:.0f} | {r['planning_time_s']:.3f} |"
+        )
+    lines += [""] + [f"- {n}" for n in result.notes] + ["", "![picks](picks_vs_attempts.png)"]
+    (out / "report.md").write_text("\n".join(lines) + "\n")
+    fig, ax = plt.subplots(figsize=(5, 3.5))
+    for name in result.policies:
+        hits = [a["success"] for r in result.records if r["policy"] == name for a in r["attempts"]]
+        if hits:
+            ax.plot(np.arange(1, len(hits) + 1), np.cumsum(hits), label=name)
+    ax.set_xlabel("attempts")
+    ax.set_ylabel("cumulative picks")
+    if result.policies:
+        ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(out / "picks_vs_attempts.png", dpi=100)
+    plt.close(fig)

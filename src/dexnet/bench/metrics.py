@@ -1,0 +1,98 @@
+"""Benchmark statistics: Wilson intervals, average precision, per-policy summaries."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import numpy as np
+
+__all__ = ["SUMMARY_COLUMNS", "average_precision", "summarize", "wilson_interval"]
+
+#: Columns of ``results.csv``, in order.
+SUMMARY_COLUMNS = (
+    "policy",
+    "trials",
+    "success_rate",
+    "physics_success_rate",
+    "precision",
+    "robust_grasp_rate",
+    "ap",
+    "planning_time_s",
+    "ci_low",
+    "ci_high",
+    "agreement",
+)
+
+
+def wilson_interval(successes: int, n: int, z: float = 1.959963984540054) -> tuple[float, float]:
+    """Wilson score interval of a binomial proportion (95% by default).
+
+    Returns ``(nan, nan)`` for ``n == 0``.
+    """
+    if n == 0:
+        return math.nan, math.nan
+    p = successes / n
+    denom = 1.0 + z * z / n
+    center = (p + z * z / (2 * n)) / denom
+    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / denom
+    return max(0.0, center - half), min(1.0, center + half)
+
+
+def average_precision(scores: Sequence[float], labels: Sequence[bool]) -> float:
+    """Area under the precision-recall curve, step-wise (as sklearn's average_precision_score).
+
+    Ties in ``scores`` are grouped. NaN without positives or without scores.
+    """
+    s = np.asarray(scores, dtype=np.float64)
+    y = np.asarray(labels, dtype=bool)
+    if len(s) == 0 or not y.any():
+        return math.nan
+    order = np.argsort(-s, kind="mergesort")
+    s, y = s[order], y[order]
+    last = np.r_[np.flatnonzero(np.diff(s)), len(s) - 1]  # end of each tie group
+    tp = np.cumsum(y)[last]
+    precision = tp / (last + 1)
+    recall = tp / y.sum()
+    return float(np.sum(np.diff(np.r_[0.0, recall]) * precision))
+
+
+def _mean(values) -> float:
+    values = [v for v in values if v is not None]
+    return float(np.mean(values)) if values else math.nan
+
+
+def summarize(records: Sequence[dict], policies: Sequence[str]) -> list[dict]:
+    """One summary row per policy (columns :data:`SUMMARY_COLUMNS`) from trial records."""
+    rows = []
+    for name in policies:
+        rs = [r for r in records if r["policy"] == name]
+        n = len(rs)
+        physics = [bool(r["physics_success"]) for r in rs]
+        analytic = [bool(r["analytic_success"]) for r in rs]
+        low, high = wilson_interval(sum(physics), n)
+        confident = [r["physics_success"] for r in rs if r["q"] is not None and r["q"] > 0.5]
+        scored = [r for r in rs if r["q"] is not None]
+        executed = [r for r in rs if not r["declined"]]
+        rows.append(
+            {
+                "policy": name,
+                "trials": n,
+                "success_rate": _mean(analytic),
+                "physics_success_rate": _mean(physics),
+                "precision": _mean(confident),
+                "robust_grasp_rate": _mean([bool(r["robust"]) for r in rs]),
+                "ap": average_precision(
+                    [r["q"] for r in scored], [r["physics_success"] for r in scored]
+                )
+                if scored
+                else math.nan,
+                "planning_time_s": _mean([r["planning_time"] for r in rs]),
+                "ci_low": low,
+                "ci_high": high,
+                "agreement": _mean(
+                    [r["analytic_success"] == r["physics_success"] for r in executed]
+                ),
+            }
+        )
+    return rows

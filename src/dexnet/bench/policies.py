@@ -1,0 +1,144 @@
+"""The policies a benchmark compares, by bench name.
+
+================== ==================================================== ==============
+bench name         what                                                 needs
+================== ==================================================== ==============
+random             uniform random antipodal grasp (parallel jaw)        --
+random-suction     uniform random suction point                         --
+igq                IGQ heuristic [4.4.3]                                --
+image-force-closure random image force-closure pair [5.3.5]             --
+planarity-centroid planar suction point near the centroid [8.4.4]       --
+composite          best of IGQ and planarity-centroid [8.4.4]           --
+gqcnn-pj           CEM on the parallel-jaw GQ-CNN [Alg. 2]              ``model_pj``
+gqcnn-suction      CEM on the suction GQ-CNN                            ``model_suction``
+composite-gqcnn    best of the two CEM policies [8.3.4]                 both models
+oracle             best robust antipodal grasp on the true mesh         --
+oracle-suction     best robust suction grasp on the true mesh           --
+================== ==================================================== ==============
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+from dexnet.errors import UnknownNameError
+
+__all__ = ["BENCH_POLICIES", "BenchPolicy", "resolve_policies"]
+
+#: bench name → (registry name or "oracle", registry options, models needed)
+BENCH_POLICIES: dict[str, tuple[str, dict, tuple[str, ...]]] = {
+    "random": ("random", {}, ()),
+    "random-suction": ("random", {"kind": "suction"}, ()),
+    "igq": ("igq", {}, ()),
+    "image-force-closure": ("image-force-closure", {}, ()),
+    "planarity-centroid": ("planarity-centroid", {}, ()),
+    "composite": ("composite", {}, ()),
+    "gqcnn-pj": ("cem", {}, ("pj",)),
+    "gqcnn-suction": ("cem", {}, ("suction",)),
+    "composite-gqcnn": ("composite", {}, ("pj", "suction")),
+    "oracle": ("oracle", {"kind": "parallel_jaw"}, ()),
+    "oracle-suction": ("oracle", {"kind": "suction"}, ()),
+}
+
+
+@dataclass
+class BenchPolicy:
+    """One benchmarked policy.
+
+    Attributes
+    ----------
+    name : str
+        Bench name (a key of :data:`BENCH_POLICIES`).
+    policy : dexnet.policy.Policy or None
+        The image policy; None for an oracle.
+    oracle_kind : str or None
+        ``"parallel_jaw"`` or ``"suction"`` for an oracle.
+    identity : str
+        What distinguishes its results (name and model paths): part of the fingerprint.
+    """
+
+    name: str
+    policy: object | None
+    oracle_kind: str | None
+    identity: str
+
+    @property
+    def kind(self) -> str:
+        """The gripper kind it plans for first (``"parallel_jaw"`` or ``"suction"``)."""
+        if self.oracle_kind is not None:
+            return self.oracle_kind
+        return next(iter(self.policy.gripper_names), "parallel_jaw")
+
+
+def resolve_policies(
+    names: Sequence[str] | None, model_pj=None, model_suction=None
+) -> tuple[list[BenchPolicy], list[str]]:
+    """Build the requested policies (default: every one whose models are given).
+
+    Parameters
+    ----------
+    names : sequence of str or None
+        Bench names; None for all available.
+    model_pj, model_suction : str, path or model, optional
+        GQ-CNN models (paths are loaded with ``dexnet.learn.load_model``).
+
+    Returns
+    -------
+    policies : list of BenchPolicy
+    notes : list of str
+        Policies skipped because a model is missing.
+
+    Raises
+    ------
+    UnknownNameError
+        An unknown bench name (the message lists the known ones).
+    """
+    from dexnet import policy as P
+
+    models = {"pj": model_pj, "suction": model_suction}
+    requested = list(BENCH_POLICIES) if names is None else list(dict.fromkeys(names))
+    unknown = [n for n in requested if n not in BENCH_POLICIES]
+    if unknown:
+        raise UnknownNameError(
+            f"unknown bench policy {', '.join(unknown)}; known: {', '.join(BENCH_POLICIES)}"
+        )
+    loaded = {}
+    out, notes = [], []
+    for name in requested:
+        registry, options, needs = BENCH_POLICIES[name]
+        missing = [m for m in needs if models[m] is None]
+        if missing:
+            flags = ", ".join(f"--model-{m}" for m in missing)
+            notes.append(f"{name}: skipped, no model given ({flags})")
+            continue
+        for m in needs:
+            if m not in loaded:
+                loaded[m] = _load_model(models[m])
+        identity = name + "".join(f"|{m}={_model_identity(models[m])}" for m in needs)
+        if registry == "oracle":
+            out.append(BenchPolicy(name, None, options["kind"], identity))
+            continue
+        model = None
+        if len(needs) == 1:
+            model = loaded[needs[0]]
+        elif needs:
+            model = [loaded[m] for m in needs]
+        policy = P.load(registry, model, **options)
+        out.append(BenchPolicy(name, policy, None, identity))
+    return out, notes
+
+
+def _load_model(model):
+    if isinstance(model, str) or hasattr(model, "__fspath__"):
+        from dexnet.learn import load_model
+
+        return load_model(model)
+    return model
+
+
+def _model_identity(model) -> str:
+    """A path as given (stable across runs), else the model's class name."""
+    if isinstance(model, str) or hasattr(model, "__fspath__"):
+        return str(model)
+    return type(model).__name__

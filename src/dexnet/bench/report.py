@@ -1,0 +1,155 @@
+"""Report directory of a benchmark: ``results.csv``, ``report.md`` and PNG plots."""
+
+from __future__ import annotations
+
+import csv
+import math
+from pathlib import Path
+
+import numpy as np
+
+from dexnet.bench.metrics import SUMMARY_COLUMNS
+
+__all__ = ["format_table", "write_report"]
+
+_HEADERS = {
+    "policy": "Policy",
+    "trials": "Trials",
+    "physics_success_rate": "Success (physics)",
+    "ci": "95% CI",
+    "success_rate": "Success (analytic)",
+    "precision": "Precision",
+    "robust_grasp_rate": "Robust grasp rate",
+    "ap": "AP",
+    "planning_time_s": "Planning (s)",
+    "agreement": "Agreement",
+}
+
+
+def _pct(value: float) -> str:
+    return "–" if value is None or math.isnan(value) else f"{100 * value:.1f}%"
+
+
+def format_table(summary: list[dict]) -> str:
+    """A markdown table of the summary rows (thesis-style: percentages, CI, times)."""
+    lines = ["| " + " | ".join(_HEADERS.values()) + " |", "|" + "---|" * len(_HEADERS)]
+    for row in summary:
+        cells = []
+        for key in _HEADERS:
+            if key == "policy":
+                cells.append(row["policy"])
+            elif key == "trials":
+                cells.append(str(row["trials"]))
+            elif key == "ci":
+                cells.append(f"[{_pct(row['ci_low'])}, {_pct(row['ci_high'])}]")
+            elif key == "ap":
+                cells.append("–" if math.isnan(row["ap"]) else f"{row['ap']:.3f}")
+            elif key == "planning_time_s":
+                t = row["planning_time_s"]
+                cells.append("–" if math.isnan(t) else f"{t:.3f}")
+            else:
+                cells.append(_pct(row[key]))
+        lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+def _reasons(records: list[dict], policies: list[str]) -> str:
+    lines = ["| Policy | Outcomes (physics reason: count) |", "|---|---|"]
+    for name in policies:
+        counts: dict[str, int] = {}
+        for r in records:
+            if r["policy"] == name:
+                counts[r["reason"]] = counts.get(r["reason"], 0) + 1
+        text = ", ".join(f"{k}: {v}" for k, v in sorted(counts.items()))
+        lines.append(f"| {name} | {text} |")
+    return "\n".join(lines)
+
+
+def write_report(out: Path, result, title: str, config=None, extra: str = "") -> None:
+    """Write ``results.csv``, ``report.md``, ``success_rates.png``, ``success_curve.png``.
+
+    Parameters
+    ----------
+    out : Path
+        Report directory (exists).
+    result : TabletopResult or BinResult
+        With ``summary``, ``records``, ``policies`` and ``notes``.
+    title : str
+        Heading of ``report.md``.
+    config : pydantic model, optional
+        Settings printed in the report.
+    extra : str
+        Markdown appended after the table.
+    """
+    with (out / "results.csv").open("w", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=list(SUMMARY_COLUMNS), extrasaction="ignore")
+        writer.writeheader()
+        for row in result.summary:
+            writer.writerow(
+                {k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in row.items()}
+            )
+    parts = [f"# {title}", ""]
+    if config is not None:
+        settings = config.model_dump(mode="json", exclude={"camera", "planar", "noise"})
+        noise = getattr(config, "noise", None)
+        if noise is not None:
+            settings["noise_sigma_m"] = noise.sigma if noise.additive else 0.0
+            settings["multiplicative_noise"] = noise.multiplicative
+        parts += ["Settings: " + ", ".join(f"`{k}={v}`" for k, v in settings.items()), ""]
+    parts += [format_table(result.summary), ""]
+    parts += [
+        "Success (physics): lifted, transported and shaken in MuJoCo, with a 95% Wilson "
+        "interval. Success (analytic): collision-free and robust Ferrari-Canny > 0.002 "
+        "(suction: seal and robust wrench resistance > 0.5) on the true mesh. Precision: "
+        "physics success among grasps with q > 0.5. AP: average precision of q against the "
+        "physics outcome. Agreement: analytic == physics among executed grasps. Declined "
+        "plans count as failures.",
+        "",
+        _reasons(result.records, result.policies),
+        "",
+    ]
+    if extra:
+        parts += [extra, ""]
+    if result.notes:
+        parts += ["Notes:", ""] + [f"- {n}" for n in result.notes] + [""]
+    parts += ["![success rates](success_rates.png)", "", "![success curve](success_curve.png)"]
+    (out / "report.md").write_text("\n".join(parts) + "\n")
+    _plots(out, result)
+
+
+def _plots(out: Path, result) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    names = [row["policy"] for row in result.summary]
+    rates = np.array([row["physics_success_rate"] for row in result.summary], dtype=float)
+    low = np.array([row["ci_low"] for row in result.summary], dtype=float)
+    high = np.array([row["ci_high"] for row in result.summary], dtype=float)
+    rates, low, high = (np.nan_to_num(a) for a in (rates, low, high))
+    fig, ax = plt.subplots(figsize=(max(4.0, 0.9 * len(names) + 1), 3.5))
+    x = np.arange(len(names))
+    ax.bar(x, rates, yerr=[np.clip(rates - low, 0, None), np.clip(high - rates, 0, None)],
+           capsize=4, color="tab:blue")  # fmt: skip
+    ax.set_xticks(x, names, rotation=30, ha="right")
+    ax.set_ylim(0, 1)
+    ax.set_ylabel("physics success rate")
+    ax.set_title("Success rate (95% Wilson CI)")
+    fig.tight_layout()
+    fig.savefig(out / "success_rates.png", dpi=100)
+    plt.close(fig)
+
+    fig, ax = plt.subplots(figsize=(5, 3.5))
+    for name in result.policies:
+        hits = [bool(r["physics_success"]) for r in result.records if r["policy"] == name]
+        if hits:
+            ax.plot(np.arange(1, len(hits) + 1), np.cumsum(hits), label=name)
+    ax.set_xlabel("attempts")
+    ax.set_ylabel("successful grasps")
+    ax.set_title("Successes vs attempts")
+    if result.policies:
+        ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(out / "success_curve.png", dpi=100)
+    plt.close(fig)

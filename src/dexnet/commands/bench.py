@@ -1,0 +1,144 @@
+"""``dexnet bench tabletop|bin``: benchmark grasp policies in simulation.
+
+Mount with ``app.add_typer(bench_app, name="bench")``; ``bench_command`` is the same app.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated
+
+import typer
+from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
+from dexnet.commands.common import console, err_console, friendly_errors
+
+__all__ = ["bench_app", "bench_command"]
+
+bench_app = typer.Typer(
+    help="Benchmark grasp policies: single objects on a table, or clearing a bin.",
+    no_args_is_help=True,
+)
+bench_command = bench_app
+
+PoliciesOption = Annotated[
+    list[str] | None,
+    typer.Option(
+        "--policies",
+        "-p",
+        help="Bench policy names, repeated or comma-separated (default: every available).",
+    ),
+]
+OutOption = Annotated[Path, typer.Option("--out", "-o", help="Report directory.")]
+SeedOption = Annotated[int, typer.Option(help="Global seed.")]
+ModelPJ = Annotated[
+    Path | None, typer.Option("--model-pj", help="Parallel-jaw GQ-CNN model directory.")
+]
+ModelSuction = Annotated[
+    Path | None, typer.Option("--model-suction", help="Suction GQ-CNN model directory.")
+]
+ObjectsOption = Annotated[
+    list[str] | None,
+    typer.Option("--objects", help="Object keys or mesh paths (default: the held-out split)."),
+]
+SourceOption = Annotated[str, typer.Option(help="Object source of the held-out split.")]
+BackendOption = Annotated[str, typer.Option(help="Renderer: 'opengl' or 'raycast'.")]
+NoiseOption = Annotated[
+    float, typer.Option("--noise-sigma", help="Additive depth noise σ, meters.")
+]
+
+
+def _names(values: list[str] | None) -> list[str] | None:
+    if not values:
+        return None
+    return [n.strip() for v in values for n in v.split(",") if n.strip()]
+
+
+def _progress(label: str):
+    columns = (
+        TextColumn(label),
+        BarColumn(),
+        MofNCompleteColumn(),
+        TimeElapsedColumn(),
+    )
+    return Progress(*columns, console=err_console, transient=False)
+
+
+def _finish(out: Path, result, table_md: str) -> None:
+    for note in result.notes:
+        err_console.print(f"[yellow]note:[/] {note}", highlight=False)
+    if result.reused:
+        err_console.print(f"reused {result.reused} recorded result(s) from {out}")
+    console.print(table_md, highlight=False, markup=False, soft_wrap=True)
+    console.print(f"report: {out / 'report.md'}", highlight=False)
+
+
+@bench_app.command("tabletop")
+@friendly_errors
+def tabletop_command(
+    out: OutOption = Path("bench-tabletop"),
+    policies: PoliciesOption = None,
+    trials: Annotated[int, typer.Option(help="Number of trials (scenes).")] = 100,
+    seed: SeedOption = 0,
+    model_pj: ModelPJ = None,
+    model_suction: ModelSuction = None,
+    objects: ObjectsOption = None,
+    source: SourceOption = "builtin",
+    backend: BackendOption = "opengl",
+    noise_sigma: NoiseOption = 0.001,
+) -> None:
+    """Single-object tabletop benchmark: plan, then judge analytically and in physics."""
+    from dexnet.bench import TabletopConfig, run_tabletop
+    from dexnet.bench.report import format_table
+    from dexnet.bench.tabletop import bench_noise
+
+    config = TabletopConfig(
+        seed=seed, trials=trials, source=source, backend=backend,
+        objects=tuple(objects) if objects else None, noise=bench_noise(noise_sigma),
+    )  # fmt: skip
+    with _progress("trials") as bar:
+        task = bar.add_task("trials", total=trials)
+        result = run_tabletop(
+            out, config, _names(policies), model_pj, model_suction,
+            progress=lambda done, total: bar.update(task, completed=done),
+        )  # fmt: skip
+    _finish(out, result, format_table(result.summary))
+
+
+@bench_app.command("bin")
+@friendly_errors
+def bin_command(
+    out: OutOption = Path("bench-bin"),
+    policies: PoliciesOption = None,
+    episodes: Annotated[int, typer.Option(help="Heaps to clear per policy.")] = 1,
+    num_objects: Annotated[int, typer.Option("--num-objects", help="Objects per heap.")] = 5,
+    max_attempts: Annotated[
+        int | None, typer.Option(help="Attempts per episode (default 2 × objects + 10).")
+    ] = None,
+    motion_time: Annotated[
+        float, typer.Option(help="Robot motion seconds per attempt (picks per hour).")
+    ] = 10.0,
+    seed: SeedOption = 0,
+    model_pj: ModelPJ = None,
+    model_suction: ModelSuction = None,
+    objects: ObjectsOption = None,
+    source: SourceOption = "builtin",
+    backend: BackendOption = "opengl",
+    noise_sigma: NoiseOption = 0.001,
+) -> None:
+    """Bin picking: drop a heap, pick until empty (or 10 failures in a row)."""
+    from dexnet.bench.bin import BinBenchConfig, run_bin
+    from dexnet.bench.tabletop import bench_noise
+
+    config = BinBenchConfig(
+        seed=seed, episodes=episodes, num_objects=num_objects, max_attempts=max_attempts,
+        motion_time_s=motion_time, source=source, backend=backend,
+        objects=tuple(objects) if objects else None, noise=bench_noise(noise_sigma),
+    )  # fmt: skip
+    with _progress("episodes") as bar:
+        task = bar.add_task("episodes", total=None)
+        result = run_bin(
+            out, config, _names(policies), model_pj, model_suction,
+            progress=lambda done, total: bar.update(task, completed=done, total=total),
+        )  # fmt: skip
+    _finish(out, result, (out / "report.md").read_text())

@@ -1,0 +1,95 @@
+"""ONNX export of a GQ-CNN, normalization included, for runtimes without torch.
+
+The exported graph takes raw inputs and returns probabilities, like :meth:`GQCNN.predict`:
+
+- ``depth_images``: (N, S, S, 1) float32, meters (S = input_size);
+- ``poses``: (N, P) float32 — gripper depth in meters, and for suction models the approach
+  angle in radians as a second column;
+- output ``probability``: (N,) float32, probability of success.
+
+The batch axis is dynamic. Export uses torch's TorchScript-based exporter (``dynamo=False``),
+which needs only the ``onnx`` package; check parity with onnxruntime
+(``pip install onnxruntime``) as the tests do.
+"""
+
+from __future__ import annotations
+
+import warnings
+from pathlib import Path
+
+import torch
+from torch import nn
+
+from dexnet.errors import DexnetError
+from dexnet.learn.model import GQCNN
+
+__all__ = ["export_onnx"]
+
+#: ONNX operator set; 17 is supported by onnxruntime ≥ 1.11 and every current runtime.
+OPSET = 17
+
+
+class _Exported(nn.Module):
+    """Normalization → network → softmax[:, 1], on channels-last float32 inputs."""
+
+    def __init__(self, model: GQCNN):
+        super().__init__()
+        norm = model.config.normalization
+        self.network = model.network
+        self.register_buffer("image_mean", torch.tensor(norm.image_mean, dtype=torch.float32))
+        self.register_buffer("image_std", torch.tensor(norm.image_std, dtype=torch.float32))
+        self.register_buffer("pose_mean", torch.tensor(norm.pose_mean, dtype=torch.float32))
+        self.register_buffer("pose_std", torch.tensor(norm.pose_std, dtype=torch.float32))
+
+    def forward(self, depth_images: torch.Tensor, poses: torch.Tensor) -> torch.Tensor:
+        images = ((depth_images - self.image_mean) / self.image_std).permute(0, 3, 1, 2)
+        logits = self.network(images, (poses - self.pose_mean) / self.pose_std)
+        return torch.softmax(logits, dim=1)[:, 1]
+
+
+def export_onnx(model: GQCNN, path: str | Path) -> Path:
+    """Write ``model`` as an ONNX file (see the module docstring for inputs and output).
+
+    Parameters
+    ----------
+    model : GQCNN
+    path : path
+        Output ``.onnx`` file.
+
+    Returns
+    -------
+    Path of the file.
+
+    Raises
+    ------
+    DexnetError
+        If the ``onnx`` package is missing (install hint in the message).
+    """
+    try:
+        import onnx  # noqa: F401  (the exporter needs it)
+    except ImportError as exc:
+        raise DexnetError("ONNX export needs the onnx package: pip install onnx") from exc
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    size = model.config.input_size
+    wrapper = _Exported(model).eval()
+    example = (torch.zeros(2, size, size, 1), torch.zeros(2, model.config.architecture.pose_size))
+    with torch.no_grad(), warnings.catch_warnings():
+        # the TorchScript exporter is deprecated in favour of torch.export, which needs the
+        # onnxscript package; it still exports these plain conv/linear graphs exactly
+        warnings.simplefilter("ignore", DeprecationWarning)
+        torch.onnx.export(
+            wrapper,
+            example,
+            str(path),
+            dynamo=False,
+            opset_version=OPSET,
+            input_names=["depth_images", "poses"],
+            output_names=["probability"],
+            dynamic_axes={
+                "depth_images": {0: "batch"},
+                "poses": {0: "batch"},
+                "probability": {0: "batch"},
+            },
+        )
+    return path
