@@ -107,7 +107,8 @@ def test_list_policies():
         (["--depth", "TEXT"], "not a .npy or PNG"),
     ],
 )
-def test_bad_input_gives_one_clear_line(files, extra, match):
+def test_bad_input_gives_one_clear_line(files, extra, match, tmp_path, monkeypatch):
+    monkeypatch.setenv("DEXNET_MODELS", str(tmp_path / "none"))  # no shipped models
     np.save(files / "zero.npy", np.zeros((480, 640), np.float32))
     np.save(files / "rgb.npy", np.zeros((480, 640, 3), np.float32))
     (files / "text.npy").write_text("hello")

@@ -151,7 +151,8 @@ def test_igq_prefers_the_mask_centroid(box_scene):
     )
 
 
-def test_registry_errors_list_the_known_names(pj_model):
+def test_registry_errors_list_the_known_names(pj_model, tmp_path, monkeypatch):
+    monkeypatch.setenv("DEXNET_MODELS", str(tmp_path))  # no shipped models installed
     with pytest.raises(UnknownNameError, match="known: random, ranking, cem"):
         P.load("/etc/passwd")
     with pytest.raises(UnknownNameError, match="unknown quality"):
@@ -193,3 +194,14 @@ def test_json_form_has_the_documented_fields(box_scene, pj_model):
     import json
 
     json.dumps(out)
+
+
+def test_shipped_model_is_used_when_none_is_given(tmp_path, monkeypatch):
+    from dexnet.policy.defaults import DEFAULT_MODELS, default_model_path
+
+    monkeypatch.setenv("DEXNET_MODELS", str(tmp_path))
+    assert default_model_path("parallel_jaw") is None
+    (tmp_path / DEFAULT_MODELS["parallel_jaw"]).mkdir()
+    (tmp_path / DEFAULT_MODELS["parallel_jaw"] / "config.json").write_text("{}")
+    assert default_model_path("parallel_jaw") == tmp_path / DEFAULT_MODELS["parallel_jaw"]
+    assert default_model_path("suction") is None

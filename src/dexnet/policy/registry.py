@@ -65,6 +65,20 @@ def _section(cls: type[BaseModel], value: Any, key: str):
         raise ConfigError(f"invalid {key} config: {error}") from None
 
 
+def _default_models(key: str, options: dict):
+    """The shipped models a GQ-CNN policy uses when given none (None if not installed)."""
+    from dexnet.policy.defaults import default_model_path
+
+    if key == "composite":
+        paths = [default_model_path(g) for g in ("parallel_jaw", "suction")]
+        paths = [p for p in paths if p is not None]
+        return paths or None
+    if not _POLICIES[key][1]:  # the policy needs no model
+        return None
+    gripper = options.get("gripper") or "parallel_jaw"
+    return default_model_path(gripper)
+
+
 def _as_model(model):
     if isinstance(model, str | PathLike):
         try:
@@ -320,6 +334,8 @@ def load(name: str, model=None, **config: Any) -> Policy:
     except ValidationError as error:
         raise ConfigError(f"invalid policy options: {error}") from None
     options = {k: v for k, v in config.items() if k in _SECTIONS}
+    if model is None and options.get("quality") is None:
+        model = _default_models(key, options)
     if key != "composite":
         model = None if model is None else _as_model(model)
     policy = _POLICIES[key][0](model, options, policy_config)
