@@ -21,6 +21,8 @@ import fcl
 import numpy as np
 import trimesh
 
+from dexnet.raycast import MeshRayCaster
+
 __all__ = ["BOX_NAMES", "GripperCollisionChecker"]
 
 #: Order of the boxes in per-box results: jaw 1 finger (-x), jaw 2 finger (+x), palm.
@@ -31,15 +33,6 @@ _CHECK_ORDER = np.array([2, 0, 1])  # box indices in the order fcl is asked
 #: Direction of the inside-test ray from a box center (object frame); any fixed direction works
 #: for a closed mesh, an irrational-looking one avoids grazing axis-aligned faces and edges.
 _INSIDE_RAY = np.array([0.5773, 0.5774, 0.5775]) / np.linalg.norm([0.5773, 0.5774, 0.5775])
-
-
-def _ray_intersector(mesh: trimesh.Trimesh):
-    """Embree first-hit intersector of ``mesh`` (trimesh's pure-numpy one without embreex)."""
-    if trimesh.ray.has_embree:
-        from trimesh.ray.ray_pyembree import RayMeshIntersector
-    else:  # pragma: no cover - embreex is a dependency
-        from trimesh.ray.ray_triangle import RayMeshIntersector
-    return RayMeshIntersector(mesh)
 
 
 class GripperCollisionChecker:
@@ -72,8 +65,7 @@ class GripperCollisionChecker:
         self._mesh_object = fcl.CollisionObject(bvh, fcl.Transform())
         self._request = fcl.CollisionRequest()
         self._bounds = np.asarray(mesh.bounds, dtype=np.float64)  # (2, 3)
-        self._face_normals = np.asarray(mesh.face_normals, dtype=np.float64)
-        self._intersector = _ray_intersector(mesh) if mesh.is_watertight else None
+        self._caster = MeshRayCaster(mesh) if mesh.is_watertight else None
         self._box_objects: dict[bool, list[fcl.CollisionObject]] = {}
         self._geometry: dict[bool, tuple[np.ndarray, np.ndarray]] = {}  # open centers, sizes
 
@@ -173,7 +165,7 @@ class GripperCollisionChecker:
             if fcl.collide(box, self._mesh_object, self._request, fcl.CollisionResult()):
                 hits[i, b] = True
                 hit_pose = i
-        if self._intersector is not None:
+        if self._caster is not None:
             # a box that misses the surface is wholly inside or outside; only one whose
             # bounding box lies within the mesh's can be inside
             within = np.all(
@@ -191,9 +183,8 @@ class GripperCollisionChecker:
             return inside
         origins = world_centers[mask]
         directions = np.broadcast_to(_INSIDE_RAY, origins.shape)
-        face = np.asarray(self._intersector.intersects_first(origins, directions), dtype=np.int64)
-        leaving = self._face_normals[np.maximum(face, 0)] @ _INSIDE_RAY > 0
-        inside[mask] = (face >= 0) & leaving
+        _, face, normal = self._caster.first_hit(origins, directions)
+        inside[mask] = (face >= 0) & (np.nan_to_num(normal) @ _INSIDE_RAY > 0)
         return inside
 
     def collides(
