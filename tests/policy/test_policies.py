@@ -86,7 +86,9 @@ def test_every_policy_grasps_the_object(scene_name, request, pj_model, suction_m
 def test_tilted_camera_with_pose_respects_the_table(tilted_box_scene, pj_model):
     observation = tilted_box_scene.observation(with_pose=True)
     for policy in (P.load("ranking", pj_model), P.load("cem", pj_model), P.load("igq")):
-        _check_action(policy.plan(observation), tilted_box_scene, observation)
+        action = policy.plan(observation)
+        assert not action.declined
+        _check_action(action, tilted_box_scene, observation)
 
 
 def test_box_is_grasped_across_its_narrow_side(box_scene, pj_model):

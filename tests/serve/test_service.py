@@ -210,7 +210,8 @@ def test_the_service_binds_to_loopback_by_default():
 
 
 def test_health_json_is_plain(client):
-    json.dumps(client.get("/health").json())
+    payload = client.get("/health").json()
+    assert json.loads(json.dumps(payload)) == payload
 
 
 def test_serve_command_binds_loopback_and_refuses_bad_defaults(monkeypatch):

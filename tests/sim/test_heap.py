@@ -36,6 +36,7 @@ def test_heap_of_five_settles_inside_the_bin(five):
     world, poses = drop_heap(
         five, np.random.default_rng(0), config=SimConfig(decomposition={"method": "hull"})
     )
+    assert len(poses) == len(five)
     _check_heap(world, poses)
 
 
