@@ -78,6 +78,17 @@ def test_rerun_reuses_everything_and_new_gripper_is_incremental(built, tmp_path)
     assert finished.rows == len(TrainingDataset(root / "ds"))
 
 
+def test_adding_objects_to_the_run_reuses_the_records_already_there(built):
+    root, config, _ = built
+    more = config.model_copy(
+        update={"database": config.database.model_copy(update={"keys": KEYS + ["builtin/box-04"]})}
+    )
+    summary = generate_database(root / "db", more, workers=1)
+    assert sorted(summary.reused) == sorted(KEYS) and summary.done == ["builtin/box-04"]
+    fewer = config.model_copy(update={"database": config.database.model_copy(update={"limit": 2})})
+    assert sorted(generate_database(root / "db", fewer, workers=1).reused) == sorted(KEYS[:2])
+
+
 def test_suction_dataset(built, tmp_path):
     root, _, _ = built
     config = _config(gripper="suction")

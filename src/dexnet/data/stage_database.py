@@ -19,8 +19,17 @@ __all__ = ["build_object_record", "grasps_of", "object_fingerprint"]
 
 
 def object_fingerprint(config: GenerationConfig) -> str:
-    """What the object part (mesh, mass properties, stable poses) depends on."""
-    return fingerprint(config.objects, config.stable_poses, config.database)
+    """What the object part (mesh, mass properties, stable poses) depends on.
+
+    Which objects a run selects (``database.keys``, ``database.limit``) is not part of it:
+    adding objects to a run reuses the records of the objects already there.
+    """
+    return fingerprint(config.objects, config.stable_poses, _per_object(config))
+
+
+def _per_object(config: GenerationConfig):
+    """The database section without the object selection."""
+    return config.database.model_copy(update={"keys": None, "limit": None})
 
 
 def build_object_record(key: str, config: GenerationConfig, existing: dict | None = None) -> dict:
@@ -87,7 +96,7 @@ def build_object_record(key: str, config: GenerationConfig, existing: dict | Non
 def _gripper_fingerprint(name: str, config: GenerationConfig) -> str:
     gripper = dexnet.grippers.get_gripper(name)
     quality = config.suction_quality if name == "suction" else config.robust_quality
-    return fingerprint(gripper, quality, config.database) + f"-{config.seed}"
+    return fingerprint(gripper, quality, _per_object(config)) + f"-{config.seed}"
 
 
 def _down(T_table_obj: np.ndarray) -> np.ndarray:
