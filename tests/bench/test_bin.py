@@ -21,9 +21,8 @@ def _stable(records):
 
 
 def test_bin_episode_and_resume(tmp_path, bench_objects):
-    result = run_bin(tmp_path, _config(bench_objects), ["igq", "oracle"])
-    assert result.policies == ["igq"]  # the oracle is tabletop-only
-    assert any("oracle" in n for n in result.notes)
+    result = run_bin(tmp_path, _config(bench_objects), ["igq"])
+    assert result.policies == ["igq"]
     (episode,) = result.records
     assert 1 <= len(episode["attempts"]) <= 3
     assert episode["stop"] in ("cleared", "failures", "attempt_limit")

@@ -87,7 +87,8 @@ def test_extending_a_run_reuses_its_trials(first_run, tmp_path, bench_objects):
     assert [r["trial"] for r in result.records] == [0, 1, 2, 3]
 
 
-def test_models_missing_are_noted_and_unknown_names_refused(tmp_path, bench_objects):
+def test_models_missing_are_noted_and_unknown_names_refused(tmp_path, bench_objects, monkeypatch):
+    monkeypatch.setenv("DEXNET_MODELS", str(tmp_path / "no-models"))  # no shipped models
     config = _config(bench_objects, trials=0)
     result = run_tabletop(tmp_path, config, ["random", "gqcnn-pj"], report=False)
     assert result.policies == ["random"]
@@ -116,9 +117,35 @@ def test_gqcnn_policies_run_with_models(tmp_path, bench_objects):
         tmp_path, config, None, ConstantModel("parallel_jaw"), ConstantModel("suction"),
         report=False,
     )  # fmt: skip
-    assert {"gqcnn-pj", "gqcnn-suction", "composite-gqcnn"} <= set(result.policies)
-    assert not result.notes
+    assert {"gqcnn-pj", "gqcnn-pj-ranking", "gqcnn-suction", "gqcnn-suction-ranking",
+            "composite-gqcnn"} <= set(result.policies)  # fmt: skip
+    # the test double has no predict_image: the fully-convolutional policy is noted, not run
+    assert [n for n in result.notes if "gqcnn-pj-fc" in n] == result.notes
+    assert len(result.notes) == 1
     by_name = {r["policy"]: r for r in result.records}
     assert by_name["gqcnn-pj"]["gripper"] == "parallel_jaw"
     assert by_name["gqcnn-suction"]["gripper"] == "suction"
     assert by_name["gqcnn-pj"]["q"] == pytest.approx(0.7)
+
+
+def test_gqcnn_policies_default_to_the_shipped_models(tmp_path, bench_objects):
+    from dexnet.policy.defaults import default_model_path
+
+    if default_model_path("parallel_jaw") is None or default_model_path("suction") is None:
+        pytest.skip("the shipped models are not installed")
+    from dexnet.bench import resolve_policies
+
+    names = ["gqcnn-pj", "gqcnn-pj-ranking", "gqcnn-pj-fc", "gqcnn-suction",
+             "gqcnn-suction-ranking", "composite-gqcnn", "composite"]  # fmt: skip
+    policies, notes = resolve_policies(names)
+    assert [p.name for p in policies] == names and not notes
+    by_name = {p.name: p for p in policies}
+    assert "gqcnn-4.0-pj-32@" in by_name["gqcnn-pj"].identity
+    assert by_name["gqcnn-suction"].kind == "suction"
+    # the heuristic composite stays heuristic although shipped models are installed
+    members = [m.name for m in by_name["composite"].policy.policies]
+    assert members == ["igq", "planarity-centroid"]
+    result = run_tabletop(tmp_path, _config(bench_objects, trials=1), ["gqcnn-pj"], report=False)
+    (record,) = result.records
+    assert record["policy"] == "gqcnn-pj" and record["gripper"] == "parallel_jaw"
+    assert record["declined"] or 0.0 <= record["q"] <= 1.0

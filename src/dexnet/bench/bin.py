@@ -9,6 +9,10 @@ objects), plans, and executes in physics; a held object is removed and the heap 
 
 Picks per hour charge each attempt its planning time plus a fixed ``motion_time_s`` (the
 robot's motion, 10 s by default, roughly the YuMi cycle of thesis 5.3).
+
+The full-state oracles (``oracle``, ``oracle-suction``) plan on the true heap instead of the
+image (:func:`dexnet.bench.heap_oracle.plan_heap_oracle`: the best collision-free robust
+grasp on the objects on top) and are executed like any other plan.
 """
 
 from __future__ import annotations
@@ -67,6 +71,10 @@ class BinBenchConfig(BaseModel):
         default_factory=lambda: GenerationConfig().objects,
         description="Object normalization, the same rule as the training data.",
     )
+    oracle_samples: int = Field(50, ge=1, description="Grasps the oracle samples per object.")
+    oracle_objects: int = Field(
+        3, ge=1, description="Objects from the top of the heap the oracle considers."
+    )
 
     def attempt_limit(self) -> int:
         """The attempt limit of one episode."""
@@ -106,10 +114,23 @@ def _heap(config: BinBenchConfig, episode: int):
     return world, camera, world.snapshot()
 
 
-def _attempt(world, camera, bp, rng, config: BinBenchConfig) -> dict:
+def _plan(world, camera, bp, rng, config: BinBenchConfig) -> tuple[BenchPlan, str, str | None]:
+    """A plan, an error message ('' if none) and the object an oracle aimed at.
+
+    The plan's ``planning_time`` excludes rendering.
+    """
     from dexnet import render
     from dexnet.policy import Observation
 
+    if bp.oracle_kind is not None:
+        from dexnet.bench.heap_oracle import plan_heap_oracle
+
+        pick = plan_heap_oracle(
+            bp.oracle_kind, world, camera.T_world_camera, rng,
+            config.oracle_samples, config.oracle_objects,
+        )  # fmt: skip
+        error = "oracle found no collision-free grasp" if pick.plan.declined else ""
+        return pick.plan, error, pick.key
     depth, labels = render.render(world.scene(), camera, backend=config.backend)
     noisy = render.add_noise(depth, rng, config.noise)
     start = time.perf_counter()
@@ -117,14 +138,18 @@ def _attempt(world, camera, bp, rng, config: BinBenchConfig) -> dict:
         observation = Observation.create(
             noisy, camera.intrinsics, labels >= render.LABEL_FIRST_OBJECT, camera.T_world_camera
         )
-        plan = BenchPlan.from_action(bp.policy.plan(observation, rng=rng), 0.0)
-        error = ""
+        action = bp.policy.plan(observation, rng=rng)
+        return BenchPlan.from_action(action, time.perf_counter() - start), "", None
     except DexnetError as exc:
-        plan, error = BenchPlan(bp.kind, None, None, declined=True), str(exc)
-    seconds = time.perf_counter() - start
-    record = {"q": plan.q, "declined": plan.declined, "planning_time": seconds,
+        seconds = time.perf_counter() - start
+        return BenchPlan(bp.kind, None, None, True, seconds), str(exc), None
+
+
+def _attempt(world, camera, bp, rng, config: BinBenchConfig) -> dict:
+    plan, error, target = _plan(world, camera, bp, rng, config)
+    record = {"q": plan.q, "declined": plan.declined, "planning_time": plan.planning_time,
               "gripper": plan.kind, "success": False, "reason": "declined", "detail": error,
-              "object": None}  # fmt: skip
+              "object": None, "target": target}  # fmt: skip
     if plan.declined or plan.pose is None:
         return record
     outcome = judge_physics(world, plan, camera.T_world_camera)
@@ -199,7 +224,7 @@ def run_bin(
         Report directory.
     config : BinBenchConfig, optional
     policies : sequence of str, optional
-        Bench names; oracles are tabletop-only and skipped here. Default: every available.
+        Bench names (oracles plan on the true heap). Default: every available.
     model_pj, model_suction : str, path or model, optional
     progress : callable, optional
         ``progress(done, total)`` after each (episode, policy).
@@ -212,10 +237,6 @@ def run_bin(
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     bench, notes = resolve_policies(policies, model_pj, model_suction)
-    notes += [
-        f"{bp.name}: skipped, the oracle is tabletop-only" for bp in bench if bp.policy is None
-    ]
-    bench = [bp for bp in bench if bp.policy is not None]
     path = out / EPISODES_FILE
     old = {(r["fingerprint"], r["episode"], r["policy"]): r for r in load_records(path)}
     records, reused, done = [], 0, 0

@@ -1,28 +1,38 @@
 """The policies a benchmark compares, by bench name.
 
-================== ==================================================== ==============
-bench name         what                                                 needs
-================== ==================================================== ==============
-random             uniform random antipodal grasp (parallel jaw)        --
-random-suction     uniform random suction point                         --
-igq                IGQ heuristic [4.4.3]                                --
-image-force-closure random image force-closure pair [5.3.5]             --
-planarity-centroid planar suction point near the centroid [8.4.4]       --
-composite          best of IGQ and planarity-centroid [8.4.4]           --
-gqcnn-pj           CEM on the parallel-jaw GQ-CNN [Alg. 2]              ``model_pj``
-gqcnn-suction      CEM on the suction GQ-CNN                            ``model_suction``
-composite-gqcnn    best of the two CEM policies [8.3.4]                 both models
-oracle             best robust antipodal grasp on the true mesh         --
-oracle-suction     best robust suction grasp on the true mesh           --
-================== ==================================================== ==============
+===================== ================================================= ==============
+bench name            what                                              needs
+===================== ================================================= ==============
+random                uniform random antipodal grasp (parallel jaw)     --
+random-suction        uniform random suction point                      --
+igq                   IGQ heuristic [4.4.3]                             --
+image-force-closure   random image force-closure pair [5.3.5]           --
+planarity-centroid    planar suction point near the centroid [8.4.4]    --
+composite             best of IGQ and planarity-centroid [8.4.4]        --
+gqcnn-pj              CEM on the parallel-jaw GQ-CNN [Alg. 2]           ``model_pj``
+gqcnn-pj-ranking      sample, rank by the parallel-jaw GQ-CNN [4.3]     ``model_pj``
+gqcnn-pj-fc           fully-convolutional parallel-jaw GQ-CNN           ``model_pj``
+gqcnn-suction         CEM on the suction GQ-CNN                         ``model_suction``
+gqcnn-suction-ranking sample, rank by the suction GQ-CNN                ``model_suction``
+composite-gqcnn       best of the two CEM policies [8.3.4]              both models
+oracle                best robust antipodal grasp on the true mesh      --
+oracle-suction        best robust suction grasp on the true mesh        --
+===================== ================================================= ==============
+
+A GQ-CNN policy uses the model given (``model_pj`` / ``model_suction``, the ``--model-*``
+flags) or else the shipped default model (:mod:`dexnet.policy.defaults`); without either
+it is skipped with a note. A model directory's identity (part of the record fingerprint)
+is its path and a digest of its files, so retrained weights are never mixed with old records.
 """
 
 from __future__ import annotations
 
+import hashlib
 from collections.abc import Sequence
 from dataclasses import dataclass
+from pathlib import Path
 
-from dexnet.errors import UnknownNameError
+from dexnet.errors import DexnetError, UnknownNameError
 
 __all__ = ["BENCH_POLICIES", "BenchPolicy", "resolve_policies"]
 
@@ -35,7 +45,10 @@ BENCH_POLICIES: dict[str, tuple[str, dict, tuple[str, ...]]] = {
     "planarity-centroid": ("planarity-centroid", {}, ()),
     "composite": ("composite", {}, ()),
     "gqcnn-pj": ("cem", {}, ("pj",)),
+    "gqcnn-pj-ranking": ("ranking", {}, ("pj",)),
+    "gqcnn-pj-fc": ("fully-convolutional", {}, ("pj",)),
     "gqcnn-suction": ("cem", {}, ("suction",)),
+    "gqcnn-suction-ranking": ("ranking", {}, ("suction",)),
     "composite-gqcnn": ("composite", {}, ("pj", "suction")),
     "oracle": ("oracle", {"kind": "parallel_jaw"}, ()),
     "oracle-suction": ("oracle", {"kind": "suction"}, ()),
@@ -71,23 +84,28 @@ class BenchPolicy:
         return next(iter(self.policy.gripper_names), "parallel_jaw")
 
 
+#: model slot → gripper name of :mod:`dexnet.policy.defaults`
+_GRIPPERS = {"pj": "parallel_jaw", "suction": "suction"}
+
+
 def resolve_policies(
     names: Sequence[str] | None, model_pj=None, model_suction=None
 ) -> tuple[list[BenchPolicy], list[str]]:
-    """Build the requested policies (default: every one whose models are given).
+    """Build the requested policies (default: every one whose models are available).
 
     Parameters
     ----------
     names : sequence of str or None
         Bench names; None for all available.
     model_pj, model_suction : str, path or model, optional
-        GQ-CNN models (paths are loaded with ``dexnet.learn.load_model``).
+        GQ-CNN models (paths are loaded with ``dexnet.learn.load_model``); when None, the
+        shipped default model of that gripper (:func:`dexnet.policy.defaults.default_model_path`).
 
     Returns
     -------
     policies : list of BenchPolicy
     notes : list of str
-        Policies skipped because a model is missing.
+        Policies skipped because a model is missing or does not fit the policy.
 
     Raises
     ------
@@ -95,38 +113,55 @@ def resolve_policies(
         An unknown bench name (the message lists the known ones).
     """
     from dexnet import policy as P
+    from dexnet.policy.defaults import default_model_path
 
     models = {"pj": model_pj, "suction": model_suction}
+    for slot, gripper in _GRIPPERS.items():
+        if models[slot] is None:
+            models[slot] = default_model_path(gripper)
     requested = list(BENCH_POLICIES) if names is None else list(dict.fromkeys(names))
     unknown = [n for n in requested if n not in BENCH_POLICIES]
     if unknown:
         raise UnknownNameError(
             f"unknown bench policy {', '.join(unknown)}; known: {', '.join(BENCH_POLICIES)}"
         )
-    loaded = {}
+    loaded: dict = {}
+    identities: dict = {}
     out, notes = [], []
     for name in requested:
         registry, options, needs = BENCH_POLICIES[name]
         missing = [m for m in needs if models[m] is None]
         if missing:
             flags = ", ".join(f"--model-{m}" for m in missing)
-            notes.append(f"{name}: skipped, no model given ({flags})")
+            notes.append(f"{name}: skipped, no model given ({flags}) and no shipped model")
             continue
         for m in needs:
             if m not in loaded:
                 loaded[m] = _load_model(models[m])
-        identity = name + "".join(f"|{m}={_model_identity(models[m])}" for m in needs)
+                identities[m] = _model_identity(models[m])
+        identity = name + "".join(f"|{m}={identities[m]}" for m in needs)
         if registry == "oracle":
             out.append(BenchPolicy(name, None, options["kind"], identity))
             continue
-        model = None
-        if len(needs) == 1:
-            model = loaded[needs[0]]
-        elif needs:
-            model = [loaded[m] for m in needs]
-        policy = P.load(registry, model, **options)
+        try:
+            policy = _build(P, registry, [loaded[m] for m in needs], options)
+        except DexnetError as error:  # e.g. a model without predict_image for "fc"
+            notes.append(f"{name}: skipped, {error}")
+            continue
         out.append(BenchPolicy(name, policy, None, identity))
     return out, notes
+
+
+def _build(P, registry: str, models: list, options: dict):
+    """The image policy of a bench entry, with explicit models (never registry defaults)."""
+    if registry == "composite" and not models:
+        # the heuristic composite [8.4.4]; the registry's "composite" without a model
+        # would pick up the shipped GQ-CNNs instead
+        members = [P.load("igq"), P.load("planarity-centroid")]
+        return P.CompositePolicy(members)
+    if registry == "composite":
+        return P.load(registry, models, **options)
+    return P.load(registry, models[0] if models else None, **options)
 
 
 def _load_model(model):
@@ -138,7 +173,13 @@ def _load_model(model):
 
 
 def _model_identity(model) -> str:
-    """A path as given (stable across runs), else the model's class name."""
+    """A path as given plus a digest of its files, else the model's class name."""
     if isinstance(model, str) or hasattr(model, "__fspath__"):
-        return str(model)
+        path = Path(model)
+        digest = hashlib.sha256()
+        files = sorted(path.glob("*.json")) + sorted(path.glob("*.safetensors"))
+        for file in files:
+            if file.name in ("config.json", "normalization.json") or file.suffix == ".safetensors":
+                digest.update(file.name.encode() + file.read_bytes())
+        return f"{model}@{digest.hexdigest()[:12]}"
     return type(model).__name__
