@@ -6,21 +6,67 @@ import csv
 
 from typer.testing import CliRunner
 
+from dexnet.bench import SUMMARY_COLUMNS
 from dexnet.commands.bench import bench_app
 
 runner = CliRunner()
 
 
-def test_tabletop_command(tmp_path, bench_objects):
-    args = ["tabletop", "--policies", "random,oracle", "--trials", "1", "--seed", "3",
-            "--out", str(tmp_path), "--backend", "raycast"]  # fmt: skip
-    for path in bench_objects:
+POLICIES = ["random", "igq", "oracle"]
+#: results.csv of ``dexnet bench tabletop``, as documented (dexnet.bench.SUMMARY_COLUMNS)
+COLUMNS = [
+    "policy", "trials", "success_rate", "physics_success_rate", "precision",
+    "robust_grasp_rate", "ap", "planning_time_s", "ci_low", "ci_high", "agreement",
+]  # fmt: skip
+TIMING = {"planning_time_s"}
+
+
+def _tabletop(out, objects, seed=3):
+    args = ["tabletop", "--policies", ",".join(POLICIES), "--trials", "3", "--seed", str(seed),
+            "--out", str(out), "--backend", "raycast"]  # fmt: skip
+    for path in objects:
         args += ["--objects", path]
     result = runner.invoke(bench_app, args)
     assert result.exit_code == 0, result.output
+    return result
+
+
+def _rows(out):
+    with (out / "results.csv").open() as f:
+        reader = csv.DictReader(f)
+        return reader.fieldnames, list(reader)
+
+
+def test_tabletop_command_report_is_complete_and_reproducible(tmp_path, bench_objects):
+    """The short end-to-end benchmark CI runs: report structure, and same seed → same numbers."""
+    result = _tabletop(tmp_path / "a", bench_objects)
     assert "Success (physics)" in result.output
-    with (tmp_path / "results.csv").open() as f:
-        assert [r["policy"] for r in csv.DictReader(f)] == ["random", "oracle"]
+    out = tmp_path / "a"
+    columns, rows = _rows(out)
+    assert columns == COLUMNS == list(SUMMARY_COLUMNS)
+    assert [r["policy"] for r in rows] == POLICIES
+    assert all(r["trials"] == "3" for r in rows)
+    for row in rows:
+        for key in ("success_rate", "physics_success_rate", "robust_grasp_rate", "agreement"):
+            assert 0.0 <= float(row[key]) <= 1.0, (row["policy"], key)
+    report = (out / "report.md").read_text()
+    table = [line for line in report.splitlines() if line.startswith("|")]
+    assert table[0].startswith("| Policy | Trials | Success (physics) | 95% CI |")
+    assert [line.split("|")[1].strip() for line in table[2 : 2 + len(POLICIES)]] == POLICIES
+    for png in ("success_rates.png", "success_curve.png"):
+        assert (out / png).stat().st_size > 1000
+        assert f"]({png})" in report
+    _tabletop(tmp_path / "b", bench_objects)
+    _, again = _rows(tmp_path / "b")
+
+    def numbers(table_rows):
+        return [{k: v for k, v in r.items() if k not in TIMING} for r in table_rows]
+
+    assert numbers(again) == numbers(rows)
+    # a rerun in place resumes: every record is reused and the numbers stay
+    rerun = _tabletop(out, bench_objects)
+    assert "reused 9" in rerun.output
+    assert numbers(_rows(out)[1]) == numbers(rows)
 
 
 def test_unknown_policy_is_a_one_line_error(tmp_path):

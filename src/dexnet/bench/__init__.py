@@ -5,11 +5,13 @@
 
 Every planned grasp is judged twice on the true object: analytically (robust quality,
 :mod:`dexnet.bench.judge`) and in physics (:mod:`dexnet.sim`). A full-state oracle
-(:mod:`dexnet.bench.oracle`) bounds what a policy can reach.
+(:mod:`dexnet.bench.oracle`; in a bin :mod:`dexnet.bench.heap_oracle`) bounds what a policy
+can reach.
 """
 
 from __future__ import annotations
 
+from dexnet.bench.heap_oracle import plan_heap_oracle
 from dexnet.bench.judge import (
     FC_THRESHOLD,
     RWR_THRESHOLD,
@@ -37,6 +39,7 @@ __all__ = [
     "judge_analytic",
     "judge_physics",
     "load_records",
+    "plan_heap_oracle",
     "plan_oracle",
     "resolve_policies",
     "run_tabletop",

@@ -32,10 +32,16 @@ PoliciesOption = Annotated[
 OutOption = Annotated[Path, typer.Option("--out", "-o", help="Report directory.")]
 SeedOption = Annotated[int, typer.Option(help="Global seed.")]
 ModelPJ = Annotated[
-    Path | None, typer.Option("--model-pj", help="Parallel-jaw GQ-CNN model directory.")
+    Path | None,
+    typer.Option(
+        "--model-pj", help="Parallel-jaw GQ-CNN model directory (default: the shipped model)."
+    ),
 ]
 ModelSuction = Annotated[
-    Path | None, typer.Option("--model-suction", help="Suction GQ-CNN model directory.")
+    Path | None,
+    typer.Option(
+        "--model-suction", help="Suction GQ-CNN model directory (default: the shipped model)."
+    ),
 ]
 ObjectsOption = Annotated[
     list[str] | None,
@@ -87,7 +93,14 @@ def tabletop_command(
     backend: BackendOption = "opengl",
     noise_sigma: NoiseOption = 0.001,
 ) -> None:
-    """Single-object tabletop benchmark: plan, then judge analytically and in physics."""
+    """Single-object tabletop benchmark: plan, then judge analytically and in physics.
+
+    Writes OUT/results.csv (one row per policy: policy, trials, success_rate (analytic),
+    physics_success_rate, precision, robust_grasp_rate, ap, planning_time_s, ci_low, ci_high,
+    agreement), report.md, PNG plots and trials.jsonl; a rerun resumes.
+
+    Example: dexnet bench tabletop --policies random,igq,gqcnn-pj,oracle --trials 50 --out b/
+    """
     from dexnet.bench import TabletopConfig, run_tabletop
     from dexnet.bench.report import format_table
     from dexnet.bench.tabletop import bench_noise
@@ -126,7 +139,10 @@ def bin_command(
     backend: BackendOption = "opengl",
     noise_sigma: NoiseOption = 0.001,
 ) -> None:
-    """Bin picking: drop a heap, pick until empty (or 10 failures in a row)."""
+    """Bin picking: drop a heap, pick until empty (or 10 failures in a row).
+
+    Example: dexnet bench bin --policies igq,gqcnn-pj,oracle --num-objects 5 --out bin/
+    """
     from dexnet.bench.bin import BinBenchConfig, run_bin
     from dexnet.bench.tabletop import bench_noise
 
