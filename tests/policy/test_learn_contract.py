@@ -49,3 +49,29 @@ def test_fully_convolutional_policy_uses_the_model_grid(box_scene):
     action = P.load("fc", model, fc={"num_depth_bins": 3}).plan(box_scene.observation())
     u, v = np.floor(action.center_px + 0.5).astype(int)
     assert box_scene.mask[v, u] and 0.0 <= action.q <= 1.0
+
+
+def test_dense_scores_on_the_mask_region_equal_the_network_on_full_image_thumbnails(box_scene):
+    from dexnet.policy.fully_conv import GQCNNDenseQuality
+    from dexnet.render.thumbnails import extract_thumbnails
+
+    model = _model("fc-gqcnn-4.0-pj-32")
+    observation = box_scene.observation()
+    quality = GQCNNDenseQuality(model)
+    (v0, v1), (u0, u1) = quality._region(observation)
+    assert (v1 - v0) * (u1 - u0) < 0.5 * observation.depth.size  # the crop saves work
+    depths = np.array([0.68], np.float32)
+    dense = quality.score_map(observation, depths)
+    centers = dense.centers.reshape(-1, 2)
+    inside = np.flatnonzero(observation.in_mask(centers))
+    assert len(inside) > 20
+    rows, cols = dense.q.shape[2:]
+    angle_index = inside // (rows * cols)
+    thumbs = extract_thumbnails(
+        observation.depth,
+        centers[inside],
+        dense.angles[angle_index],
+        model.config.thumbnail_config(),
+    )
+    expected = model.predict(thumbs, np.full(len(inside), depths[0]))
+    np.testing.assert_allclose(dense.q[:, 0].reshape(-1)[inside], expected, atol=1e-4)

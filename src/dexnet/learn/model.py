@@ -41,6 +41,8 @@ __all__ = ["GQCNN", "FCGrid", "ModelConfig", "ModelError"]
 FC_CHUNK_VALUES = 1 << 26
 #: Pixels per predict() batch: 1 M thumbnail pixels (1024 at 32×32, 113 at 96×96).
 PREDICT_BATCH_PIXELS = 1 << 20
+#: Canvas pixels per fully-convolutional batch (rotated canvases go through the convs together).
+FC_CANVAS_PIXELS = 1 << 19
 
 
 class ModelConfig(BaseModel):
@@ -292,24 +294,30 @@ class GQCNN:
             crop_size=round(grid.canvas_size * arch.crop_size / arch.input_size),
             size=grid.canvas_size,
         )
+        canvas_angles = self._canvas_angles(grid.angles)
         center = np.array([[(image.shape[1] - 1) / 2, (image.shape[0] - 1) / 2]])
+        canvases = extract_thumbnails(
+            image, np.repeat(center, num_angles, axis=0), canvas_angles, canvas_config
+        )
+        canvases = self.config.normalization.images(canvases)[:, None]  # (A, 1, S, S)
         cells = grid.centers.shape[1]
         per_angle = arch.merge_fc_size * cells * cells
         depth_chunk = max(1, FC_CHUNK_VALUES // per_angle)
+        angle_chunk = max(1, FC_CANVAS_PIXELS // (grid.canvas_size * grid.canvas_size))
         out = np.empty((num_angles, len(depths), cells, cells), dtype=np.float64)
         fc = self.fully_convolutional
+        w5, b5 = fc.network.fc5.weight, fc.network.fc5.bias[:, None, None]
         with torch.inference_mode():
             pose_part = fc.pose_part(torch.from_numpy(poses))
-            for a, theta in enumerate(self._canvas_angles(grid.angles)):
-                canvas = extract_thumbnails(image, center, [theta], canvas_config)
-                x = torch.from_numpy(self.config.normalization.images(canvas)[:, None])
-                image_part = fc.image_part(x.contiguous(memory_format=torch.channels_last))[0]
-                for d0 in range(0, len(depths), depth_chunk):
-                    merged = torch.relu(
-                        image_part[None] + pose_part[d0 : d0 + depth_chunk, :, None, None]
-                    )
-                    logits = torch.einsum("dmhw,km->dkhw", merged, fc.network.fc5.weight)
-                    logits = logits + fc.network.fc5.bias[:, None, None]
-                    q = torch.softmax(logits, dim=1)[:, 1]
-                    out[a, d0 : d0 + depth_chunk] = q.double().numpy()
+            for a0 in range(0, num_angles, angle_chunk):
+                x = torch.from_numpy(canvases[a0 : a0 + angle_chunk])
+                image_parts = fc.image_part(x.contiguous(memory_format=torch.channels_last))
+                for a, image_part in enumerate(image_parts, start=a0):
+                    for d0 in range(0, len(depths), depth_chunk):
+                        merged = torch.relu(
+                            image_part[None] + pose_part[d0 : d0 + depth_chunk, :, None, None]
+                        )
+                        logits = torch.einsum("dmhw,km->dkhw", merged, w5) + b5
+                        q = torch.softmax(logits, dim=1)[:, 1]
+                        out[a, d0 : d0 + depth_chunk] = q.double().numpy()
         return out

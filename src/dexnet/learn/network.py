@@ -40,7 +40,7 @@ class _ConvBlock(nn.Module):
             )
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
-        x = F.relu(self.conv(x))
+        x = F.relu(self.conv(x), inplace=True)  # the conv output is not needed again
         if self.norm is not None:
             x = self.norm(x)
         return F.max_pool2d(x, self.pool) if self.pool > 1 else x

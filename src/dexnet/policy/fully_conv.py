@@ -86,7 +86,8 @@ class GQCNNDenseQuality:
     gripper = PARALLEL_JAW
 
     def __init__(self, model) -> None:
-        kind, _ = _model_config(model)
+        kind, thumbnails = _model_config(model)
+        self._crop_size = thumbnails.crop_size  # image pixels a thumbnail window covers
         if kind != PARALLEL_JAW or not callable(getattr(model, "predict_image", None)):
             raise ModelContractError(
                 "the fully-convolutional policy needs a parallel-jaw model with "
@@ -96,9 +97,16 @@ class GQCNNDenseQuality:
         self._lock = model_lock(model)
 
     def score_map(self, observation: Observation, grasp_depths: NDArray) -> DenseScores:
-        """Dense q from the model."""
+        """Dense q from the model, on the part of the image that can hold a masked center.
+
+        The model sees the mask's bounding box grown by the half-diagonal of a thumbnail
+        crop (every window centered in the box lies inside), not the whole image: the same
+        window contents for the cells that matter, at a fraction of the cost.
+        """
+        (v0, v1), (u0, u1) = self._region(observation)
+        depth = observation.depth[v0:v1, u0:u1]
         with self._lock:
-            q = self.model.predict_image(observation.depth, np.asarray(grasp_depths, np.float32))
+            q = self.model.predict_image(depth, np.asarray(grasp_depths, np.float32))
         q = np.asarray(q, dtype=np.float64)
         if q.ndim != 4 or q.shape[1] != len(grasp_depths) or not np.all(np.isfinite(q)):
             raise ModelContractError(
@@ -107,17 +115,30 @@ class GQCNNDenseQuality:
             )
         num_angles, _, rows, cols = q.shape
         if callable(getattr(self.model, "image_grid", None)):
-            grid = self.model.image_grid(observation.shape, num_angles)
-            centers = np.asarray(grid.centers, dtype=np.float64)
+            grid = self.model.image_grid(depth.shape, num_angles)
+            centers = np.asarray(grid.centers, dtype=np.float64) + [u0, v0]
             if centers.shape != (num_angles, rows, cols, 2):
                 raise ModelContractError(
                     f"image_grid centers have shape {centers.shape}, predict_image {q.shape}"
                 )
             return DenseScores(q, np.asarray(grid.angles, dtype=np.float64), centers)
-        height, width = observation.shape
-        u = (np.arange(cols) + 0.5) * width / cols - 0.5
-        v = (np.arange(rows) + 0.5) * height / rows - 0.5
+        height, width = depth.shape
+        u = u0 + (np.arange(cols) + 0.5) * width / cols - 0.5
+        v = v0 + (np.arange(rows) + 0.5) * height / rows - 0.5
         return DenseScores.on_grid(q, np.arange(num_angles) * np.pi / num_angles, u, v)
+
+    def _region(self, observation: Observation) -> tuple[tuple[int, int], tuple[int, int]]:
+        """Rows ``(v0, v1)`` and columns ``(u0, u1)`` of the image the model scores."""
+        height, width = observation.shape
+        rows = np.flatnonzero(observation.object_mask.any(axis=1))
+        cols = np.flatnonzero(observation.object_mask.any(axis=0))
+        if len(rows) == 0:
+            return (0, height), (0, width)
+        margin = int(np.ceil(self._crop_size / np.sqrt(2.0))) + 1
+        return (
+            (max(0, rows[0] - margin), min(height, rows[-1] + 1 + margin)),
+            (max(0, cols[0] - margin), min(width, cols[-1] + 1 + margin)),
+        )
 
 
 class JawClearanceMap:
