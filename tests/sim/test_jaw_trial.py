@@ -34,7 +34,7 @@ def test_bar_grasped_across_its_3cm_side_at_the_center_is_held(bar, T_bar):
     ("object_kwargs", "why"),
     [
         ({"mass": 2.5}, "24.5 N weight > 2 x 0.5 x 20 N friction"),
-        ({"friction_coef": 0.2}, "9.81 N weight > 2 x 0.2 x 20 N friction"),
+        ({"mass": 1.0, "friction_coef": 0.2}, "9.81 N weight > 2 x 0.2 x 20 N friction"),
     ],
 )
 def test_bar_grasped_near_an_end_slips_when_friction_cannot_carry_it(
@@ -49,10 +49,10 @@ def test_bar_grasped_near_an_end_slips_when_friction_cannot_carry_it(
     assert world.pose(key)[2, 3] < 0.05
 
 
-def test_light_bar_grasped_near_an_end_pivots_but_is_held(bar, T_bar):
+def test_1kg_bar_grasped_near_an_end_pivots_but_is_held(bar, T_bar):
     # 1 kg at 4 cm: friction carries the weight, torsion cannot carry the 0.39 N·m torque,
     # so the bar swings about the closing axis and hangs, still between the fingers.
-    world, _ = _bar_world(bar, T_bar)
+    world, _ = _bar_world(bar, T_bar, mass=1.0)
     outcome = world.execute_parallel_jaw(top_down(0.0, 0.04, 0.015))
     assert outcome.success
     assert outcome.slip > 0.02

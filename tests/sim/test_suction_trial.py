@@ -20,9 +20,10 @@ def cube():
     return dexnet.objects.load("builtin/box-00")
 
 
-def _cube_world(cube, suction=None):
+def _cube_world(cube, suction=None, mass=None):
     world = PhysicsWorld(suction=suction)
-    world.place_object(cube, dexnet.objects.stable_poses(cube)[0].T_table_obj)
+    key = world.add_object(cube, mass=mass)
+    world.place_object(key, dexnet.objects.stable_poses(cube)[0].T_table_obj)
     assert world.settle().settled
     T = world.pose(cube.key)
     top = (cube.mesh.vertices @ T[:3, :3].T + T[:3, 3])[:, 2].max()
@@ -62,14 +63,20 @@ def test_suction_onto_the_table_is_a_collision(cube):
 
 
 def test_off_center_seal_breaks_at_the_material_torque_limit(cube):
-    # 1.5 cm off the COM: gravity alone loads 9.81 × 0.015 = 0.147 N·m; with the lift's
+    # 1 kg 1.5 cm off the COM: gravity alone loads 9.81 × 0.015 = 0.147 N·m; with the lift's
     # acceleration that exceeds π r κ / √2 = 0.167 N·m at κ = 10, not at κ = 50 (0.83 N·m)
-    weak, top = _cube_world(cube)
+    weak, top = _cube_world(cube, mass=1.0)
     outcome = weak.execute_suction(top + [0.015, 0.0, 0.0], DOWN)
     assert outcome.reason == "seal_broke"
     assert "material" in outcome.detail
-    strong, top = _cube_world(cube, SuctionGripper(material_limit=50.0))
+    strong, top = _cube_world(cube, SuctionGripper(material_limit=50.0), mass=1.0)
     assert strong.execute_suction(top + [0.015, 0.0, 0.0], DOWN).success
+
+
+def test_off_center_seal_of_a_payload_mass_object_holds(cube):
+    # 0.25 kg (the default trial mass) 1.5 cm off: 0.037 N·m, a quarter of the limit
+    world, top = _cube_world(cube)
+    assert world.execute_suction(top + [0.015, 0.0, 0.0], DOWN).success
 
 
 @pytest.mark.parametrize("offset", [0.0, 0.01])
@@ -78,7 +85,7 @@ def test_weld_wrench_of_a_still_hanging_object_is_its_weight(cube, offset):
     world = PhysicsWorld()
     T = np.eye(4)
     T[2, 3] = 0.3
-    world.place_object(cube, T)
+    world.place_object(world.add_object(cube, mass=1.0), T)
     top = np.array([offset, 0.0, 0.3 + cube.extents[2] / 2])
     teleport(world.data, world.ids.suction_hand, cup_frame(top, DOWN))
     center = np.array([offset, 0.0, cube.extents[2] / 2])  # object frame = world minus 0.3 z

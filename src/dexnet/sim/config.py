@@ -79,6 +79,19 @@ class PhysicsConfig(_Model):
         "cost 45% more time per trial (measured), hence 0.",
     )
     gravity: float = Field(9.81, ge=0, description="Gravity along -z, m/s².")
+    # Deviation from the 1 kg of thesis 4.2.2 (objects.normalize): that mass serves the
+    # analytic metrics, and robust Ferrari-Canny does not depend on it. The physical trials
+    # the metric was validated on used objects under 0.25 kg, the YuMi payload [4.4.1, 5.3].
+    # At 1 kg, 2 x 20 N at μ 0.5 carries only ~2x the weight on a vertical face and nothing on
+    # a face tilted 14° (the squeeze then pushes the object down as hard as friction lifts
+    # it), so oracle grasps that are robust by the metric dropped (measured: docs/deviations).
+    object_mass: float | None = Field(
+        0.25,
+        gt=0,
+        description="Mass of every object in a world, kg, unless add_object gets mass=: the "
+        "heaviest object of the physical trials (the YuMi payload, thesis 4.4.1, 5.3). None: "
+        "the GraspableObject's mass (1 kg after normalization).",
+    )
 
     @model_validator(mode="after")
     def _check(self) -> PhysicsConfig:
@@ -113,20 +126,23 @@ class DecompositionConfig(_Model):
         24, ge=4, description="'auto' uses the hull for meshes with fewer faces (tiny meshes)."
     )
     threshold: float = Field(
-        0.1,
+        0.03,
         gt=0,
         le=1,
-        description="CoACD concavity threshold. Its default 0.05 takes 2-7x longer for the "
-        "same volume error on random_urdfs (measured).",
+        description="CoACD concavity threshold. At 0.1 parts of the held-out revolve objects "
+        "stood up to 4 mm outside the mesh, so palms hit bulges the mesh does not have and "
+        "fingers bridged concavities; at 0.03 (with preprocess 'auto') at most 1.3 mm, in "
+        "1-2 s per object (measured).",
     )
     max_convex_hulls: int = Field(16, ge=1, description="Cap on the number of parts.")
     resolution: int = Field(1000, ge=100, description="CoACD sampling resolution.")
     mcts_iterations: int = Field(50, ge=1, description="CoACD tree-search iterations.")
     mcts_nodes: int = Field(10, ge=1, description="CoACD tree-search children per node.")
     preprocess: Literal["on", "off", "auto"] = Field(
-        "on",
-        description="CoACD manifold preprocessing. 'off' is 1.5x faster on watertight meshes "
-        "but never returns on some (random_urdfs/003, measured).",
+        "auto",
+        description="CoACD manifold preprocessing. 'on' remeshes every mesh on a voxel grid "
+        "(preprocess_resolution), which inflates parts by ~1-2 mm; 'auto' remeshes only "
+        "non-manifold meshes; 'off' never returns on some (random_urdfs/003, measured).",
     )
     preprocess_resolution: int = Field(
         30, ge=10, description="CoACD remeshing resolution (its default 50 is slower)."
@@ -216,6 +232,13 @@ class TrialConfig(_Model):
     )
     shake_frequency: float = Field(2.0, gt=0, description="Hz; 2 Hz × 2 cm peaks at 0.32 g.")
     shake_cycles: int = Field(2, ge=0, description="Full oscillations.")
+    suction_shake: bool = Field(
+        False,
+        description="Shake suction grasps too. Dex-Net 3.0/4.0 count a suction grasp that lifts "
+        "and transports the object as a success [7.5, 8.4], with no shake (the jaw trials of "
+        "Dex-Net 2.0 shake [4.4]); the shake's sideways 0.32 g acts at the COM below the cup, "
+        "a torque the suction ring model (gravity only, 7.2.2) never sees.",
+    )
     hold_time: float = Field(0.2, ge=0, description="Still time before the final check, s.")
     min_lift_fraction: float = Field(
         0.5, gt=0, le=1, description="Held means the object rose at least this × lift_height."

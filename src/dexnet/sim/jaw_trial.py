@@ -6,7 +6,8 @@ with the jaws open to the grasp width, and moves straight to the grasp pose; any
 deeper than :data:`~dexnet.sim.tolerances.COLLISION_DEPTH` on the way is a collision (thesis
 5.1.1: "the gripper does not collide with the table or object along a linear approach"). The
 fingers then close with a constant force (``force_limit`` each, thesis 5.1.1) and the hand
-lifts straight up. Held means both fingers still touch the object at the end.
+lifts straight up. Held means both fingers touched the object within the last
+:data:`~dexnet.sim.tolerances.GRIP_LOST_STEPS` steps at the end of each phase.
 """
 
 from __future__ import annotations
@@ -99,11 +100,20 @@ def execute_parallel_jaw(
     T_hand_obj = trial.relative_pose(target)
     trial.mark_heights()
 
-    def held() -> bool:
-        now = touching(world, [FINGER_L, FINGER_R])
-        return target in now[FINGER_L] and target in now[FINGER_R]
+    last_grip = [trial.steps]  # last step on which both fingers touched the target
 
-    failure = trial.carry(held=held)
+    def track() -> None:
+        now = touching(world, [FINGER_L, FINGER_R])
+        if target in now[FINGER_L] and target in now[FINGER_R]:
+            last_grip[0] = trial.steps
+
+    def held() -> bool:
+        # soft contacts chatter: a firmly held object loses one finger contact for a step
+        # now and then (0.6 mm slip over a whole trial, measured), so a single-step test
+        # would call it dropped
+        return trial.steps - last_grip[0] <= tol.GRIP_LOST_STEPS
+
+    failure = trial.carry(per_step=track, held=held)
     slip = float(np.linalg.norm(trial.relative_pose(target)[:3, 3] - T_hand_obj[:3, 3]))
     if failure:
         return trial.finish(False, "dropped", failure[1], target, slip)

@@ -1,4 +1,4 @@
-"""Suction grasp trials: approach until the cup touches, seal, attach, lift, shake.
+"""Suction grasp trials: approach until the cup touches, seal, attach, lift, transport.
 
 The cup approaches the target point along the approach direction from ``approach_distance``
 back. The simulator decides what the cup touches first; :func:`dexnet.quality.suction_seal`
@@ -6,7 +6,9 @@ decides geometrically whether a seal forms on that object (thesis 7.2.1). A seal
 weld between cup and object whose wrench is checked every step against the suction-ring
 limits (thesis 7.2.2, :func:`dexnet.contacts.suction_ring.ring_constraints` with the cup's
 ``vacuum_force`` V and ``material_limit`` κ, and the object's μ); when a limit stays violated
-for :data:`~dexnet.sim.tolerances.SUCTION_BREAK_STEPS` steps the seal breaks.
+for :data:`~dexnet.sim.tolerances.SUCTION_BREAK_STEPS` steps the seal breaks. As in the
+Dex-Net 3.0 trials the object is lifted and transported, not shaken
+(``TrialConfig.suction_shake``).
 """
 
 from __future__ import annotations
@@ -126,7 +128,7 @@ def execute_suction(world: PhysicsWorld, point: np.ndarray, approach: np.ndarray
         names = ", ".join(CONSTRAINT_NAMES[i] for i in np.flatnonzero(violated))
         return f"violated {names}"
 
-    failure = trial.carry(per_step=seal_holds)
+    failure = trial.carry(per_step=seal_holds, shake=cfg.suction_shake)
     slip = float(np.linalg.norm(trial.relative_pose(index)[:3, 3] - T_hand_obj[:3, 3]))
     if failure:
         phase, detail = failure
@@ -137,7 +139,8 @@ def execute_suction(world: PhysicsWorld, point: np.ndarray, approach: np.ndarray
         return trial.finish(False, "multiple_objects", f"lifted {names}", index, slip)
     if index not in lifted:
         return trial.finish(False, "dropped", "not lifted clear (caught on something)", index, slip)
-    return trial.finish(True, "held", "held after lift, transport and shake", index, slip)
+    done = "lift, transport and shake" if cfg.suction_shake else "lift and transport"
+    return trial.finish(True, "held", f"held after {done}", index, slip)
 
 
 def _attach(world: PhysicsWorld, index: int, anchor_obj: np.ndarray) -> None:

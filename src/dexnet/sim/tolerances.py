@@ -55,6 +55,11 @@ FINGER_REST_SPEED = 1e-3
 #: ... for this many consecutive steps.
 FINGER_REST_STEPS = 10
 
+#: A grasp is lost when no step of this many (20 ms at 2 ms) had both fingers touching the
+#: object: stiff soft contacts under a 20 N squeeze open for single steps while the object
+#: stays put (revolve-04 in the tabletop benchmark: "lost" with 0.6 mm slip, measured).
+GRIP_LOST_STEPS = 10
+
 #: A contact counts as a collision only when penetration exceeds this (meters): deeper than
 #: the soft-contact resting penetration of a 1 kg object (about 1e-4 m, measured), shallower
 #: than any real collision.

@@ -115,11 +115,11 @@ class Trial:
             if self.world.pose(owner_name(self.world, e))[2, 3] - z >= need
         }
 
-    def carry(self, per_step=None, held: Callable[[], bool] | None = None):
+    def carry(self, per_step=None, held: Callable[[], bool] | None = None, shake: bool = True):
         """Lift, transport, shake and hold; return ``(phase, detail)`` of a failure or None.
 
         ``per_step()`` runs every step and returns a failure detail or None (suction seal);
-        ``held()`` is checked at the end of each phase (jaws).
+        ``held()`` is checked at the end of each phase (jaws); ``shake=False`` skips the shake.
         """
         cfg, dt = self.world.config.trial, self.world.timestep
         start = self.position.copy()
@@ -136,6 +136,8 @@ class Trial:
             ("hold", np.repeat(end[None], round(cfg.hold_time / dt), axis=0)),
         )
         for name, path in phases:
+            if name == "shake" and not shake:
+                continue
             failure = self.follow(path, per_step)
             if failure:
                 return name, failure

@@ -115,7 +115,8 @@ class PhysicsWorld:
         key : str, optional
             Defaults to ``obj.key``; must be new to this world.
         mass : float, optional
-            Kilograms; the inertia is scaled to match. Defaults to ``obj.mass`` (1 kg).
+            Kilograms; the inertia is scaled to match. Defaults to
+            ``PhysicsConfig.object_mass`` (0.25 kg), or ``obj.mass`` when that is None.
         friction_coef : float, optional
             μ of this object's contacts with the grippers and the table (default
             ``PhysicsConfig.friction_coef``); between two objects the larger μ applies.
@@ -330,6 +331,8 @@ class PhysicsWorld:
         key = obj.key if key is None else key
         if key in self._entries:
             raise SimulationError(f"object {key!r} is already in this world; pass another key")
+        if mass is None:
+            mass = self.config.physics.object_mass
         mass = obj.mass if mass is None else float(mass)
         if not mass > 0:
             raise SimulationError(f"{key}: mass must be positive, got {mass}")
