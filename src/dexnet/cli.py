@@ -14,6 +14,7 @@ import typer
 import dexnet
 from dexnet.commands.bench import bench_app
 from dexnet.commands.common import ConfigOption, console, friendly_errors
+from dexnet.commands.demo import demo_command
 from dexnet.commands.generate import dataset_app, generate_app
 from dexnet.commands.grasps import grasps_app
 from dexnet.commands.learn import evaluate_command, train_command
@@ -41,6 +42,7 @@ app.command("train")(train_command)
 app.command("evaluate")(evaluate_command)
 app.command("plan")(plan_command)
 app.command("serve")(serve_command)
+app.command("demo")(demo_command)
 
 
 def _version_callback(value: bool) -> None:

@@ -142,7 +142,8 @@ def _plan(world, camera, bp, rng, config: BinBenchConfig) -> tuple[BenchPlan, st
         return BenchPlan.from_action(action, time.perf_counter() - start), "", None
     except DexnetError as exc:
         seconds = time.perf_counter() - start
-        return BenchPlan(bp.kind, None, None, True, seconds), str(exc), None
+        plan = BenchPlan(bp.kind, None, None, declined=True, planning_time=seconds)
+        return plan, str(exc), None
 
 
 def _attempt(world, camera, bp, rng, config: BinBenchConfig) -> dict:

@@ -33,7 +33,14 @@ from dexnet.data.seeding import derive_rng
 from dexnet.errors import DexnetError
 from dexnet.render.config import CameraSamplingConfig, NoiseConfig, PlanarPoseConfig
 
-__all__ = ["TabletopConfig", "TabletopResult", "bench_noise", "load_records", "run_tabletop"]
+__all__ = [
+    "TabletopConfig",
+    "TabletopResult",
+    "bench_noise",
+    "load_records",
+    "render_trial",
+    "run_tabletop",
+]
 
 TRIALS_FILE = "trials.jsonl"
 #: Default additive depth noise σ of the benchmarks, meters.
@@ -163,6 +170,26 @@ def _make_trial(config: TabletopConfig, scene: _Scene, t: int):
         pass  # e.g. the object is out of view: every policy declines
     info = {"object": key, "stable_pose": index, "planar": [float(x), float(y), float(theta)]}
     return world, obj, T_world_obj, camera, observation, info
+
+
+def render_trial(config: TabletopConfig, t: int):
+    """The scene of trial ``t``, as every policy of a run sees it.
+
+    Returns
+    -------
+    world : dexnet.sim.PhysicsWorld
+        With the object settled on the table.
+    obj : GraspableObject
+    T_world_obj : (4, 4) float64
+        Settled pose (world = table frame, z up).
+    camera : dexnet.render camera
+        ``camera.T_world_camera``, ``camera.intrinsics``.
+    observation : dexnet.policy.Observation or None
+        Noisy depth and mask (None when the object is out of view).
+    info : dict
+        ``object`` key, ``stable_pose`` index, ``planar`` pose (x, y, θ).
+    """
+    return _make_trial(config, _Scene(config), t)
 
 
 def _plan(bp: BenchPolicy, observation, obj, T_world_obj, camera, rng, config, world):
