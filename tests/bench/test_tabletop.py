@@ -149,3 +149,18 @@ def test_gqcnn_policies_default_to_the_shipped_models(tmp_path, bench_objects):
     (record,) = result.records
     assert record["policy"] == "gqcnn-pj" and record["gripper"] == "parallel_jaw"
     assert record["declined"] or 0.0 <= record["q"] <= 1.0
+
+
+def test_physics_settings_enter_the_fingerprint_and_set_the_judged_mass():
+    from dexnet.bench.bin import BinBenchConfig
+    from dexnet.bench.tabletop import TabletopConfig
+    from dexnet.sim.config import SimConfig
+
+    heavy = SimConfig(physics={"object_mass": 1.0})
+    for cls in (TabletopConfig, BinBenchConfig):
+        base = cls()
+        assert base.objects_config().mass == base.sim.physics.object_mass == 0.25
+        assert cls(sim=heavy).objects_config().mass == 1.0
+        assert cls(sim=heavy).fingerprint("p") != base.fingerprint("p")
+        count = {cls.count_field: 7}
+        assert cls(**count).fingerprint("p") == base.fingerprint("p")  # more trials extend

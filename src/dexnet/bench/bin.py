@@ -18,25 +18,24 @@ grasp on the objects on top) and are executed like any other plan.
 from __future__ import annotations
 
 import csv
-import hashlib
 import json
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import ClassVar
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import Field
 
 from dexnet.bench.judge import BenchPlan, judge_physics
 from dexnet.bench.metrics import wilson_interval
 from dexnet.bench.policies import resolve_policies
-from dexnet.bench.tabletop import bench_noise, load_records
-from dexnet.config import ObjectConfig
-from dexnet.data.config import GenerationConfig
+from dexnet.bench.settings import BenchSettings
+from dexnet.bench.tabletop import load_records
 from dexnet.data.seeding import derive_rng
 from dexnet.errors import DexnetError
-from dexnet.render.config import CameraSamplingConfig, NoiseConfig
+from dexnet.render.config import CameraSamplingConfig
 
 __all__ = ["BIN_COLUMNS", "BinBenchConfig", "BinResult", "run_bin"]
 
@@ -48,30 +47,17 @@ BIN_COLUMNS = (
 )  # fmt: skip
 
 
-class BinBenchConfig(BaseModel):
+class BinBenchConfig(BenchSettings):
     """Settings of a bin-picking run (all but ``episodes`` enter the fingerprint)."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    count_field: ClassVar[str] = "episodes"
 
-    seed: int = Field(0, ge=0, description="Global seed.")
     episodes: int = Field(1, ge=0, description="Heaps to clear, per policy.")
     num_objects: int = Field(5, ge=1, description="Objects dropped into the bin.")
-    source: str = Field("builtin", description="Object source; its held-out keys are used.")
-    objects: tuple[str, ...] | None = Field(None, description="Object keys instead of held-out.")
     max_attempts: int | None = Field(None, ge=1, description="Default 2 × num_objects + 10.")
     max_consecutive_failures: int = Field(10, ge=1, description="Stop after this many in a row.")
     motion_time_s: float = Field(10.0, ge=0, description="Robot motion per attempt, s.")
     camera: CameraSamplingConfig = Field(default_factory=CameraSamplingConfig.dexnet_2_1)
-    noise: NoiseConfig = Field(
-        default_factory=lambda: bench_noise(),
-        description="Sensor noise (:func:`dexnet.bench.tabletop.bench_noise`).",
-    )
-    backend: str = Field("opengl", description="Renderer: 'opengl' or 'raycast'.")
-    object_config: ObjectConfig = Field(
-        default_factory=lambda: GenerationConfig().objects,
-        description="Object normalization, the same rule as the training data.",
-    )
-    oracle_samples: int = Field(50, ge=1, description="Grasps the oracle samples per object.")
     oracle_objects: int = Field(
         3, ge=1, description="Objects from the top of the heap the oracle considers."
     )
@@ -79,12 +65,6 @@ class BinBenchConfig(BaseModel):
     def attempt_limit(self) -> int:
         """The attempt limit of one episode."""
         return self.max_attempts or 2 * self.num_objects + 10
-
-    def fingerprint(self, identity: str) -> str:
-        """Hash of the settings that decide one policy's episodes."""
-        data = self.model_dump(mode="json", exclude={"episodes"})
-        text = json.dumps({"v": 1, "config": data, "policy": identity}, sort_keys=True)
-        return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 
 @dataclass
@@ -108,8 +88,9 @@ def _heap(config: BinBenchConfig, episode: int):
         raise DexnetError(f"no evaluation objects in source {config.source!r}")
     rng = derive_rng(config.seed, "bench-bin", episode)
     chosen = rng.choice(len(keys), config.num_objects, replace=len(keys) < config.num_objects)
-    world = PhysicsWorld(bin=True)
-    world.drop_heap([objects.load(keys[int(i)], config.object_config) for i in chosen], rng)
+    world = PhysicsWorld(config=config.sim, bin=True)
+    object_config = config.objects_config()
+    world.drop_heap([objects.load(keys[int(i)], object_config) for i in chosen], rng)
     camera = render.sample_cameras(rng, 1, config.camera)[0]
     return world, camera, world.snapshot()
 

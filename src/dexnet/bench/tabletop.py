@@ -14,24 +14,23 @@ interrupted or extended run resumes where it stopped.
 
 from __future__ import annotations
 
-import hashlib
 import json
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import ClassVar
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import Field
 
 from dexnet.bench.judge import BenchPlan, judge_analytic, judge_physics
 from dexnet.bench.oracle import plan_oracle
 from dexnet.bench.policies import BenchPolicy, resolve_policies
-from dexnet.config import ObjectConfig
-from dexnet.data.config import GenerationConfig
+from dexnet.bench.settings import BenchSettings, bench_noise
 from dexnet.data.seeding import derive_rng
 from dexnet.errors import DexnetError
-from dexnet.render.config import CameraSamplingConfig, NoiseConfig, PlanarPoseConfig
+from dexnet.render.config import CameraSamplingConfig, PlanarPoseConfig
 
 __all__ = [
     "TabletopConfig",
@@ -43,52 +42,19 @@ __all__ = [
 ]
 
 TRIALS_FILE = "trials.jsonl"
-#: Default additive depth noise σ of the benchmarks, meters.
-BENCH_NOISE_SIGMA = 0.001
 
 
-def bench_noise(sigma: float = BENCH_NOISE_SIGMA, multiplicative: bool = False) -> NoiseConfig:
-    """Benchmark sensor noise: correlated additive ε (σ = 1 mm), no multiplicative α.
-
-    The training noise of :class:`NoiseConfig` (α with σ ≈ 3%, ~2 cm at 0.65 m, and ε with
-    σ = 5 mm) randomizes a dataset; applied to a test image it puts the surface centimeters
-    from where it is, and every suction contact inside or above the object. 1 mm is the
-    order of a structured-light sensor's noise at 0.6 m.
-    """
-    return NoiseConfig(sigma=sigma, multiplicative=multiplicative)
-
-
-class TabletopConfig(BaseModel):
+class TabletopConfig(BenchSettings):
     """Settings of a tabletop benchmark run (all but ``trials`` enter the fingerprint)."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    count_field: ClassVar[str] = "trials"
 
     seed: int = Field(
         0, ge=0, description="Global seed; trial t uses derive_rng(seed, 'bench', t)."
     )
     trials: int = Field(10, ge=0, description="Number of trials (scenes).")
-    source: str = Field("builtin", description="Object source; its held-out keys are used.")
-    objects: tuple[str, ...] | None = Field(None, description="Object keys instead of held-out.")
     camera: CameraSamplingConfig = Field(default_factory=CameraSamplingConfig)
     planar: PlanarPoseConfig = Field(default_factory=PlanarPoseConfig)
-    noise: NoiseConfig = Field(
-        default_factory=lambda: bench_noise(),
-        description="Sensor noise (:func:`bench_noise`: correlated ε with σ = 1 mm, no α).",
-    )
-    backend: str = Field("opengl", description="Renderer: 'opengl' or 'raycast'.")
-    object_config: ObjectConfig = Field(
-        default_factory=lambda: GenerationConfig().objects,
-        description="How test objects are normalized: the same rule as the training data "
-        "(smallest extent fitted inside the gripper, larger objects only), so held-out objects "
-        "are graspable by the gripper the models were trained for.",
-    )
-    oracle_samples: int = Field(50, ge=1, description="Grasps the oracle samples on the mesh.")
-
-    def fingerprint(self, identity: str) -> str:
-        """Hash of the settings that decide the records of one policy (``identity``)."""
-        data = self.model_dump(mode="json", exclude={"trials"})
-        text = json.dumps({"v": 1, "config": data, "policy": identity}, sort_keys=True)
-        return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 
 @dataclass
@@ -125,7 +91,7 @@ class _Scene:
         if not keys:
             raise DexnetError(f"no evaluation objects in source {config.source!r}")
         self.keys = keys
-        self.object_config = config.object_config
+        self.object_config = config.objects_config()
         self._cache: dict[str, tuple] = {}
 
     def object(self, key: str):
@@ -155,7 +121,7 @@ def _make_trial(config: TabletopConfig, scene: _Scene, t: int):
         T_table_obj[2, 3] = -obj.mesh.bounds[0, 2]
     x, y, theta = render.sample_planar_poses(rng, 1, config.planar)[0]
     camera = render.sample_cameras(rng, 1, config.camera)[0]
-    world = PhysicsWorld()
+    world = PhysicsWorld(config=config.sim)
     world.add_object(obj, key)
     world.place_object(key, render.planar_pose(x, y, theta) @ T_table_obj)
     world.settle()
