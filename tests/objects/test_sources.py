@@ -13,7 +13,8 @@ def test_pybullet_random_urdfs_are_all_listed_with_stable_keys():
     assert len(random_keys) == 1000
     assert random_keys[0] == "pybullet/random_urdfs/000"
     assert random_keys[-1] == "pybullet/random_urdfs/999"
-    assert {"pybullet/duck", "pybullet/teddy", "pybullet/lego", "pybullet/mug"} <= set(keys)
+    household = {"duck", "teddy", "lego", "mug", "bunny", "torus", "jenga", "domino", "toy-prism"}
+    assert {f"pybullet/{name}" for name in household} <= set(keys)
     assert keys == list_keys("pybullet")
 
 

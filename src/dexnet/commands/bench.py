@@ -47,7 +47,13 @@ ObjectsOption = Annotated[
     list[str] | None,
     typer.Option("--objects", help="Object keys or mesh paths (default: the held-out split)."),
 ]
-SourceOption = Annotated[str, typer.Option(help="Object source of the held-out split.")]
+SourceOption = Annotated[
+    str,
+    typer.Option(
+        help="Held-out split of an object source (builtin, pybullet), or household: the named "
+        "pybullet_data models (duck, mug, bunny, toys, ...)."
+    ),
+]
 BackendOption = Annotated[str, typer.Option(help="Renderer: 'opengl' or 'raycast'.")]
 NoiseOption = Annotated[
     float, typer.Option("--noise-sigma", help="Additive depth noise σ, meters.")

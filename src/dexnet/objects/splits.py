@@ -10,7 +10,16 @@ from __future__ import annotations
 
 from dexnet.objects.sources.registry import list_keys
 
-__all__ = ["HELDOUT_BUILTIN_FAMILIES", "heldout_keys", "training_keys"]
+__all__ = [
+    "HELDOUT_BUILTIN_FAMILIES",
+    "HOUSEHOLD",
+    "heldout_keys",
+    "household_keys",
+    "training_keys",
+]
+
+#: Pseudo-source of :func:`heldout_keys`: the named household models of pybullet_data.
+HOUSEHOLD = "household"
 
 #: Built-in families never used for training.
 HELDOUT_BUILTIN_FAMILIES = ("revolve",)
@@ -25,7 +34,7 @@ def _is_heldout(key: str) -> bool:
     if source == "pybullet":
         if name.startswith("random_urdfs/"):
             return int(name.rsplit("/", 1)[1]) >= HELDOUT_RANDOM_URDF_START
-        return True  # duck, teddy, lego, mug: household test objects
+        return True  # the named household models (duck, teddy, mug, bunny, toys, ...)
     return False
 
 
@@ -35,5 +44,12 @@ def training_keys(source: str = "builtin") -> list[str]:
 
 
 def heldout_keys(source: str = "builtin") -> list[str]:
-    """Keys of ``source`` reserved for evaluation."""
+    """Keys of ``source`` reserved for evaluation (``"household"``: :func:`household_keys`)."""
+    if source == HOUSEHOLD:
+        return household_keys()
     return [k for k in list_keys(source) if _is_heldout(k)]
+
+
+def household_keys() -> list[str]:
+    """The named household models of pybullet_data (duck, teddy, mug, bunny, toys, ...)."""
+    return [k for k in list_keys("pybullet") if not k.startswith("pybullet/random_urdfs/")]

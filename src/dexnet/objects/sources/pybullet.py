@@ -1,8 +1,11 @@
 """Objects shipped in the ``pybullet`` wheel's ``pybullet_data`` folder.
 
-The 1000 ``random_urdfs`` objects (keys ``pybullet/random_urdfs/000`` … ``999``) and a few
-named models (duck, teddy, lego, mug). Each URDF's visual mesh is read with the URDF's
-``<mesh scale>`` and ``<origin>`` applied, so the meshes are in meters.
+The 1000 ``random_urdfs`` objects (keys ``pybullet/random_urdfs/000`` … ``999``) and the
+named household models (duck, teddy, lego, mug, bunny, torus, soccer ball, jenga block,
+domino, and the toy cylinder, prism, cube and shape sorter). Each URDF's visual mesh is read
+with the URDF's ``<mesh scale>`` and ``<origin>`` applied, so the meshes are in meters; the
+models without a URDF (bunny, torus, toys) are read as they are (their units vary: the
+object rescale rule of the generation and benchmark configs sizes them for the gripper).
 """
 
 from __future__ import annotations
@@ -21,12 +24,22 @@ from dexnet.objects.sources.base import ObjectSource, RawObject
 
 __all__ = ["PybulletDataSource", "pybullet_data_path"]
 
-#: Named pybullet_data models beside random_urdfs: key name → URDF path in pybullet_data.
+#: Named pybullet_data models beside random_urdfs: key name → URDF (or mesh) path in
+#: pybullet_data. All of them are household test objects (dexnet.objects.splits).
 NAMED_URDFS = {
     "duck": "duck_vhacd.urdf",
     "teddy": "teddy_vhacd.urdf",
     "lego": "lego/lego.urdf",
     "mug": "objects/mug.urdf",
+    "bunny": "bunny.obj",
+    "torus": "torus/torus_textured.obj",
+    "soccerball": "soccerball.urdf",
+    "jenga": "jenga/jenga.urdf",
+    "domino": "domino/domino.urdf",
+    "toy-cylinder": "toys/cylinder.obj",
+    "toy-prism": "toys/prism.obj",
+    "toy-cube": "toys/cube.obj",
+    "shape-sorter": "toys/shape_sorter.obj",
 }
 
 
@@ -73,9 +86,12 @@ class PybulletDataSource(ObjectSource):
         return key in self._urdfs
 
     def read(self, key: str) -> RawObject:
-        """Read one URDF's visual mesh in meters."""
+        """Read one URDF's visual mesh in meters (or a named mesh as it is)."""
         self._check_key(key)
         urdf = self._urdfs[key]
+        if urdf.suffix != ".urdf":  # a named mesh without a URDF
+            mesh = read_mesh(urdf)
+            return RawObject(key=key, mesh=mesh, origin=str(urdf), metadata={})
         mesh_path, scale, T_link_mesh, mass = parse_urdf_visual(urdf)
         mesh = read_mesh(mesh_path)
         mesh = trimesh.Trimesh(vertices=mesh.vertices * scale, faces=mesh.faces, process=False)
