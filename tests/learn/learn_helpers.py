@@ -81,9 +81,11 @@ def random_model(name, seed=0):
 
     arch = get_architecture(name)
     suction = arch.gripper == "suction"
+    subtract = arch.image_input == "depth_sub"
     norm = Normalization(
-        image_mean=0.69,
+        image_mean=0.0 if subtract else 0.69,  # depth minus gripper depth: around 0
         image_std=0.012,
+        subtract_grasp_depth=subtract,
         pose_mean=(0.68, 0.3) if suction else (0.68,),
         pose_std=(0.01, 0.2) if suction else (0.01,),
         pose_inputs=arch.pose_inputs,

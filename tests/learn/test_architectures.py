@@ -47,6 +47,11 @@ EXPECTED = {
     "fc-gqcnn-4.0-suction": v4(17, 2),
     "fc-gqcnn-4.0-pj-32": v4(1, 1),
     "fc-gqcnn-4.0-suction-32": v4(1, 2),
+    # image minus gripper depth: the same networks, so the same parameter counts
+    "gqcnn-4.0-pj-32-sub": v4(8, 1),
+    "gqcnn-4.0-suction-32-sub": v4(8, 2),
+    "fc-gqcnn-4.0-pj-32-sub": v4(1, 1),
+    "fc-gqcnn-4.0-suction-32-sub": v4(1, 2),
 }
 
 

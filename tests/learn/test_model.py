@@ -67,6 +67,37 @@ def test_normalization_round_trip_and_statistics(pj_dataset, tmp_path):
     np.testing.assert_allclose(constant.poses(np.array([[0.6, 0.2]])), [[1.0, 0.2]], rtol=1e-6)
 
 
+def test_depth_sub_normalization_is_of_image_minus_gripper_depth(pj_dataset):
+    rows = np.arange(0, 600, 3)
+    norm = compute_normalization(pj_dataset, rows, ("grasp_depths",), subtract_grasp_depth=True)
+    images = pj_dataset.read("depth_images", rows)[..., 0].astype(np.float64)
+    depths = pj_dataset.read("grasp_depths", rows).astype(np.float64)
+    relative = images - depths[:, None, None]
+    assert norm.subtract_grasp_depth
+    assert np.isclose(norm.image_mean, relative.mean(), rtol=1e-6)
+    assert np.isclose(norm.image_std, relative.std(), rtol=1e-6)
+    normalized = norm.images(images, depths)
+    assert abs(normalized.mean()) < 1e-3 and abs(normalized.std() - 1) < 1e-3
+    with pytest.raises(ValueError, match="gripper depth"):
+        norm.images(images)
+    # the model config refuses a normalization that does not match the image input
+    from dexnet.learn import ModelConfig, get_architecture
+
+    with pytest.raises(ValueError, match="image input"):
+        ModelConfig(architecture=get_architecture("gqcnn-4.0-pj-32"), normalization=norm)
+    model = random_model("gqcnn-4.0-pj-32-sub")
+    thumbs = images[:8].astype(np.float32)
+    shifted = model.predict(thumbs + 0.05, depths[:8] + 0.05)
+    # moving surface and gripper together only changes the pose-stream input
+    assert not np.allclose(shifted, model.predict(thumbs, depths[:8]))
+    model.network.pc1.weight.data.zero_()
+    np.testing.assert_allclose(
+        model.predict(thumbs + 0.05, depths[:8] + 0.05),
+        model.predict(thumbs, depths[:8]),
+        atol=1e-6,
+    )
+
+
 def test_normalization_of_a_constant_input_and_nan_rows(tmp_path):
     from learn_helpers import write_bars
 
@@ -110,7 +141,7 @@ def test_load_errors(tmp_path):
         load_model(tmp_path / "m")
 
 
-@pytest.mark.parametrize("name", ["gqcnn-4.0-pj-32", "gqcnn-4.0-suction-32"])
+@pytest.mark.parametrize("name", ["gqcnn-4.0-pj-32", "gqcnn-4.0-suction-32", "gqcnn-4.0-pj-32-sub"])
 def test_onnx_export_parity(tmp_path, name):
     ort = pytest.importorskip("onnxruntime")
     pytest.importorskip("onnx")

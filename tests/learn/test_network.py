@@ -50,7 +50,9 @@ def test_fully_convolutional_on_one_thumbnail_equals_the_network(name):
     torch.testing.assert_close(got, reference, rtol=1e-4, atol=1e-4)
 
 
-@pytest.mark.parametrize("name", ["fc-gqcnn-4.0-pj-32", "fc-gqcnn-4.0-suction-32"])
+@pytest.mark.parametrize(
+    "name", ["fc-gqcnn-4.0-pj-32", "fc-gqcnn-4.0-suction-32", "fc-gqcnn-4.0-pj-32-sub"]
+)
 def test_predict_image_equals_predict_on_extracted_thumbnails(name):
     rng = np.random.default_rng(0)
     model = random_model(name, seed=2)

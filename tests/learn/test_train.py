@@ -12,12 +12,20 @@ def _weights(out):
     return (out / "weights.safetensors").read_bytes()
 
 
-def test_overfits_a_tiny_dataset(tmp_path):
+@pytest.mark.parametrize("architecture", ["gqcnn-4.0-pj-32", "gqcnn-4.0-pj-32-sub"])
+def test_overfits_a_tiny_dataset(tmp_path, architecture):
     ds = write_bars(tmp_path / "tiny", n=160, num_objects=16, seed=3)
     config = TrainingConfig(
-        epochs=25, batch_size=16, symmetries="none", val_fraction=0.1, lr_decay_epochs=5
+        architecture=architecture,
+        epochs=25,
+        batch_size=16,
+        symmetries="none",
+        val_fraction=0.1,
+        lr_decay_epochs=5,
     )
     model = train(ds, config, tmp_path / "model", report=False)
+    sub = architecture.endswith("-sub")
+    assert model.config.normalization.subtract_grasp_depth == sub
     train_rows, _ = ds.split("object", 0.1, 0)
     q = model.predict(ds.read("depth_images", train_rows), ds.read("grasp_depths", train_rows))
     accuracy = np.mean((q > 0.5) == ds.read("labels", train_rows))

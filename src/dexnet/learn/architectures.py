@@ -19,6 +19,8 @@ Registered names (parameter counts in :func:`parameter_count`)::
     fc-gqcnn-4.0-suction
     fc-gqcnn-4.0-pj-32     4.0 with "valid" padding on 32×32
     fc-gqcnn-4.0-suction-32
+    <any 32×32 name>-sub    the same network on thumbnail depth minus gripper depth
+                           (image_input 'depth_sub', the original's im_depth_sub)
 
 Padding: "same" keeps the spatial size through convolutions (the original per-thumbnail
 networks; 2.0 needs it for its 18 M parameters). "valid" convolutions make the
@@ -86,6 +88,13 @@ class ArchitectureConfig(_Model):
         96, ge=1, description="Source-image crop resized to input_size, pixels [4.2, 8.3.2]."
     )
     padding: Literal["same", "valid"] = Field("same", description="Convolution padding.")
+    image_input: Literal["depth", "depth_sub"] = Field(
+        "depth",
+        description="What the image stream sees: the thumbnail's depths, or the depths minus "
+        "the gripper depth ('depth_sub', the im_depth_sub mode of the original gqcnn code): "
+        "whether the jaws clear a surface becomes a per-pixel sign the first convolution can "
+        "read, instead of a comparison the merge layer has to learn.",
+    )
     conv_layers: tuple[ConvLayerConfig, ...] = Field(min_length=1)
     fc_size: int = Field(ge=1, description="Outputs of fc3, the image stream's last layer.")
     pose_fc_size: int = Field(ge=1, description="Outputs of pc1, the pose stream.")
@@ -273,16 +282,21 @@ def _register_defaults() -> None:
     }
     for pattern, (size, padding, text) in variants.items():
         for short, gripper in (("pj", "parallel_jaw"), ("suction", "suction")):
-            register_architecture(
-                ArchitectureConfig(
-                    name=pattern.format(short),
-                    gripper=gripper,
-                    input_size=size,
-                    padding=padding,
-                    description=text,
-                    **v4,
+            inputs = [("depth", "", "")]
+            if size == 32:
+                inputs.append(("depth_sub", "-sub", " Image minus gripper depth."))
+            for image_input, suffix, extra in inputs:
+                register_architecture(
+                    ArchitectureConfig(
+                        name=pattern.format(short) + suffix,
+                        gripper=gripper,
+                        input_size=size,
+                        padding=padding,
+                        image_input=image_input,
+                        description=text + extra,
+                        **v4,
+                    )
                 )
-            )
 
 
 _register_defaults()

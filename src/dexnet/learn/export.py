@@ -40,8 +40,11 @@ class _Exported(nn.Module):
         self.register_buffer("image_std", torch.tensor(norm.image_std, dtype=torch.float32))
         self.register_buffer("pose_mean", torch.tensor(norm.pose_mean, dtype=torch.float32))
         self.register_buffer("pose_std", torch.tensor(norm.pose_std, dtype=torch.float32))
+        self.subtract_grasp_depth = norm.subtract_grasp_depth
 
     def forward(self, depth_images: torch.Tensor, poses: torch.Tensor) -> torch.Tensor:
+        if self.subtract_grasp_depth:  # image input 'depth_sub': relative to the gripper depth
+            depth_images = depth_images - poses[:, 0, None, None, None]
         images = ((depth_images - self.image_mean) / self.image_std).permute(0, 3, 1, 2)
         logits = self.network(images, (poses - self.pose_mean) / self.pose_std)
         return torch.softmax(logits, dim=1)[:, 1]

@@ -26,7 +26,7 @@ from functools import cached_property
 import numpy as np
 import torch
 from numpy.typing import ArrayLike, NDArray
-from pydantic import BaseModel, ConfigDict
+from pydantic import BaseModel, ConfigDict, model_validator
 
 from dexnet.errors import DepthImageError, ModelError
 from dexnet.learn.architectures import ArchitectureConfig
@@ -52,6 +52,18 @@ class ModelConfig(BaseModel):
 
     architecture: ArchitectureConfig
     normalization: Normalization
+
+    @model_validator(mode="after")
+    def _inputs_agree(self) -> ModelConfig:
+        subtract = self.architecture.image_input == "depth_sub"
+        if self.normalization.subtract_grasp_depth != subtract:
+            raise ValueError(
+                f"architecture {self.architecture.name} has image input "
+                f"{self.architecture.image_input!r} but its normalization "
+                f"{'subtracts' if self.normalization.subtract_grasp_depth else 'does not subtract'}"
+                " the gripper depth"
+            )
+        return self
 
     @property
     def name(self) -> str:
@@ -157,7 +169,8 @@ class GQCNN:
             raise ModelError("grasp_depths / approach_angles contain NaN or infinite values")
         return self.config.normalization.poses(poses)
 
-    def _images(self, depth_images: ArrayLike) -> NDArray[np.float32]:
+    def _checked_images(self, depth_images: ArrayLike) -> NDArray[np.float32]:
+        """Raw ``(N, S, S)`` float32 thumbnails, meters, after shape and finiteness checks."""
         images = np.asarray(depth_images, dtype=np.float32)
         size = self.config.input_size
         if images.ndim == 4 and images.shape[-1] == 1:
@@ -173,7 +186,7 @@ class GQCNN:
                 f"depth_images: {bad} thumbnails contain NaN or infinite "
                 "values (inpaint missing depth first)"
             )
-        return self.config.normalization.images(images)
+        return images
 
     def predict(
         self,
@@ -207,8 +220,9 @@ class GQCNN:
         ModelError
             Pose inputs of the wrong length, missing or superfluous approach angles.
         """
-        images = self._images(depth_images)
+        images = self._checked_images(depth_images)
         poses = self._poses(len(images), grasp_depths, approach_angles)
+        images = self.config.normalization.images(images, grasp_depths)
         size = self.config.input_size
         batch = batch_size or max(1, PREDICT_BATCH_PIXELS // (size * size))
         out = np.empty(len(images), dtype=np.float64)
@@ -299,7 +313,6 @@ class GQCNN:
         canvases = extract_thumbnails(
             image, np.repeat(center, num_angles, axis=0), canvas_angles, canvas_config
         )
-        canvases = self.config.normalization.images(canvases)[:, None]  # (A, 1, S, S)
         cells = grid.centers.shape[1]
         per_angle = arch.merge_fc_size * cells * cells
         depth_chunk = max(1, FC_CHUNK_VALUES // per_angle)
@@ -307,17 +320,22 @@ class GQCNN:
         out = np.empty((num_angles, len(depths), cells, cells), dtype=np.float64)
         fc = self.fully_convolutional
         w5, b5 = fc.network.fc5.weight, fc.network.fc5.bias[:, None, None]
+        normalization = self.config.normalization
+        # the image part is shared by every depth, unless the image is relative to the depth
+        subtract = normalization.subtract_grasp_depth
+        groups = [[d] for d in range(len(depths))] if subtract else [list(range(len(depths)))]
         with torch.inference_mode():
             pose_part = fc.pose_part(torch.from_numpy(poses))
-            for a0 in range(0, num_angles, angle_chunk):
-                x = torch.from_numpy(canvases[a0 : a0 + angle_chunk])
-                image_parts = fc.image_part(x.contiguous(memory_format=torch.channels_last))
-                for a, image_part in enumerate(image_parts, start=a0):
-                    for d0 in range(0, len(depths), depth_chunk):
-                        merged = torch.relu(
-                            image_part[None] + pose_part[d0 : d0 + depth_chunk, :, None, None]
-                        )
-                        logits = torch.einsum("dmhw,km->dkhw", merged, w5) + b5
-                        q = torch.softmax(logits, dim=1)[:, 1]
-                        out[a, d0 : d0 + depth_chunk] = q.double().numpy()
+            for group in groups:
+                offsets = np.full(num_angles, depths[group[0]]) if subtract else None
+                inputs = normalization.images(canvases, offsets)[:, None]  # (A, 1, S, S)
+                for a0 in range(0, num_angles, angle_chunk):
+                    x = torch.from_numpy(inputs[a0 : a0 + angle_chunk])
+                    image_parts = fc.image_part(x.contiguous(memory_format=torch.channels_last))
+                    for a, image_part in enumerate(image_parts, start=a0):
+                        for d0 in range(0, len(group), depth_chunk):
+                            chosen = group[d0 : d0 + depth_chunk]
+                            merged = torch.relu(image_part[None] + pose_part[chosen, :, None, None])
+                            logits = torch.einsum("dmhw,km->dkhw", merged, w5) + b5
+                            out[a, chosen] = torch.softmax(logits, dim=1)[:, 1].double().numpy()
         return out

@@ -3,7 +3,9 @@
 As in the thesis (4.2.3) and the original gqcnn code, images are normalized by one mean and
 one standard deviation over all pixels of the training thumbnails (a scalar, so the
 fully-convolutional network can slide over any image), and each pose input (gripper depth,
-approach angle) by its own mean and standard deviation. A standard deviation below
+approach angle) by its own mean and standard deviation. Architectures with image input
+'depth_sub' see each thumbnail minus its gripper depth; their image statistics are those of
+the differences (``subtract_grasp_depth``). A standard deviation below
 :data:`MIN_STD` (a constant input, e.g. every approach angle 0) is stored as 1, so the input
 becomes ``x - mean`` instead of dividing by ~0.
 """
@@ -34,11 +36,28 @@ class Normalization(BaseModel):
     pose_std: tuple[float, ...] = Field(description="Per pose input, > 0.")
     pose_inputs: tuple[str, ...] = Field(description="Dataset fields of the pose inputs.")
     num_rows: int = Field(0, ge=0, description="Training rows the statistics come from.")
+    subtract_grasp_depth: bool = Field(
+        False, description="Images are thumbnail depth minus gripper depth before normalizing."
+    )
 
-    def images(self, images: NDArray) -> NDArray[np.float32]:
-        """``(images - image_mean) / image_std`` as float32 (any shape)."""
+    def images(self, images: NDArray, grasp_depths: NDArray | None = None) -> NDArray[np.float32]:
+        """``(images [- grasp_depths] - image_mean) / image_std`` as float32.
+
+        Parameters
+        ----------
+        images : (N, ...) float
+            Thumbnails (or canvases), meters.
+        grasp_depths : (N,) float, optional
+            Gripper depths, meters; required when ``subtract_grasp_depth``.
+        """
         mean, std = np.float32(self.image_mean), np.float32(self.image_std)
-        return (np.asarray(images, dtype=np.float32) - mean) / std
+        x = np.asarray(images, dtype=np.float32)
+        if self.subtract_grasp_depth:
+            if grasp_depths is None:
+                raise ValueError("this normalization subtracts the gripper depth: pass it")
+            depths = np.asarray(grasp_depths, dtype=np.float32).reshape(-1)
+            x = x - depths.reshape((len(depths),) + (1,) * (x.ndim - 1))
+        return (x - mean) / std
 
     def poses(self, poses: NDArray) -> NDArray[np.float32]:
         """Normalized poses ``(N, P)`` float32 from raw ``(N, P)``."""
@@ -99,7 +118,9 @@ def check_finite(dataset, indices: NDArray, fields: tuple[str, ...]) -> None:
             _check_finite(name, dataset.read(name, rows), start, str(dataset.root))
 
 
-def compute_normalization(dataset, indices: NDArray, pose_inputs: tuple[str, ...]) -> Normalization:
+def compute_normalization(
+    dataset, indices: NDArray, pose_inputs: tuple[str, ...], subtract_grasp_depth: bool = False
+) -> Normalization:
     """Statistics of ``depth_images`` and the pose fields over ``indices``; checks finiteness.
 
     Parameters
@@ -109,6 +130,8 @@ def compute_normalization(dataset, indices: NDArray, pose_inputs: tuple[str, ...
         Training rows (any order); read in sorted chunks of about 4 M pixels.
     pose_inputs : tuple of str
         Pose fields, e.g. ``("grasp_depths", "approach_angles")``.
+    subtract_grasp_depth : bool
+        Image statistics of thumbnail minus ``grasp_depths`` (image input 'depth_sub').
 
     Raises
     ------
@@ -122,6 +145,9 @@ def compute_normalization(dataset, indices: NDArray, pose_inputs: tuple[str, ...
     for start, rows in _chunks(dataset, indices):
         images = dataset.read("depth_images", rows)
         _check_finite("depth_images", images, start, str(dataset.root))
+        if subtract_grasp_depth:
+            depths = dataset.read("grasp_depths", rows).astype(np.float64)
+            images = images - depths.reshape((len(depths),) + (1,) * (images.ndim - 1))
         image.add(images.reshape(-1, 1))
         columns = []
         for name in pose_inputs:
@@ -136,4 +162,5 @@ def compute_normalization(dataset, indices: NDArray, pose_inputs: tuple[str, ...
         pose_std=tuple(float(v) for v in pose.std()),
         pose_inputs=tuple(pose_inputs),
         num_rows=len(indices),
+        subtract_grasp_depth=subtract_grasp_depth,
     )

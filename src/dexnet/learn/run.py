@@ -108,11 +108,18 @@ def prepare_run(
         normalization = base.config.normalization
         check_finite(dataset, train_idx, ("depth_images", *pose_inputs))
     else:
-        normalization = compute_normalization(dataset, train_idx, pose_inputs)
+        subtract = architecture.image_input == "depth_sub"
+        normalization = compute_normalization(dataset, train_idx, pose_inputs, subtract)
     if normalization.pose_inputs != pose_inputs:
         raise ModelError(
             f"normalization covers {normalization.pose_inputs}, the architecture "
             f"takes {pose_inputs}"
+        )
+    if normalization.subtract_grasp_depth != (architecture.image_input == "depth_sub"):
+        raise ModelError(
+            f"the normalization {'subtracts' if normalization.subtract_grasp_depth else 'keeps'}"
+            f" the gripper depth, architecture {architecture.name} has image input "
+            f"{architecture.image_input!r} (fine-tune from a model with the same input)"
         )
     check_finite(dataset, val_idx, ("depth_images", *pose_inputs))
     generator = torch.Generator().manual_seed(derive_seed(config.seed, "init") % (1 << 63))
@@ -204,7 +211,8 @@ def batch_tensors(batch: dict, run: TrainingRun, rng: np.random.Generator | None
         batch[name].astype(np.float32) for name in run.network.architecture.pose_inputs[1:]
     ]
     poses = run.normalization.poses(np.stack(columns, axis=1))
-    x = torch.from_numpy(np.ascontiguousarray(run.normalization.images(images)[:, None]))
+    x = run.normalization.images(images, depths)[:, None]
+    x = torch.from_numpy(np.ascontiguousarray(x))
     return (
         x.contiguous(memory_format=torch.channels_last),
         torch.from_numpy(poses),
