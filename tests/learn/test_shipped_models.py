@@ -12,12 +12,16 @@ from dexnet.policy.defaults import DEFAULT_MODELS, models_dir
 ROOT = Path(__file__).resolve().parents[2] / "models"
 
 
-@pytest.mark.parametrize(("gripper", "name"), sorted(DEFAULT_MODELS.items()))
-def test_shipped_model_loads_and_predicts(gripper, name, monkeypatch):
+@pytest.mark.parametrize(("role", "name"), sorted(DEFAULT_MODELS.items()))
+def test_shipped_model_loads_and_predicts(role, name, monkeypatch):
     monkeypatch.delenv("DEXNET_MODELS", raising=False)
     assert models_dir() == ROOT
     model = learn.load_model(ROOT / name)
+    gripper = "parallel_jaw" if role == "dense" else role
     assert model.config.gripper == gripper and model.config.input_size == 32
+    if role == "dense":  # exact and one pass per angle in the fully-convolutional policy
+        arch = model.config.architecture
+        assert arch.padding == "valid" and arch.image_input == "depth"
     images = np.full((4, 32, 32, 1), 0.6, np.float32)
     angles = np.zeros(4, np.float32) if gripper == "suction" else None
     q = model.predict(images, np.full(4, 0.6, np.float32), angles)

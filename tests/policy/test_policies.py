@@ -207,3 +207,8 @@ def test_shipped_model_is_used_when_none_is_given(tmp_path, monkeypatch):
     (tmp_path / DEFAULT_MODELS["parallel_jaw"] / "config.json").write_text("{}")
     assert default_model_path("parallel_jaw") == tmp_path / DEFAULT_MODELS["parallel_jaw"]
     assert default_model_path("suction") is None
+    # the fully-convolutional policy falls back to the parallel-jaw model
+    assert default_model_path("dense") == tmp_path / DEFAULT_MODELS["parallel_jaw"]
+    (tmp_path / DEFAULT_MODELS["dense"]).mkdir()
+    (tmp_path / DEFAULT_MODELS["dense"] / "config.json").write_text("{}")
+    assert default_model_path("dense") == tmp_path / DEFAULT_MODELS["dense"]

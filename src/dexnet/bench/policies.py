@@ -20,9 +20,10 @@ oracle-suction        best robust suction grasp on the true mesh        --
 ===================== ================================================= ==============
 
 A GQ-CNN policy uses the model given (``model_pj`` / ``model_suction``, the ``--model-*``
-flags) or else the shipped default model (:mod:`dexnet.policy.defaults`); without either
-it is skipped with a note. A model directory's identity (part of the record fingerprint)
-is its path and a digest of its files, so retrained weights are never mixed with old records.
+flags) or else the shipped default model (:mod:`dexnet.policy.defaults`; ``gqcnn-pj-fc``:
+the shipped dense model); without either it is skipped with a note. A model directory's
+identity (part of the record fingerprint) is its path and a digest of its files, so retrained
+weights are never mixed with old records.
 """
 
 from __future__ import annotations
@@ -46,7 +47,7 @@ BENCH_POLICIES: dict[str, tuple[str, dict, tuple[str, ...]]] = {
     "composite": ("composite", {}, ()),
     "gqcnn-pj": ("cem", {}, ("pj",)),
     "gqcnn-pj-ranking": ("ranking", {}, ("pj",)),
-    "gqcnn-pj-fc": ("fully-convolutional", {}, ("pj",)),
+    "gqcnn-pj-fc": ("fully-convolutional", {}, ("pj_dense",)),
     "gqcnn-suction": ("cem", {}, ("suction",)),
     "gqcnn-suction-ranking": ("ranking", {}, ("suction",)),
     "composite-gqcnn": ("composite", {}, ("pj", "suction")),
@@ -85,7 +86,7 @@ class BenchPolicy:
 
 
 #: model slot → gripper name of :mod:`dexnet.policy.defaults`
-_GRIPPERS = {"pj": "parallel_jaw", "suction": "suction"}
+_GRIPPERS = {"pj": "parallel_jaw", "suction": "suction", "pj_dense": "dense"}
 
 
 def resolve_policies(
@@ -115,7 +116,8 @@ def resolve_policies(
     from dexnet import policy as P
     from dexnet.policy.defaults import default_model_path
 
-    models = {"pj": model_pj, "suction": model_suction}
+    # the FC policy runs the given parallel-jaw model, else the shipped dense model
+    models = {"pj": model_pj, "suction": model_suction, "pj_dense": model_pj}
     for slot, gripper in _GRIPPERS.items():
         if models[slot] is None:
             models[slot] = default_model_path(gripper)
@@ -132,7 +134,7 @@ def resolve_policies(
         registry, options, needs = BENCH_POLICIES[name]
         missing = [m for m in needs if models[m] is None]
         if missing:
-            flags = ", ".join(f"--model-{m}" for m in missing)
+            flags = ", ".join(f"--model-{m.split('_')[0]}" for m in missing)
             notes.append(f"{name}: skipped, no model given ({flags}) and no shipped model")
             continue
         for m in needs:

@@ -1,9 +1,12 @@
 """The shipped default GQ-CNN models, found without configuration.
 
-Model directories live under ``models/`` of the repository (or ``$DEXNET_MODELS``):
-``gqcnn-4.0-pj-32`` for the parallel-jaw gripper and ``gqcnn-4.0-suction-32`` for suction,
-rebuilt by the commands in the README. Policies that score grasps with a GQ-CNN use them when
-no model is given.
+Model directories live under ``models/`` of the repository (or ``$DEXNET_MODELS``), rebuilt by
+the commands in the README; :data:`DEFAULT_MODELS` names them. Policies that score grasps with
+a GQ-CNN use them when no model is given: the per-grasp policies (ranking, CEM, composite) the
+``parallel_jaw`` and ``suction`` models, the fully-convolutional policy the ``dense`` one, a
+'valid'-padded network on plain depth, whose dense map equals the per-thumbnail network
+exactly and costs one pass per angle for all depth bins (a network on depth minus gripper
+depth needs one pass per depth bin).
 """
 
 from __future__ import annotations
@@ -13,8 +16,13 @@ from pathlib import Path
 
 __all__ = ["DEFAULT_MODELS", "default_model_path", "models_dir"]
 
-#: Model directory name per gripper.
-DEFAULT_MODELS = {"parallel_jaw": "gqcnn-4.0-pj-32", "suction": "gqcnn-4.0-suction-32"}
+#: Model directory name per role: per-grasp parallel jaw and suction, and the dense
+#: (fully-convolutional) parallel-jaw model.
+DEFAULT_MODELS = {
+    "parallel_jaw": "gqcnn-4.0-pj-32",
+    "suction": "gqcnn-4.0-suction-32",
+    "dense": "fc-gqcnn-4.0-pj-32",
+}
 
 
 def models_dir() -> Path:
@@ -24,6 +32,12 @@ def models_dir() -> Path:
 
 
 def default_model_path(gripper: str = "parallel_jaw") -> Path | None:
-    """Directory of the shipped model for ``gripper``, or None if it is not installed."""
-    path = models_dir() / DEFAULT_MODELS.get(gripper, "")
-    return path if (path / "config.json").is_file() else None
+    """Directory of the shipped model for ``gripper`` (or ``"dense"``), None if not installed.
+
+    ``"dense"`` falls back to the parallel-jaw model when no dense model is installed.
+    """
+    name = DEFAULT_MODELS.get(gripper)
+    path = models_dir() / name if name else None
+    if path is not None and (path / "config.json").is_file():
+        return path
+    return default_model_path("parallel_jaw") if gripper == "dense" else None

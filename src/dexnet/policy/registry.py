@@ -75,6 +75,8 @@ def _default_models(key: str, options: dict):
         return paths or None
     if not _POLICIES[key][1]:  # the policy needs no model
         return None
+    if key == "fully-convolutional":
+        return default_model_path("dense")
     gripper = options.get("gripper") or "parallel_jaw"
     return default_model_path(gripper)
 
