@@ -129,7 +129,7 @@ def test_gqcnn_policies_run_with_models(tmp_path, bench_objects):
 
 
 def test_gqcnn_policies_default_to_the_shipped_models(tmp_path, bench_objects):
-    from dexnet.policy.defaults import default_model_path
+    from dexnet.policy.defaults import DEFAULT_MODELS, default_model_path
 
     if default_model_path("parallel_jaw") is None or default_model_path("suction") is None:
         pytest.skip("the shipped models are not installed")
@@ -140,7 +140,8 @@ def test_gqcnn_policies_default_to_the_shipped_models(tmp_path, bench_objects):
     policies, notes = resolve_policies(names)
     assert [p.name for p in policies] == names and not notes
     by_name = {p.name: p for p in policies}
-    assert "gqcnn-4.0-pj-32@" in by_name["gqcnn-pj"].identity
+    assert f"/{DEFAULT_MODELS['parallel_jaw']}@" in by_name["gqcnn-pj"].identity
+    assert f"/{DEFAULT_MODELS['dense']}@" in by_name["gqcnn-pj-fc"].identity
     assert by_name["gqcnn-suction"].kind == "suction"
     # the heuristic composite stays heuristic although shipped models are installed
     members = [m.name for m in by_name["composite"].policy.policies]
