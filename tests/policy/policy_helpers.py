@@ -64,6 +64,9 @@ def _scene_meshes(name: str):
         T = _lift(0.02, 0.0)
         T[:3, :3] = trimesh.transformations.rotation_matrix(np.pi / 2, [1, 0, 0])[:3, :3]
         return [(mesh, T)], 0.04
+    if name == "flat-box":  # 3 cm x 8 cm x 1.2 cm: barely taller than the pads reach
+        mesh = trimesh.creation.box([0.03, 0.08, 0.012])
+        return [(mesh, _lift(0.006, 0.3))], 0.012
     if name == "two-boxes":  # clutter: two boxes side by side
         a = trimesh.creation.box([0.03, 0.06, 0.05])
         b = trimesh.creation.box([0.04, 0.04, 0.03])

@@ -49,7 +49,23 @@ def test_depths_follow_the_offset_ladder(box_scene):
     top = float(box_scene.depth[box_scene.mask].min())  # flat top: z0 = top everywhere inside
     offsets = np.round((c.grasps.depths - top - 0.005) / 0.01, 6)
     assert np.all(np.abs(offsets - np.round(offsets)) < 1e-3)
-    assert c.grasps.depths.max() < 0.7  # the 4 cm box: the deepest rung would hit the table
+    # the 4 cm box: the pads (1 cm past the closing line) stay above the table at 0.7 m
+    assert c.grasps.depths.max() <= 0.7 - config.tip_extension + 1e-9
+    assert c.grasps.depths.max() == pytest.approx(top + 0.025, abs=1e-6)
+
+
+def test_an_object_barely_taller_than_the_pads_gets_grasps_at_the_deepest_safe_depth():
+    from policy_helpers import render_scene
+
+    scene = render_scene("flat-box")
+    obs = scene.observation()
+    config = AntipodalSamplerConfig()
+    c = antipodal_candidates(obs, 0.05, config, np.random.default_rng(0))
+    top = float(scene.depth[scene.mask].min())
+    assert len(c) > 20 and top + config.min_depth_offset > 0.7 - config.tip_extension
+    # no rung fits (top + 5 mm is below table - 1 cm): one grasp per pair at the limit
+    np.testing.assert_allclose(c.grasps.depths, 0.7 - config.tip_extension, atol=1e-6)
+    assert np.all(c.grasps.depths > top)
 
 
 def test_friction_ramp_widens_only_when_needed(box_scene):

@@ -71,8 +71,8 @@ DEMO_SIZES = {
     ),
 }  # fmt: skip
 
-#: Model the briefly trained GQ-CNN uses.
-DEMO_ARCHITECTURE = "gqcnn-4.0-pj-32"
+#: Architecture of the briefly trained GQ-CNN (that of the shipped parallel-jaw model).
+DEMO_ARCHITECTURE = "fc-gqcnn-4.0-pj-32-sub"
 
 
 def _progress() -> Progress:

@@ -61,6 +61,13 @@ class AntipodalSamplerConfig(_Model):
         0.05, ge=0, description="Last grasp depth below the center surface, m (orig)."
     )
     depth_step: float = Field(0.01, gt=0, description="Depth discretization δh, m [Alg. 1].")
+    tip_extension: float = Field(
+        0.01,
+        ge=0,
+        description="How far the finger pads reach past the closing line along the approach, "
+        "m (ParallelJawGripper.finger_radius: 0.01 for the YuMi): the deepest grasp keeps the "
+        "pads this far above the surface under the jaw tips and above the table.",
+    )
     finger_clearance: float = Field(
         0.0,
         ge=0,

@@ -234,11 +234,13 @@ def depth_limits(
     angles: NDArray,
     z0: NDArray,
 ) -> NDArray[np.float64]:
-    """(N,) deepest allowed grasp depth (m): above the surface under both open jaw tips.
+    """(N,) deepest allowed grasp depth (m): the pads above the surface under both jaw tips.
 
     The tips are the patches ``[opening/2, opening/2 + 2 TIP_HALF_SIZE]`` from the center
-    along the axis on both sides (the fingers stand outside the opening); with a camera
-    pose the center must also stay above the table.
+    along the axis on both sides (the fingers stand outside the opening). The pads reach
+    ``config.tip_extension`` past the closing line, so the grasp depth stays that much (plus
+    ``finger_clearance``) above the nearest surface under the tips and, with a camera pose,
+    ``tip_extension`` above the table.
     """
     intr = observation.intrinsics
     if len(centers) == 0:
@@ -253,18 +255,27 @@ def depth_limits(
     ]
     limit = np.minimum(tips[0], tips[1]).astype(np.float64) - config.finger_clearance
     table = observation.table_depths(centers)
-    return limit if table is None else np.minimum(limit, table)
+    if table is not None:
+        limit = np.minimum(limit, table)
+    return limit - config.tip_extension
 
 
 def _with_depths(obs, opening, config, offsets, pair_data) -> ParallelJawCandidates:
-    """Grasps of pairs at the depths allowed by :func:`depth_limits`."""
+    """Grasps of pairs at the depths allowed by :func:`depth_limits`.
+
+    A pair none of whose offsets fits (an object not much taller than the pads' reach) gets
+    one grasp at the deepest allowed depth, if that is below its center surface.
+    """
     p1, p2, n1, n2, centers, z0 = pair_data
     axis = p2 - p1
     angles = np.arctan2(axis[:, 1], axis[:, 0])
     angles = (angles + 0.5 * np.pi) % np.pi - 0.5 * np.pi
     limit = depth_limits(obs, opening, config, centers, angles, z0)
     depths = z0[:, None] + offsets[None, :]
-    pair, level = np.nonzero(depths <= limit[:, None])
+    fits = depths <= limit[:, None]
+    shallow = ~fits.any(axis=1) & (limit > z0)
+    depths = np.concatenate([depths, limit[:, None]], axis=1)
+    pair, level = np.nonzero(np.concatenate([fits, shallow[:, None]], axis=1))
     d = depths[pair, level]
     a = angles[pair]
     grasps = ImageGraspBatch(centers[pair], a, d, opening_pixels(a, d, opening, obs.intrinsics))
