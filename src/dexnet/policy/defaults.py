@@ -20,7 +20,7 @@ __all__ = ["DEFAULT_MODELS", "default_model_path", "models_dir"]
 #: (fully-convolutional) parallel-jaw model.
 DEFAULT_MODELS = {
     "parallel_jaw": "fc-gqcnn-4.0-pj-32-sub",
-    "suction": "gqcnn-4.0-suction-32",
+    "suction": "fc-gqcnn-4.0-suction-32-sub",
     "dense": "fc-gqcnn-4.0-pj-32",
 }
 
