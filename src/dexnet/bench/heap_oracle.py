@@ -1,11 +1,12 @@
 """Full-state oracle for a heap in a bin: the best robust grasp on the objects on top.
 
-Like :func:`dexnet.bench.oracle.plan_oracle` it sees the true meshes and poses. It takes the
-``max_objects`` objects whose highest point is highest (the ones on top), samples grasps on
-each, keeps those whose gripper clears everything in the bin (approximately: the parallel-jaw
-collision boxes, or the suction housing, checked against the grasped object, every other
-object's mesh at its pose, the bin walls and the table plane), scores the survivors with the
-robust metric of the analytic judge, and picks the best over all objects.
+Like :func:`dexnet.bench.oracle.plan_oracle` (whose candidate functions it filters further)
+it sees the true meshes and poses. It takes the ``max_objects`` objects whose highest point
+is highest (the ones on top), samples grasps on each, keeps those whose gripper clears
+everything in the bin (approximately: the parallel-jaw collision boxes, or the suction
+housing, checked against the grasped object, every other object's mesh at its pose, the bin
+walls and the table plane), scores the survivors with the robust metric of the analytic
+judge, and picks the best over all objects.
 """
 
 from __future__ import annotations
@@ -15,8 +16,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from dexnet.bench.judge import FC_THRESHOLD, BenchPlan
-from dexnet.bench.oracle import _suction_frame
+from dexnet.bench.judge import BenchPlan
+from dexnet.bench.oracle import jaw_candidates, suction_candidates
 from dexnet.geometry import invert_transform
 
 __all__ = ["HeapPick", "plan_heap_oracle", "top_objects"]
@@ -88,58 +89,27 @@ class _Obstacles:
 
 
 def _jaw_candidates(obj, T_world_obj, obstacles, key, rng, num_samples):
-    """Collision-free antipodal grasps on one object and their (q, mean robust FC)."""
-    from dexnet import quality
-    from dexnet.grippers import GripperCollisionChecker
-    from dexnet.sampling import AntipodalSamplerConfig, antipodal_grasps
+    """:func:`jaw_candidates` that also clear the rest of the heap, world-frame poses."""
 
-    gripper = obstacles.parallel_jaw
-    config = AntipodalSamplerConfig(num_approach_angles=8)
-    grasps = antipodal_grasps(
-        obj, gripper, num_samples, rng=rng, config=config, T_table_obj=T_world_obj
-    )
-    if not grasps:
-        return []
-    frames = np.array([g.T_obj_grasp for g in grasps])
-    own = GripperCollisionChecker(gripper, obj.mesh)
-    free = ~own.collides(frames, gripper.max_width)
-    free &= ~own.table_collides(frames, T_world_obj, gripper.max_width)
-    free[free] = ~obstacles.jaw_collides(T_world_obj @ frames[free], gripper.max_width, key)
-    grasps = [g for g, ok in zip(grasps, free, strict=True) if ok]
-    if not grasps:
-        return []
-    result = quality.robust("ferrari_canny", obj, grasps, gripper, rng=rng)
-    return [
-        (float(result.mean[i]), float(np.mean(result.samples[i] > FC_THRESHOLD)),
-         T_world_obj @ g.T_obj_grasp, float(g.width))
-        for i, g in enumerate(grasps)
-    ]  # fmt: skip
+    def blocked(frames):
+        return obstacles.jaw_collides(T_world_obj @ frames, obstacles.parallel_jaw.max_width, key)
+
+    found = jaw_candidates(obj, T_world_obj, obstacles.parallel_jaw, rng, num_samples, blocked)
+    return [(m, q, T_world_obj @ T, w) for m, q, T, w in found]
 
 
 def _suction_candidates(obj, T_world_obj, obstacles, key, rng, num_samples):
-    """Suction grasps from above whose housing clears the heap, with robust RWR."""
-    from dexnet import quality
-    from dexnet.sampling import suction_grasps
-
+    """:func:`suction_candidates` whose housing clears the heap, world-frame poses."""
     cup = obstacles.suction
-    grasps = suction_grasps(obj, cup, num_samples, rng=rng, T_table_obj=T_world_obj)
-    grasps = [g for g in grasps if float(T_world_obj[:3, :3] @ g.approach @ [0, 0, 1]) < 0]
-    if not grasps:
-        return []
     R, t = T_world_obj[:3, :3], T_world_obj[:3, 3]
-    approaches = np.array([g.approach / np.linalg.norm(g.approach) for g in grasps]) @ R.T
-    apexes = np.array([g.point for g in grasps]) @ R.T + t - cup.height * approaches
-    free = ~obstacles.housing_collides(apexes, approaches, key)
-    grasps = [g for g, ok in zip(grasps, free, strict=True) if ok]
-    if not grasps:
-        return []
-    down = R.T @ np.array([0.0, 0.0, -1.0])
-    result = quality.robust_suction(obj, cup, grasps, rng=rng, down=down)
-    return [
-        (float(result.mean[i]), float(result.mean[i]),
-         T_world_obj @ _suction_frame(g.point, g.approach), None)
-        for i, g in enumerate(grasps)
-    ]  # fmt: skip
+
+    def blocked(grasps):
+        approaches = np.array([g.approach / np.linalg.norm(g.approach) for g in grasps]) @ R.T
+        apexes = np.array([g.point for g in grasps]) @ R.T + t - cup.height * approaches
+        return obstacles.housing_collides(apexes, approaches, key)
+
+    found = suction_candidates(obj, T_world_obj, cup, rng, num_samples, blocked)
+    return [(m, q, T_world_obj @ T, w) for m, q, T, w in found]
 
 
 def plan_heap_oracle(

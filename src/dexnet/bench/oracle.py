@@ -15,11 +15,87 @@ import numpy as np
 
 from dexnet.bench.judge import FC_THRESHOLD, BenchPlan
 
-__all__ = ["plan_oracle"]
+__all__ = ["jaw_candidates", "plan_oracle", "suction_candidates"]
 
 
 def _no_grasp(kind: str, start: float) -> BenchPlan:
     return BenchPlan(kind, None, None, declined=True, planning_time=time.perf_counter() - start)
+
+
+def jaw_candidates(obj, T_world_obj, gripper, rng, num_samples, blocked=None) -> list[tuple]:
+    """Collision-free antipodal grasps on the true mesh, scored by the analytic judge's metric.
+
+    Parameters
+    ----------
+    obj : GraspableObject
+    T_world_obj : (4, 4) float
+        True object pose (world = table frame, z up).
+    gripper : ParallelJawGripper
+    rng : numpy.random.Generator
+    num_samples : int
+        Grasp axes sampled on the mesh.
+    blocked : callable, optional
+        ``blocked(T_obj_grasp (N, 4, 4)) -> (N,) bool``: other obstacles (a heap's objects).
+
+    Returns
+    -------
+    list of (mean robust FC, q, T_obj_grasp (4, 4), width m)
+        q is the fraction of perturbed samples above the threshold; sampling order.
+    """
+    from dexnet import quality
+    from dexnet.grippers import GripperCollisionChecker
+    from dexnet.sampling import AntipodalSamplerConfig, antipodal_grasps
+
+    config = AntipodalSamplerConfig(num_approach_angles=8)
+    grasps = antipodal_grasps(
+        obj, gripper, num_samples, rng=rng, config=config, T_table_obj=T_world_obj
+    )
+    if not grasps:
+        return []
+    frames = np.array([g.T_obj_grasp for g in grasps])
+    checker = GripperCollisionChecker(gripper, obj.mesh)
+    free = ~checker.collides(frames, gripper.max_width)
+    free &= ~checker.table_collides(frames, T_world_obj, gripper.max_width)
+    if blocked is not None and free.any():
+        free[free] = ~blocked(frames[free])
+    grasps = [g for g, ok in zip(grasps, free, strict=True) if ok]
+    if not grasps:
+        return []
+    result = quality.robust("ferrari_canny", obj, grasps, gripper, rng=rng)
+    return [
+        (float(result.mean[i]), float(np.mean(result.samples[i] > FC_THRESHOLD)),
+         g.T_obj_grasp, float(g.width))
+        for i, g in enumerate(grasps)
+    ]  # fmt: skip
+
+
+def suction_candidates(obj, T_world_obj, suction, rng, num_samples, blocked=None) -> list[tuple]:
+    """Suction grasps from above on the true mesh, scored by robust wrench resistance.
+
+    Parameters as :func:`jaw_candidates`; ``blocked(grasps) -> (N,) bool`` receives the
+    :class:`SuctionGrasp` list (object frame).
+
+    Returns
+    -------
+    list of (RWR, q = RWR, T_obj_grasp (4, 4) with z = approach, None)
+    """
+    from dexnet import quality
+    from dexnet.sampling import suction_grasps
+
+    grasps = suction_grasps(obj, suction, num_samples, rng=rng, T_table_obj=T_world_obj)
+    # the cup comes from above: keep approaches pointing down into the object
+    grasps = [g for g in grasps if float(T_world_obj[:3, :3] @ g.approach @ [0, 0, 1]) < 0]
+    if grasps and blocked is not None:
+        grasps = [g for g, hit in zip(grasps, blocked(grasps), strict=True) if not hit]
+    if not grasps:
+        return []
+    down = T_world_obj[:3, :3].T @ np.array([0.0, 0.0, -1.0])
+    result = quality.robust_suction(obj, suction, grasps, rng=rng, down=down)
+    # RWR is already P(seal and resist) [7.7.3]
+    return [
+        (float(result.mean[i]), float(result.mean[i]), _suction_frame(g.point, g.approach), None)
+        for i, g in enumerate(grasps)
+    ]
 
 
 def plan_oracle(
@@ -52,48 +128,18 @@ def plan_oracle(
     BenchPlan
         ``pose`` is ``T_camera_grasp``; declined when no collision-free grasp exists.
     """
-    from dexnet import quality
     from dexnet.geometry import invert_transform
-    from dexnet.grippers import GripperCollisionChecker
-    from dexnet.sampling import AntipodalSamplerConfig, antipodal_grasps, suction_grasps
 
     start = time.perf_counter()
-    T_camera_obj = invert_transform(T_world_camera) @ T_world_obj
-    down = T_world_obj[:3, :3].T @ np.array([0.0, 0.0, -1.0])
     if kind == "suction":
-        grasps = suction_grasps(obj, suction, num_samples, rng=rng, T_table_obj=T_world_obj)
-        if not grasps:
-            return _no_grasp(kind, start)
-        # the cup comes from above: keep approaches pointing down into the object
-        grasps = [g for g in grasps if float(T_world_obj[:3, :3] @ g.approach @ [0, 0, 1]) < 0]
-        if not grasps:
-            return _no_grasp(kind, start)
-        result = quality.robust_suction(obj, suction, grasps, rng=rng, down=down)
-        best = int(np.argmax(result.mean))
-        g = grasps[best]
-        T = _suction_frame(g.point, g.approach)
-        q = float(result.mean[best])  # RWR is already P(seal and resist) [7.7.3]
-        pose = T_camera_obj @ T
-        return BenchPlan(kind, pose, q, None, False, time.perf_counter() - start)
-    config = AntipodalSamplerConfig(num_approach_angles=8)
-    grasps = antipodal_grasps(
-        obj, parallel_jaw, num_samples, rng=rng, config=config, T_table_obj=T_world_obj
-    )
-    if not grasps:
+        candidates = suction_candidates(obj, T_world_obj, suction, rng, num_samples)
+    else:
+        candidates = jaw_candidates(obj, T_world_obj, parallel_jaw, rng, num_samples)
+    if not candidates:
         return _no_grasp(kind, start)
-    frames = np.array([g.T_obj_grasp for g in grasps])
-    checker = GripperCollisionChecker(parallel_jaw, obj.mesh)
-    free = ~checker.collides(frames, parallel_jaw.max_width) & ~checker.table_collides(
-        frames, T_world_obj, parallel_jaw.max_width
-    )
-    grasps = [g for g, ok in zip(grasps, free, strict=True) if ok]
-    if not grasps:
-        return _no_grasp(kind, start)
-    result = quality.robust("ferrari_canny", obj, grasps, parallel_jaw, rng=rng)
-    best = int(np.argmax(result.mean))
-    q = float(np.mean(result.samples[best] > FC_THRESHOLD))
-    pose = T_camera_obj @ grasps[best].T_obj_grasp
-    return BenchPlan(kind, pose, q, float(grasps[best].width), False, time.perf_counter() - start)
+    _, q, T_obj_grasp, width = candidates[int(np.argmax([c[0] for c in candidates]))]
+    pose = invert_transform(T_world_camera) @ T_world_obj @ T_obj_grasp
+    return BenchPlan(kind, pose, q, width, False, time.perf_counter() - start)
 
 
 def _suction_frame(point: np.ndarray, approach: np.ndarray) -> np.ndarray:
