@@ -883,3 +883,5 @@ objects:
   rescale_only_shrinks: true
   rescale_to: 0.04
 seed: 0
+suction_quality:
+  mass: 0.25  # the physics benchmark payload (sim.physics.object_mass), docs/deviations.md

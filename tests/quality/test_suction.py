@@ -189,6 +189,34 @@ def test_robust_is_seeded_and_zero_noise_equals_nominal(box):
     assert a.mean[0] > a.mean[2]  # center beats the edge
 
 
+def test_mass_override_sets_the_weight_the_seal_resists():
+    """``SuctionQualityConfig.mass`` replaces the object's mass in the gravity wrench only."""
+    bar = _obj(trimesh.creation.box([0.3, 0.03, 0.03]), "bar")
+    offset = 0.05
+    # the torque limit of test_off_center_on_a_long_bar...: heaviest mass held at the offset
+    heaviest = np.pi * CUP.radius * CUP.material_limit / np.sqrt(2) / (G * offset)
+    assert bar.mass > 2 * heaviest  # the bar's own mass fails the limit
+    quiet = dict(
+        num_samples=2,
+        friction_sigma=0,
+        wrench_sigma=0,
+        point_sigma=0,
+        approach_sigma=0,
+        object_sigma_translation=0,
+        object_sigma_rotation=0,
+        com_sigma=0,
+    )
+    grasp = [_top(x=offset, z=0.015)]
+    own = robust_suction(bar, CUP, grasp, SuctionQualityConfig(**quiet), np.random.default_rng(0))
+    light = SuctionQualityConfig(**quiet, mass=0.5 * heaviest)
+    heavy = SuctionQualityConfig(**quiet, mass=2.0 * heaviest)
+    assert own.mean[0] == 0.0
+    assert robust_suction(bar, CUP, grasp, light, np.random.default_rng(0)).mean[0] == 1.0
+    assert robust_suction(bar, CUP, grasp, heavy, np.random.default_rng(0)).mean[0] == 0.0
+    with pytest.raises(ValidationError):
+        SuctionQualityConfig(mass=0.0)
+
+
 def test_planarity_centroid_prefers_flat_patches_near_the_centroid(box):
     sphere = _obj(trimesh.creation.icosphere(3, radius=0.02))
     scores = planarity_centroid(box, CUP, [_top(), _top(x=0.03)])

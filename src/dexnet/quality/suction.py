@@ -270,7 +270,8 @@ def robust_suction(
     approaches = np.einsum("mji,mj->mi", R_o, approaches)
     gravity_dir = np.array([0.0, 0.0, -1.0]) if down is None else np.asarray(down, dtype=float)
     gravity = np.einsum("mji,j->mi", R_o, gravity_dir / np.linalg.norm(gravity_dir))
-    force = obj.mass * GRAVITY * gravity + config.wrench_sigma * rng.standard_normal((M, 3))
+    mass = obj.mass if config.mass is None else config.mass
+    force = mass * GRAVITY * gravity + config.wrench_sigma * rng.standard_normal((M, 3))
     wrench = np.concatenate([force, np.zeros((M, 3))], axis=1)
     com = obj.center_of_mass + config.com_sigma * rng.standard_normal((M, 3))
     mu = np.clip(config.friction_coef + config.friction_sigma * rng.standard_normal(M), 0, 1)
