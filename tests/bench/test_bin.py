@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from dexnet.bench.bin import BIN_COLUMNS, BinBenchConfig, run_bin
-from dexnet.bench.tabletop import load_records
+from dexnet.bench.records import load_records
 
 
 def _config(objects):

@@ -27,7 +27,7 @@ def _stable(records):
     return [{k: v for k, v in r.items() if k != "planning_time"} for r in records]
 
 
-def test_report_structure(first_run):
+def test_report_structure(first_run, bench_objects):
     out, result = first_run
     for name in ("results.csv", "trials.jsonl", "report.md", "success_rates.png",
                  "success_curve.png"):  # fmt: skip
@@ -45,6 +45,10 @@ def test_report_structure(first_run):
         assert r["declined"] == (r["reason"] == "declined")
     report = (out / "report.md").read_text()
     assert "| Policy | Trials | Success (physics) |" in report
+    config = _config(bench_objects)
+    mass = config.sim.physics.object_mass
+    assert config.object_config.mass != mass  # the report shows the mass objects are judged at
+    assert f"'mass': {mass}" in report
     for row in result.summary:
         assert 0.0 <= row["physics_success_rate"] <= 1.0
         assert row["ci_low"] <= row["physics_success_rate"] <= row["ci_high"]

@@ -23,7 +23,8 @@ from dexnet.bench.judge import (
 from dexnet.bench.metrics import SUMMARY_COLUMNS, average_precision, summarize, wilson_interval
 from dexnet.bench.oracle import plan_oracle
 from dexnet.bench.policies import BENCH_POLICIES, BenchPolicy, resolve_policies
-from dexnet.bench.tabletop import TabletopConfig, TabletopResult, load_records, run_tabletop
+from dexnet.bench.records import RecordLog, load_records
+from dexnet.bench.tabletop import TabletopConfig, TabletopResult, run_tabletop
 
 __all__ = [
     "BENCH_POLICIES",
@@ -33,6 +34,7 @@ __all__ = [
     "AnalyticVerdict",
     "BenchPlan",
     "BenchPolicy",
+    "RecordLog",
     "TabletopConfig",
     "TabletopResult",
     "average_precision",

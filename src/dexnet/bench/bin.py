@@ -18,7 +18,6 @@ grasp on the objects on top) and are executed like any other plan.
 from __future__ import annotations
 
 import csv
-import json
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
@@ -31,8 +30,8 @@ from pydantic import Field
 from dexnet.bench.judge import BenchPlan, judge_physics
 from dexnet.bench.metrics import wilson_interval
 from dexnet.bench.policies import resolve_policies
+from dexnet.bench.records import RecordLog
 from dexnet.bench.settings import BenchSettings
-from dexnet.bench.tabletop import load_records
 from dexnet.data.seeding import derive_rng
 from dexnet.errors import DexnetError
 from dexnet.render.config import CameraSamplingConfig
@@ -219,30 +218,24 @@ def run_bin(
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     bench, notes = resolve_policies(policies, model_pj, model_suction)
-    path = out / EPISODES_FILE
-    old = {(r["fingerprint"], r["episode"], r["policy"]): r for r in load_records(path)}
-    records, reused, done = [], 0, 0
-    with path.open("a") as sink:
+    records, done = [], 0
+    with RecordLog(out / EPISODES_FILE, index_field="episode") as log:
         for e in range(config.episodes):
             heap = None
             for bp in bench:
-                hit = old.get((config.fingerprint(bp.identity), e, bp.name))
+                hit = log.get(config.fingerprint(bp.identity), e, bp.name)
                 if hit is None:
                     heap = heap or _heap(config, e)
                     world, camera, snapshot = heap
                     world.restore(snapshot)
-                    hit = _episode(world, camera, bp, config, e)
-                    sink.write(json.dumps(hit) + "\n")
-                    sink.flush()
-                else:
-                    reused += 1
+                    hit = log.add(_episode(world, camera, bp, config, e))
                 records.append(hit)
                 done += 1
                 if progress is not None:
                     progress(done, config.episodes * len(bench))
     names = [bp.name for bp in bench]
     result = BinResult(records, summarize_bin(records, names, config.motion_time_s), names,
-                       notes, reused)  # fmt: skip
+                       notes, log.reused)  # fmt: skip
     _write_bin_report(out, result, config)
     return result
 

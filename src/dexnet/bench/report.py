@@ -91,6 +91,8 @@ def write_report(out: Path, result, title: str, config=None, extra: str = "") ->
     parts = [f"# {title}", ""]
     if config is not None:
         settings = config.model_dump(mode="json", exclude={"camera", "planar", "noise"})
+        if hasattr(config, "objects_config"):  # the objects as loaded (the trial's mass)
+            settings["object_config"] = config.objects_config().model_dump(mode="json")
         noise = getattr(config, "noise", None)
         if noise is not None:
             settings["noise_sigma_m"] = noise.sigma if noise.additive else 0.0

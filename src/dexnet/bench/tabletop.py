@@ -14,7 +14,6 @@ interrupted or extended run resumes where it stopped.
 
 from __future__ import annotations
 
-import json
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
@@ -27,6 +26,7 @@ from pydantic import Field
 from dexnet.bench.judge import BenchPlan, judge_analytic, judge_physics
 from dexnet.bench.oracle import plan_oracle
 from dexnet.bench.policies import BenchPolicy, resolve_policies
+from dexnet.bench.records import RecordLog
 from dexnet.bench.settings import BenchSettings, bench_noise
 from dexnet.data.seeding import derive_rng
 from dexnet.errors import DexnetError
@@ -36,7 +36,6 @@ __all__ = [
     "TabletopConfig",
     "TabletopResult",
     "bench_noise",
-    "load_records",
     "render_trial",
     "run_tabletop",
 ]
@@ -66,19 +65,6 @@ class TabletopResult:
     policies: list[str]
     notes: list[str] = field(default_factory=list)
     reused: int = 0
-
-
-def load_records(path: Path) -> list[dict]:
-    """Records of a ``trials.jsonl`` (a truncated last line is ignored)."""
-    if not path.exists():
-        return []
-    records = []
-    for line in path.read_text().splitlines():
-        try:
-            records.append(json.loads(line))
-        except json.JSONDecodeError:
-            continue
-    return records
 
 
 class _Scene:
@@ -257,18 +243,15 @@ def run_tabletop(
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     bench, notes = resolve_policies(policies, model_pj, model_suction)
-    path = out / TRIALS_FILE
-    old = {(r["fingerprint"], r["trial"], r["policy"]): r for r in load_records(path)}
     scene = _Scene(config)
-    records, reused = [], 0
-    with path.open("a") as sink:
+    records = []
+    with RecordLog(out / TRIALS_FILE, index_field="trial") as log:
         for t in range(config.trials):
             todo = []
             for bp in bench:
-                hit = old.get((config.fingerprint(bp.identity), t, bp.name))
+                hit = log.get(config.fingerprint(bp.identity), t, bp.name)
                 if hit is not None:
                     records.append(hit)
-                    reused += 1
                 else:
                     todo.append(bp)
             if todo:
@@ -277,15 +260,12 @@ def run_tabletop(
                 for bp in todo:
                     world.restore(snapshot)
                     args = (world, snapshot, obj, T_world_obj, camera, observation, info)
-                    record = _run_policy(bp, config, t, *args)
-                    sink.write(json.dumps(record) + "\n")
-                    sink.flush()
-                    records.append(record)
+                    records.append(log.add(_run_policy(bp, config, t, *args)))
             if progress is not None:
                 progress(t + 1, config.trials)
     names = [bp.name for bp in bench]
     records.sort(key=lambda r: (r["trial"], names.index(r["policy"])))
-    result = TabletopResult(records, summarize(records, names), names, notes, reused)
+    result = TabletopResult(records, summarize(records, names), names, notes, log.reused)
     if report:
         from dexnet.bench.report import write_report
 

@@ -1,0 +1,44 @@
+import json
+
+import pytest
+
+from dexnet.bench.records import RecordLog, load_records
+
+
+def _rec(i, policy="p", fp="f"):
+    return {"fingerprint": fp, "trial": i, "policy": policy, "value": i * 10}
+
+
+def test_records_are_reused_by_key_only(tmp_path):
+    path = tmp_path / "trials.jsonl"
+    with RecordLog(path, "trial") as log:
+        for i in range(3):
+            assert log.get("f", i, "p") is None
+            log.add(_rec(i))
+    log = RecordLog(path, "trial")
+    assert log.get("f", 1, "p") == _rec(1)
+    assert log.get("other", 1, "p") is None  # changed settings or model
+    assert log.get("f", 1, "q") is None
+    assert log.get("f", 3, "p") is None
+    assert log.reused == 1
+
+
+def test_an_interrupted_write_is_cut_off_before_appending(tmp_path):
+    path = tmp_path / "trials.jsonl"
+    with RecordLog(path, "trial") as log:
+        log.add(_rec(0))
+    with path.open("a") as f:  # a crash in the middle of the second record
+        f.write(json.dumps(_rec(1))[:17])
+    assert load_records(path) == [_rec(0)]
+    log = RecordLog(path, "trial")
+    with log:
+        assert log.get("f", 1, "p") is None
+        log.add(_rec(1))
+    # without the cut, the new record would share the partial line and be lost
+    assert load_records(path) == [_rec(0), _rec(1)]
+    assert path.read_text().count("\n") == 2
+
+
+def test_add_outside_the_block_is_refused(tmp_path):
+    with pytest.raises(RuntimeError, match="outside"):
+        RecordLog(tmp_path / "x.jsonl", "trial").add(_rec(0))
