@@ -37,6 +37,9 @@ def test_learns_and_generalizes_to_held_out_objects(trained_pj):
     info = json.loads((out / "config.json").read_text())
     assert info["complete"] and info["dataset"]["num_val"] > 0
     assert info["evaluation"]["accuracy"] > 0.85 and info["evaluation"]["average_precision"] > 0.8
+    # every metric the CLI's summary table shows is stored
+    assert info["evaluation"]["num_samples"] == info["dataset"]["num_val"]
+    assert 0 < info["evaluation"]["precision"] <= 1 and 0 < info["evaluation"]["recall"] <= 1
     curves = json.loads((out / "curves.json").read_text())
     assert len(curves["val"]) == 6 and curves["train"][0]["learning_rate"] == 0.01
     assert curves["train"][-1]["learning_rate"] < 0.01  # staircase decay every 0.5 epoch

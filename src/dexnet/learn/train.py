@@ -298,7 +298,16 @@ def _finish(model: GQCNN, run: TrainingRun, out: Path, curves: dict, report: boo
         evaluation = evaluate(model, run.dataset, rows, config.label_threshold, split="val")
     final = {"final_validation": curves["val"][-1] if curves["val"] else None}
     if evaluation is not None:
-        keys = ("accuracy", "balanced_accuracy", "average_precision", "roc_auc")
+        keys = (
+            "accuracy",
+            "balanced_accuracy",
+            "precision",
+            "recall",
+            "average_precision",
+            "roc_auc",
+            "num_samples",
+            "positive_fraction",
+        )
         final["evaluation"] = json_safe({k: evaluation.metrics[k] for k in keys})
     save_model(model, out, {**final, "complete": True})
     if evaluation is not None:
