@@ -29,6 +29,12 @@ def v4(side, pose):
     return convs + fc(side * side * 16, 128) + fc(pose, 16) + fc(128 + 16, 128) + fc(128, 2)
 
 
+def v4_wide(pose):
+    """Wide valid 32×32: conv 9×9×16, 5×5×16, 5×5×64, 5×5×64, no last pool: 2×2×64 into fc3."""
+    convs = conv(9, 1, 16) + conv(5, 16, 16) + conv(5, 16, 64) + conv(5, 64, 64)
+    return convs + fc(2 * 2 * 64, 128) + fc(pose, 16) + fc(128 + 16, 128) + fc(128, 2)
+
+
 def v2(pose):
     convs = conv(7, 1, 64) + conv(5, 64, 64) + 2 * conv(3, 64, 64)
     return convs + fc(16 * 16 * 64, 1024) + fc(pose, 16) + fc(1024 + 16, 1024) + fc(1024, 2)
@@ -52,6 +58,10 @@ EXPECTED = {
     "gqcnn-4.0-suction-32-sub": v4(8, 2),
     "fc-gqcnn-4.0-pj-32-sub": v4(1, 1),
     "fc-gqcnn-4.0-suction-32-sub": v4(1, 2),
+    "fc-gqcnn-4.0-pj-32-wide": v4_wide(1),
+    "fc-gqcnn-4.0-suction-32-wide": v4_wide(2),
+    "fc-gqcnn-4.0-pj-32-wide-sub": v4_wide(1),
+    "fc-gqcnn-4.0-suction-32-wide-sub": v4_wide(2),
 }
 
 

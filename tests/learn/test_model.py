@@ -141,7 +141,15 @@ def test_load_errors(tmp_path):
         load_model(tmp_path / "m")
 
 
-@pytest.mark.parametrize("name", ["gqcnn-4.0-pj-32", "gqcnn-4.0-suction-32", "gqcnn-4.0-pj-32-sub"])
+@pytest.mark.parametrize(
+    "name",
+    [
+        "gqcnn-4.0-pj-32",
+        "gqcnn-4.0-suction-32",
+        "gqcnn-4.0-pj-32-sub",
+        "fc-gqcnn-4.0-pj-32-wide-sub",
+    ],
+)
 def test_onnx_export_parity(tmp_path, name):
     ort = pytest.importorskip("onnxruntime")
     pytest.importorskip("onnx")

@@ -7,7 +7,9 @@ from dexnet.learn import FullyConvolutionalGQCNN
 from dexnet.render.thumbnails import extract_thumbnails
 
 
-@pytest.mark.parametrize("name", ["fc-gqcnn-4.0-pj-32", "fc-gqcnn-4.0-suction-32"])
+@pytest.mark.parametrize(
+    "name", ["fc-gqcnn-4.0-pj-32", "fc-gqcnn-4.0-suction-32", "fc-gqcnn-4.0-pj-32-wide"]
+)
 def test_fully_convolutional_equals_per_thumbnail_on_every_window(name):
     """'valid' padding: each output cell is the network on the corresponding window."""
     model = random_model(name)
@@ -51,7 +53,13 @@ def test_fully_convolutional_on_one_thumbnail_equals_the_network(name):
 
 
 @pytest.mark.parametrize(
-    "name", ["fc-gqcnn-4.0-pj-32", "fc-gqcnn-4.0-suction-32", "fc-gqcnn-4.0-pj-32-sub"]
+    "name",
+    [
+        "fc-gqcnn-4.0-pj-32",
+        "fc-gqcnn-4.0-suction-32",
+        "fc-gqcnn-4.0-pj-32-sub",
+        "fc-gqcnn-4.0-pj-32-wide-sub",
+    ],
 )
 def test_predict_image_equals_predict_on_extracted_thumbnails(name):
     rng = np.random.default_rng(0)
@@ -61,7 +69,8 @@ def test_predict_image_equals_predict_on_extracted_thumbnails(name):
     q = model.predict_image(depth, depths, num_angles=4, approach_angle=0.3)
     grid = model.image_grid(depth.shape, 4)
     assert q.shape == (4, 2, *grid.centers.shape[1:3]) and q.dtype == np.float64
-    assert np.isclose(grid.stride, 12.0)  # stride 4 thumbnail px × 96 / 32
+    pooled = 2 if name.endswith(("-wide", "-wide-sub")) else 4  # product of the pool strides
+    assert np.isclose(grid.stride, pooled * 96 / 32)  # thumbnail px × crop / input size
     suction = model.config.gripper == "suction"
     assert np.isclose(grid.angles[-1], (2 * np.pi if suction else np.pi) * 3 / 4)
     for a in range(4):

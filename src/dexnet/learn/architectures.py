@@ -19,6 +19,9 @@ Registered names (parameter counts in :func:`parameter_count`)::
     fc-gqcnn-4.0-suction
     fc-gqcnn-4.0-pj-32     4.0 with "valid" padding on 32×32
     fc-gqcnn-4.0-suction-32
+    fc-gqcnn-4.0-pj-32-wide   valid 32×32 with 64-channel conv2 layers and no last pooling:
+    fc-gqcnn-4.0-suction-32-wide  2×2×64 features into fc3 instead of 1×1×16 (≈ 0.19 M,
+                           1.3× the multiply-adds; fully-convolutional stride 2)
     <any 32×32 name>-sub    the same network on thumbnail depth minus gripper depth
                            (image_input 'depth_sub', the original's im_depth_sub)
 
@@ -211,6 +214,15 @@ _V4_CONV = (
     _conv("conv2_2", 5, 16, pool=2),
 )
 
+# Wide 32×32 variant: the conv2 layers run on a 10×10 map, so 64 channels there cost little
+# (0.9 M + 0.4 M multiply-adds of 4.7 M); without the last pooling fc3 sees 2×2×64 features.
+_V4_WIDE_CONV = (
+    _conv("conv1_1", 9, 16),
+    _conv("conv1_2", 5, 16, pool=2),
+    _conv("conv2_1", 5, 64),
+    _conv("conv2_2", 5, 64),
+)
+
 _REGISTRY: dict[str, ArchitectureConfig] = {}
 
 
@@ -274,13 +286,28 @@ def _register_defaults() -> None:
         crop_size=96,
         lrn_radius=2,
     )
+    wide = (
+        "4.0 with valid padding on 32×32, 64-channel conv2 layers and no last pooling "
+        "(2×2×64 features into fc3)."
+    )
     variants = {
-        "gqcnn-4.0-{}": (96, "same", "Dex-Net 4.0 GQ-CNN [8.3.3], 96×96 thumbnails."),
-        "gqcnn-4.0-{}-32": (32, "same", "4.0 layer sizes on 32×32 thumbnails (compact)."),
-        "fc-gqcnn-4.0-{}": (96, "valid", "4.0 with valid padding (exact fully-conv), 96×96."),
-        "fc-gqcnn-4.0-{}-32": (32, "valid", "4.0 with valid padding (exact fully-conv), 32×32."),
+        "gqcnn-4.0-{}": (96, "same", "Dex-Net 4.0 GQ-CNN [8.3.3], 96×96 thumbnails.", _V4_CONV),
+        "gqcnn-4.0-{}-32": (32, "same", "4.0 layer sizes on 32×32 thumbnails (compact).", _V4_CONV),
+        "fc-gqcnn-4.0-{}": (
+            96,
+            "valid",
+            "4.0 with valid padding (exact fully-conv), 96×96.",
+            _V4_CONV,
+        ),
+        "fc-gqcnn-4.0-{}-32": (
+            32,
+            "valid",
+            "4.0 with valid padding (exact fully-conv), 32×32.",
+            _V4_CONV,
+        ),
+        "fc-gqcnn-4.0-{}-32-wide": (32, "valid", wide, _V4_WIDE_CONV),
     }
-    for pattern, (size, padding, text) in variants.items():
+    for pattern, (size, padding, text, conv_layers) in variants.items():
         for short, gripper in (("pj", "parallel_jaw"), ("suction", "suction")):
             inputs = [("depth", "", "")]
             if size == 32:
@@ -294,7 +321,7 @@ def _register_defaults() -> None:
                         padding=padding,
                         image_input=image_input,
                         description=text + extra,
-                        **v4,
+                        **{**v4, "conv_layers": conv_layers},
                     )
                 )
 
