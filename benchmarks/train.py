@@ -105,7 +105,7 @@ def main() -> None:
     import torch
 
     print(f"torch {torch.__version__}, {torch.get_num_threads()} threads")
-    header = f"{'architecture':26s} {'params':>11s} {'MB':>6s} {'train/s':>9s} {'infer/s':>9s}"
+    header = f"{'architecture':34s} {'params':>11s} {'MB':>6s} {'train/s':>9s} {'infer/s':>9s}"
     print(header + f" {'image s/angle':>14s}")
     with tempfile.TemporaryDirectory() as tmp:
         for name in args.architectures:
@@ -116,7 +116,7 @@ def main() -> None:
             infer = inference_rate(model, args.repeat)
             fc = "–" if arch.fc_size > 512 else f"{image_time(model, args.repeat):.3f}"
             print(
-                f"{name:26s} {params:11,d} {params * 4 / 1e6:6.2f} {rate:9,.0f} {infer:9,.0f}"
+                f"{name:34s} {params:11,d} {params * 4 / 1e6:6.2f} {rate:9,.0f} {infer:9,.0f}"
                 f" {fc:>14s}",
                 flush=True,
             )
