@@ -42,3 +42,21 @@ def test_an_interrupted_write_is_cut_off_before_appending(tmp_path):
 def test_add_outside_the_block_is_refused(tmp_path):
     with pytest.raises(RuntimeError, match="outside"):
         RecordLog(tmp_path / "x.jsonl", "trial").add(_rec(0))
+
+
+def test_policy_settings_enter_the_identity():
+    """A changed sampler default (here the suction normals) must not reuse old records."""
+    from dexnet.bench.policies import _settings, resolve_policies
+    from dexnet.policy.config import SuctionSamplerConfig
+
+    (random_suction, composite), _ = resolve_policies(["random-suction", "composite"])
+    before = random_suction.identity
+    again, _ = resolve_policies(["random-suction"])
+    assert again[0].identity == before  # deterministic
+    random_suction.policy.sampler = SuctionSamplerConfig(normal_method="cross")
+    assert _settings(random_suction.policy) not in before
+    # a composite's members are part of its settings
+    old = _settings(composite.policy)
+    suction_member = composite.policy.policies[1]
+    suction_member.sampler = SuctionSamplerConfig(normal_radius=0.01)
+    assert _settings(composite.policy) != old

@@ -110,3 +110,87 @@ def test_suction_normals_on_a_cylinder_tilt_with_the_surface(cylinder_scene):
     assert leaning.any()
     direction = np.abs(np.sin(s.grasps.angles[leaning]))
     assert np.median(direction) > 0.9
+
+
+def _plane_scene(tilt_deg: float, noise_sigma: float, seed: int = 0):
+    """Depth of a plane through (0, 0, 0.65 m) tilted about the camera x axis, bench noise."""
+    from dexnet.bench.settings import bench_noise
+    from dexnet.geometry import CameraIntrinsics
+    from dexnet.policy import Observation
+    from dexnet.render.noise import add_noise
+
+    intr = CameraIntrinsics(fx=525.0, fy=525.0, cx=319.5, cy=239.5, width=640, height=480)
+    t = math.radians(tilt_deg)
+    normal = np.array([0.0, math.sin(t), -math.cos(t)])  # outward, towards the camera
+    u, v = np.meshgrid(np.arange(640.0), np.arange(480.0))
+    rays = np.stack([(u - 319.5) / 525.0, (v - 239.5) / 525.0, np.ones_like(u)], -1)
+    depth = (normal @ [0.0, 0.0, 0.65]) / (rays @ normal)
+    if noise_sigma > 0:
+        depth = add_noise(depth, np.random.default_rng(seed), bench_noise(noise_sigma))
+    mask = np.zeros((480, 640), bool)
+    mask[140:340, 220:420] = True
+    return Observation.create(depth.astype(np.float32), intr, mask), normal
+
+
+def _angle_errors(normals, truth):
+    return np.degrees(np.arccos(np.clip(normals @ truth, -1.0, 1.0)))
+
+
+@pytest.mark.parametrize("tilt", [0.0, 20.0, 40.0])
+def test_plane_fit_normals_are_exact_on_a_noise_free_plane(tilt):
+    from dexnet.policy.sampling import plane_fit_normals
+
+    obs, truth = _plane_scene(tilt, 0.0)
+    pixels = np.array([[320, 240], [250, 160], [400, 330]])
+    normals = plane_fit_normals(obs, pixels, 0.0075, obs.object_mask)
+    assert np.all(_angle_errors(normals, truth) < 0.05)
+
+
+def test_plane_fit_beats_the_cross_product_under_bench_noise():
+    """1 mm correlated noise (the benchmark sensor) tilts 4-pixel differences by ~12°."""
+    from dexnet.policy.sampling import _smooth, plane_fit_normals, surface_normals
+
+    errors = {"plane": [], "cross": []}
+    rng = np.random.default_rng(0)
+    for seed in range(3):
+        obs, truth = _plane_scene(20.0, 0.001, seed)
+        pixels = np.stack([rng.integers(240, 400, 200), rng.integers(160, 320, 200)], -1)
+        plane = plane_fit_normals(obs, pixels, 0.0075, obs.object_mask)
+        cross = surface_normals(obs, pixels, _smooth(obs.depth, 1.0), 2)
+        errors["plane"] += list(_angle_errors(plane, truth))
+        errors["cross"] += list(_angle_errors(cross, truth))
+    plane, cross = np.median(errors["plane"]), np.median(errors["cross"])
+    assert plane < 6.5 and cross > 2 * plane  # measured: 4.9° and 12.6°
+
+
+def test_plane_fit_ignores_a_neighbour_across_a_depth_step():
+    """A box top 5 cm above the table: normals at its edge stay vertical even when the mask
+    (as in a heap) also covers the table beside it."""
+    from dexnet.geometry import CameraIntrinsics
+    from dexnet.policy import Observation
+    from dexnet.policy.sampling import plane_fit_normals
+
+    intr = CameraIntrinsics(fx=525.0, fy=525.0, cx=319.5, cy=239.5, width=640, height=480)
+    depth = np.full((480, 640), 0.65, np.float32)
+    depth[:, :320] = 0.60
+    obs = Observation.create(depth, intr, np.ones((480, 640), bool))
+    pixels = np.array([[318, 240], [316, 100], [321, 240]])  # both sides of the step
+    normals = plane_fit_normals(obs, pixels, 0.0075, obs.object_mask)
+    # the fronto-parallel planes z = const have normal -z in camera coordinates
+    assert np.all(_angle_errors(normals, np.array([0.0, 0.0, -1.0])) < 0.5)
+
+
+def test_suction_candidates_without_enough_neighbours_are_dropped():
+    from dexnet.geometry import CameraIntrinsics
+    from dexnet.policy import Observation
+    from dexnet.policy.sampling import suction_at
+
+    intr = CameraIntrinsics(fx=525.0, fy=525.0, cx=319.5, cy=239.5, width=640, height=480)
+    depth = np.full((480, 640), 0.65, np.float32)
+    mask = np.zeros((480, 640), bool)
+    mask[240, 320] = True  # a one-pixel object: no plane to fit
+    mask[100:140, 100:140] = True
+    obs = Observation.create(depth, intr, mask)
+    kept = suction_at(obs, SuctionSamplerConfig(), np.array([[320, 240], [120, 120]]))
+    assert len(kept) == 1 and np.allclose(kept.grasps.centers, [[120, 120]])
+    assert np.isclose(kept.grasps.approach_angles[0], 0.0, atol=1e-6)

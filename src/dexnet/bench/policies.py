@@ -23,7 +23,8 @@ A GQ-CNN policy uses the model given (``model_pj`` / ``model_suction``, the ``--
 flags) or else the shipped default model (:mod:`dexnet.policy.defaults`; ``gqcnn-pj-fc``:
 the shipped dense model); without either it is skipped with a note. A model directory's
 identity (part of the record fingerprint) is its path and a digest of its files, so retrained
-weights are never mixed with old records.
+weights are never mixed with old records; so are the policy's settings (sampler, gripper,
+policy and heuristic configs), so a changed default re-runs the policies it affects.
 """
 
 from __future__ import annotations
@@ -150,8 +151,34 @@ def resolve_policies(
         except DexnetError as error:  # e.g. a model without predict_image for "fc"
             notes.append(f"{name}: skipped, {error}")
             continue
-        out.append(BenchPolicy(name, policy, None, identity))
+        out.append(BenchPolicy(name, policy, None, f"{identity}|settings={_settings(policy)}"))
     return out, notes
+
+
+def _settings(policy) -> str:
+    """Digest of the pydantic settings a policy holds, so a changed default re-runs it.
+
+    Walks the policy's attributes (its config, sampler, gripper), the quality function's
+    and a composite's members', and hashes every pydantic model found.
+    """
+    from pydantic import BaseModel
+
+    parts: list[str] = []
+
+    def walk(obj, prefix: str, depth: int) -> None:
+        for key, value in sorted(vars(obj).items()):
+            name = f"{prefix}{key}"
+            if isinstance(value, BaseModel):
+                parts.append(f"{name}={value.model_dump_json()}")
+            elif depth < 3 and isinstance(value, (list, tuple)):
+                for i, item in enumerate(value):
+                    if type(item).__module__.startswith("dexnet.policy"):
+                        walk(item, f"{name}[{i}].", depth + 1)
+            elif depth < 3 and type(value).__module__.startswith("dexnet.policy"):
+                walk(value, f"{name}.", depth + 1)
+
+    walk(policy, "", 0)
+    return hashlib.sha256("\n".join(parts).encode()).hexdigest()[:12]
 
 
 def _build(P, registry: str, models: list, options: dict):

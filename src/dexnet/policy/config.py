@@ -8,6 +8,7 @@ Alg. 2, 4.3, 7.4.2, 8.3.4] and, where the thesis is silent, the original gqcnn c
 from __future__ import annotations
 
 import math
+from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
@@ -111,8 +112,20 @@ class SuctionSamplerConfig(_Model):
     gaussian_sigma: float = Field(
         1.0, ge=0, description="Smoothing of the depth image before normals, pixels (orig)."
     )
+    normal_method: Literal["plane_fit", "cross"] = Field(
+        "plane_fit",
+        description="'plane_fit': least-squares plane through the masked points under the "
+        "cup (within normal_radius of the contact, depth within normal_radius of its depth); "
+        "'cross': cross product of central differences over normal_window pixels of the "
+        "smoothed image (the original's point-cloud normals). At 1 mm sensor noise the "
+        "cross product errs by a median 11° on the held-out objects, more than the seal "
+        "tolerates (about 10°); the plane fit averages the noise out (docs/deviations.md).",
+    )
+    normal_radius: float = Field(
+        0.0075, gt=0, description="Plane-fit radius, m (the 15 mm cup's radius [7.5.2])."
+    )
     normal_window: int = Field(
-        2, ge=1, description="Normals from the points this many pixels left/right/up/down."
+        2, ge=1, description="'cross': normals from the points this many pixels away."
     )
     max_approach_angle: float = Field(
         math.radians(45.0),

@@ -20,8 +20,10 @@ Antipodal pairs (Algorithm 1 with the refinements of the original gqcnn sampler)
    with a camera pose, above the table (Algorithm 1's ``h > 0``).
 
 Suction points: pixels of the mask drawn uniformly, approach = the inward normal of the
-point cloud of the smoothed image (cross product of central differences), kept when it is
-within ``max_approach_angle`` of the optical axis.
+point cloud under the cup (a least-squares plane through the masked points within the cup
+radius, :func:`plane_fit_normals`; or, ``normal_method='cross'``, the cross product of
+central differences of the smoothed image), kept when it is within ``max_approach_angle``
+of the optical axis.
 
 Pixels are ``(u, v)`` = (column, row); depths camera-frame z in meters (DESIGN.md §3).
 """
@@ -43,6 +45,7 @@ __all__ = [
     "center_depths",
     "depth_edges",
     "depth_limits",
+    "plane_fit_normals",
     "suction_at",
     "suction_candidates",
     "suction_region",
@@ -308,6 +311,67 @@ def surface_normals(
     return normal
 
 
+#: Plane-fit neighbourhood radius bounds, pixels (the cup radius projects to ~8 px at 0.65 m).
+PLANE_FIT_PIXELS = (2, 16)
+#: Fewest valid points for a plane fit; fewer drops the candidate.
+PLANE_FIT_MIN_POINTS = 6
+
+
+def plane_fit_normals(
+    observation: Observation, pixels: NDArray, radius: float, region: NDArray[np.bool_]
+) -> NDArray[np.float64]:
+    """(N, 3) unit outward normals (towards the camera) by local plane fits, camera frame.
+
+    For each pixel, the deprojected points of the raw depth image within ``radius`` meters
+    of it in the image plane (``radius · f / depth`` pixels, one pixel radius for the batch
+    from the median depth) that lie in ``region`` and within ``radius`` of its depth (a
+    neighbour across a depth step is another surface) are fit by least squares; the normal
+    is the eigenvector of the smallest eigenvalue of their covariance. Rows with fewer than
+    :data:`PLANE_FIT_MIN_POINTS` such points are NaN.
+
+    Parameters
+    ----------
+    observation : Observation
+    pixels : (N, 2) int
+        ``(u, v)``.
+    radius : float
+        Meters.
+    region : (H, W) bool
+        Pixels that may enter a fit (the object mask without missing pixels).
+    """
+    intr = observation.intrinsics
+    depth = observation.depth
+    height, width = depth.shape
+    u, v = pixels[:, 0].astype(np.intp), pixels[:, 1].astype(np.intp)
+    if len(u) == 0:
+        return np.zeros((0, 3))
+    center_depth = depth[v, u].astype(np.float64)
+    r_px = radius * intr.fx / float(np.median(center_depth))
+    r_px = int(np.clip(np.ceil(r_px), *PLANE_FIT_PIXELS))
+    du, dv = np.meshgrid(np.arange(-r_px, r_px + 1), np.arange(-r_px, r_px + 1))
+    disc = du**2 + dv**2 <= r_px**2
+    du, dv = du[disc], dv[disc]
+    uu, vv = u[:, None] + du[None], v[:, None] + dv[None]  # (N, K)
+    inside = (uu >= 0) & (uu < width) & (vv >= 0) & (vv < height)
+    uu, vv = np.clip(uu, 0, width - 1), np.clip(vv, 0, height - 1)
+    z = depth[vv, uu].astype(np.float64)
+    valid = inside & region[vv, uu] & (np.abs(z - center_depth[:, None]) <= radius)
+    # deproject on the pinhole model of the intrinsics (vectorized over (N, K))
+    points = intr.deproject(
+        np.stack([uu.ravel(), vv.ravel()], axis=-1).astype(float), z.ravel()
+    ).reshape(*uu.shape, 3)
+    w = valid.astype(np.float64)
+    count = w.sum(axis=1)
+    mean = np.einsum("nk,nkd->nd", w, points) / np.maximum(count, 1.0)[:, None]
+    centered = (points - mean[:, None]) * w[..., None]
+    cov = np.einsum("nki,nkj->nij", centered, points - mean[:, None])
+    _, vectors = np.linalg.eigh(cov)
+    normal = vectors[:, :, 0]
+    normal *= np.where(normal[:, 2] > 0, -1.0, 1.0)[:, None]  # towards the camera (-z)
+    normal[count < PLANE_FIT_MIN_POINTS] = np.nan
+    return normal
+
+
 def suction_region(observation: Observation, config: SuctionSamplerConfig) -> NDArray[np.bool_]:
     """(H, W) bool: valid object pixels at least ``min_dist_from_boundary`` from the border."""
     height, width = observation.shape
@@ -325,10 +389,18 @@ def suction_at(
 ) -> SuctionCandidates:
     """Suction candidates at integer (N, 2) pixels ``(u, v)`` whose approach is allowed."""
     pixels = np.asarray(pixels).reshape(-1, 2).astype(np.intp)
-    smooth = _smooth(observation.depth, config.gaussian_sigma)
-    approach = -surface_normals(observation, pixels, smooth, config.normal_window)
-    approach_angle = np.arccos(np.clip(approach[:, 2], -1.0, 1.0))
-    keep = approach_angle <= config.max_approach_angle
+    if config.normal_method == "plane_fit":
+        region = observation.object_mask
+        if observation.missing is not None:
+            region = region & ~observation.missing
+        normal = plane_fit_normals(observation, pixels, config.normal_radius, region)
+    else:
+        smooth = _smooth(observation.depth, config.gaussian_sigma)
+        normal = surface_normals(observation, pixels, smooth, config.normal_window)
+    approach = -normal
+    with np.errstate(invalid="ignore"):
+        approach_angle = np.arccos(np.clip(approach[:, 2], -1.0, 1.0))
+        keep = approach_angle <= config.max_approach_angle  # NaN (too few points) is dropped
     pixels, approach = pixels[keep], approach[keep]
     depths = observation.depth[pixels[:, 1], pixels[:, 0]].astype(np.float64)
     return SuctionCandidates(
