@@ -7,7 +7,7 @@ the same thumbnails, so sampling, thumbnail extraction and CEM bookkeeping are t
 network inference is not) and every line says so.
 
     python benchmarks/plan.py                       # heuristic stand-in
-    python benchmarks/plan.py --model models/fc-gqcnn-4.0-pj-32-sub \
+    python benchmarks/plan.py --model models/fc-gqcnn-4.0-pj-32-wide-sub \
         --fc-model models/fc-gqcnn-4.0-pj-32
     python benchmarks/plan.py --untrained gqcnn-4.0-pj-32 --untrained-fc fc-gqcnn-4.0-pj-32
 

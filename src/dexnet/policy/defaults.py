@@ -19,7 +19,7 @@ __all__ = ["DEFAULT_MODELS", "default_model_path", "models_dir"]
 #: Model directory name per role: per-grasp parallel jaw and suction, and the dense
 #: (fully-convolutional) parallel-jaw model.
 DEFAULT_MODELS = {
-    "parallel_jaw": "fc-gqcnn-4.0-pj-32-sub",
+    "parallel_jaw": "fc-gqcnn-4.0-pj-32-wide-sub",
     "suction": "fc-gqcnn-4.0-suction-32-sub",
     "dense": "fc-gqcnn-4.0-pj-32",
 }
