@@ -356,15 +356,12 @@ def plane_fit_normals(
     uu, vv = np.clip(uu, 0, width - 1), np.clip(vv, 0, height - 1)
     z = depth[vv, uu].astype(np.float64)
     valid = inside & region[vv, uu] & (np.abs(z - center_depth[:, None]) <= radius)
-    # deproject on the pinhole model of the intrinsics (vectorized over (N, K))
-    points = intr.deproject(
-        np.stack([uu.ravel(), vv.ravel()], axis=-1).astype(float), z.ravel()
-    ).reshape(*uu.shape, 3)
+    points = intr.deproject(np.stack([uu, vv], axis=-1).astype(float), z)  # (N, K, 3)
     w = valid.astype(np.float64)
     count = w.sum(axis=1)
     mean = np.einsum("nk,nkd->nd", w, points) / np.maximum(count, 1.0)[:, None]
-    centered = (points - mean[:, None]) * w[..., None]
-    cov = np.einsum("nki,nkj->nij", centered, points - mean[:, None])
+    offsets = points - mean[:, None]
+    cov = np.einsum("nk,nki,nkj->nij", w, offsets, offsets)
     _, vectors = np.linalg.eigh(cov)
     normal = vectors[:, :, 0]
     normal *= np.where(normal[:, 2] > 0, -1.0, 1.0)[:, None]  # towards the camera (-z)
@@ -372,13 +369,19 @@ def plane_fit_normals(
     return normal
 
 
+def _measured_object_pixels(observation: Observation) -> NDArray[np.bool_]:
+    """(H, W) bool: object pixels the sensor measured (not inpainted); a new array."""
+    region = observation.object_mask.copy()
+    if observation.missing is not None:
+        region &= ~observation.missing
+    return region
+
+
 def suction_region(observation: Observation, config: SuctionSamplerConfig) -> NDArray[np.bool_]:
     """(H, W) bool: valid object pixels at least ``min_dist_from_boundary`` from the border."""
     height, width = observation.shape
     margin = config.min_dist_from_boundary
-    region = observation.object_mask.copy()
-    if observation.missing is not None:
-        region &= ~observation.missing
+    region = _measured_object_pixels(observation)
     region[:margin], region[height - margin :] = False, False
     region[:, :margin], region[:, width - margin :] = False, False
     return region
@@ -390,9 +393,7 @@ def suction_at(
     """Suction candidates at integer (N, 2) pixels ``(u, v)`` whose approach is allowed."""
     pixels = np.asarray(pixels).reshape(-1, 2).astype(np.intp)
     if config.normal_method == "plane_fit":
-        region = observation.object_mask
-        if observation.missing is not None:
-            region = region & ~observation.missing
+        region = _measured_object_pixels(observation)
         normal = plane_fit_normals(observation, pixels, config.normal_radius, region)
     else:
         smooth = _smooth(observation.depth, config.gaussian_sigma)
