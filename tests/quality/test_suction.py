@@ -19,6 +19,16 @@ from dexnet.quality.suction import (
 G = 9.81
 CUP = SuctionGripper()
 DOWN = [0.0, 0.0, -1.0]
+#: Every perturbation of the robust suction metric off: samples equal the nominal grasp.
+NO_NOISE = dict(
+    friction_sigma=0,
+    wrench_sigma=0,
+    point_sigma=0,
+    approach_sigma=0,
+    object_sigma_translation=0,
+    object_sigma_rotation=0,
+    com_sigma=0,
+)
 
 
 def _obj(mesh, name="m"):
@@ -166,16 +176,7 @@ def test_qp_residual_matches_cvxopt(rng):
 
 def test_robust_is_seeded_and_zero_noise_equals_nominal(box):
     grasps = [_top(), _top(x=0.03), _top(x=0.049)]
-    quiet = SuctionQualityConfig(
-        num_samples=4,
-        friction_sigma=0,
-        wrench_sigma=0,
-        point_sigma=0,
-        approach_sigma=0,
-        object_sigma_translation=0,
-        object_sigma_rotation=0,
-        com_sigma=0,
-    )
+    quiet = SuctionQualityConfig(num_samples=4, **NO_NOISE)
     cup = SuctionGripper(material_limit=200.0)
     result = robust_suction(box, cup, grasps, quiet, np.random.default_rng(0))
     nominal = []
@@ -196,16 +197,7 @@ def test_mass_override_sets_the_weight_the_seal_resists():
     # the torque limit of test_off_center_on_a_long_bar...: heaviest mass held at the offset
     heaviest = np.pi * CUP.radius * CUP.material_limit / np.sqrt(2) / (G * offset)
     assert bar.mass > 2 * heaviest  # the bar's own mass fails the limit
-    quiet = dict(
-        num_samples=2,
-        friction_sigma=0,
-        wrench_sigma=0,
-        point_sigma=0,
-        approach_sigma=0,
-        object_sigma_translation=0,
-        object_sigma_rotation=0,
-        com_sigma=0,
-    )
+    quiet = dict(num_samples=2, **NO_NOISE)
     grasp = [_top(x=offset, z=0.015)]
     own = robust_suction(bar, CUP, grasp, SuctionQualityConfig(**quiet), np.random.default_rng(0))
     light = SuctionQualityConfig(**quiet, mass=0.5 * heaviest)

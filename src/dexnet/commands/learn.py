@@ -53,16 +53,9 @@ def _metrics_table(title: str, metrics: dict) -> Table:
     table = Table(title=title)
     table.add_column("metric")
     table.add_column("value", justify="right")
-    for key in (
-        "accuracy",
-        "balanced_accuracy",
-        "precision",
-        "recall",
-        "average_precision",
-        "roc_auc",
-        "num_samples",
-        "positive_fraction",
-    ):
+    from dexnet.learn.evaluate import SUMMARY_METRICS
+
+    for key in SUMMARY_METRICS:
         value = metrics.get(key)
         table.add_row(
             key.replace("_", " "), f"{value:.4f}" if isinstance(value, float) else str(value)

@@ -23,7 +23,19 @@ from dexnet.learn.metrics import (
 )
 from dexnet.learn.model import GQCNN
 
-__all__ = ["Evaluation", "evaluate", "held_out_indices", "json_safe"]
+__all__ = ["SUMMARY_METRICS", "Evaluation", "evaluate", "held_out_indices", "json_safe"]
+
+#: The metrics a trained model stores in its config.json and the CLI's summary table shows.
+SUMMARY_METRICS = (
+    "accuracy",
+    "balanced_accuracy",
+    "precision",
+    "recall",
+    "average_precision",
+    "roc_auc",
+    "num_samples",
+    "positive_fraction",
+)
 
 #: Rows scored per dataset read during evaluation.
 EVAL_CHUNK_ROWS = 8192

@@ -36,7 +36,7 @@ from dexnet.learn.checkpoints import (
     save_checkpoint,
 )
 from dexnet.learn.config import TrainingConfig
-from dexnet.learn.evaluate import evaluate, json_safe
+from dexnet.learn.evaluate import SUMMARY_METRICS, evaluate, json_safe
 from dexnet.learn.model import GQCNN, ModelConfig, ModelError
 from dexnet.learn.model_dir import MODEL_FORMAT, read_model_config, save_model
 from dexnet.learn.normalization import Normalization
@@ -298,17 +298,7 @@ def _finish(model: GQCNN, run: TrainingRun, out: Path, curves: dict, report: boo
         evaluation = evaluate(model, run.dataset, rows, config.label_threshold, split="val")
     final = {"final_validation": curves["val"][-1] if curves["val"] else None}
     if evaluation is not None:
-        keys = (
-            "accuracy",
-            "balanced_accuracy",
-            "precision",
-            "recall",
-            "average_precision",
-            "roc_auc",
-            "num_samples",
-            "positive_fraction",
-        )
-        final["evaluation"] = json_safe({k: evaluation.metrics[k] for k in keys})
+        final["evaluation"] = json_safe({k: evaluation.metrics[k] for k in SUMMARY_METRICS})
     save_model(model, out, {**final, "complete": True})
     if evaluation is not None:
         write_report(evaluation, out, curves)
