@@ -72,7 +72,7 @@ DEMO_SIZES = {
 }  # fmt: skip
 
 #: Architecture of the briefly trained GQ-CNN (that of the shipped parallel-jaw model).
-DEMO_ARCHITECTURE = "fc-gqcnn-4.0-pj-32-sub"
+DEMO_ARCHITECTURE = "fc-gqcnn-4.0-pj-32-wide-sub"
 
 
 def _progress() -> Progress:
