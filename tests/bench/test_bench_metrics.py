@@ -18,6 +18,15 @@ def test_wilson_interval_known_values():
     assert all(math.isnan(v) for v in wilson_interval(0, 0))
 
 
+def test_wilson_interval_holds_the_rate_exactly_at_the_ends():
+    # 0 of 3 once gave a lower end of 5.6e-17 > 0 = the rate (float residue)
+    for n in range(1, 60):
+        for k in range(n + 1):
+            low, high = wilson_interval(k, n)
+            assert 0.0 <= low <= k / n <= high <= 1.0, (k, n)
+        assert wilson_interval(0, n)[0] == 0.0 and wilson_interval(n, n)[1] == 1.0
+
+
 def test_average_precision_matches_sklearn_example():
     # sklearn.metrics.average_precision_score([0, 0, 1, 1], [0.1, 0.4, 0.35, 0.8]) == 0.8333
     assert average_precision([0.1, 0.4, 0.35, 0.8], [0, 0, 1, 1]) == pytest.approx(0.83333, 1e-4)
