@@ -13,7 +13,8 @@ parallel jaw ``(u, v, cos 2θ, sin 2θ, depth)`` (the doubled angle makes θ and
 same grasp, one point); suction ``(u, v)``, the approach taken from the point-cloud normal
 at the drawn pixel (as the initial set). Drawn grasps are kept when their center lies in
 the mask and the image margin; parallel-jaw depths are clipped to the sampler's depth
-range below the center surface and dropped if deeper than the jaw-tip limit.
+range below the center surface and dropped if deeper than the jaw-tip limit or in collision
+with the point cloud (:mod:`dexnet.policy.collisions`).
 """
 
 from __future__ import annotations
@@ -26,6 +27,7 @@ from numpy.typing import NDArray
 
 from dexnet.policy.base import ScoredCandidates
 from dexnet.policy.candidates import PARALLEL_JAW, ParallelJawCandidates, opening_pixels
+from dexnet.policy.collisions import clear_indices, collision_free
 from dexnet.policy.config import CEMConfig, PolicyConfig
 from dexnet.policy.gmm import fit_gmm
 from dexnet.policy.observation import Observation
@@ -67,14 +69,19 @@ class CEMPolicy(RankingPolicy):
 
     def _initial(self, observation: Observation, rng: np.random.Generator):
         n = self.cem.num_initial
-        if self.kind == PARALLEL_JAW:
-            # a pair gives several depths in a row: draw a larger set, keep n at random
-            pool = self.sample(observation, rng, friction_coef=self.cem.friction_coef)
-        else:
+        if self.kind != PARALLEL_JAW:
             pool = self.sample(observation, rng, num_grasps=n)
-        if len(pool) > n:
-            pool = pool.subset(np.sort(rng.choice(len(pool), n, replace=False)))
-        return pool
+            if len(pool) > n:
+                pool = pool.subset(np.sort(rng.choice(len(pool), n, replace=False)))
+            return pool
+        # a pair gives several depths in a row: draw a larger set, keep n clear ones at
+        # random (checking collisions in that random order until n are found)
+        pool = self.sample(
+            observation, rng, friction_coef=self.cem.friction_coef, check_collisions=False
+        )
+        order = rng.permutation(len(pool))
+        clear = clear_indices(observation, pool.subset(order), self.gripper, self.sampler, n)
+        return pool.subset(np.sort(order[clear]))
 
     def evaluate(self, observation, rng, timing) -> list[ScoredCandidates]:
         """Every scored set of every round, with their q."""
@@ -150,7 +157,7 @@ class CEMPolicy(RankingPolicy):
         )
         opening = self.gripper.max_width
         fits = depths <= depth_limits(observation, opening, self.sampler, centers, angles, z0)
-        keep = np.flatnonzero(fits)[:wanted]
-        centers, angles, depths = centers[keep], angles[keep], depths[keep]
+        centers, angles, depths = centers[fits], angles[fits], depths[fits]
         widths = opening_pixels(angles, depths, opening, observation.intrinsics)
-        return ParallelJawCandidates(ImageGraspBatch(centers, angles, depths, widths), opening)
+        drawn = ParallelJawCandidates(ImageGraspBatch(centers, angles, depths, widths), opening)
+        return collision_free(observation, drawn, self.gripper, self.sampler, wanted)

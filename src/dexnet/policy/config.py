@@ -76,6 +76,23 @@ class AntipodalSamplerConfig(_Model):
         "tips (the table or a neighbour), m. Plays the role of Alg. 1's h > 0 when no camera "
         "pose is given.",
     )
+    collision_clearance: float | None = Field(
+        0.002,
+        description="Candidates whose open gripper (finger and palm boxes, swept along the "
+        "approach) comes within this distance of an observed point are dropped, m "
+        "(dexnet.policy.collisions); negative allows that much overlap, None turns the check "
+        "off.",
+    )
+    collision_table_band: float = Field(
+        0.005,
+        ge=0,
+        description="Points less than this above the support plane (the table with a camera "
+        "pose, else a plane fit to the background) are not obstacles for the collision "
+        "check, m: depth_limits keeps the pads above the surface under the jaw tips.",
+    )
+    collision_stride: int = Field(
+        2, ge=1, le=8, description="Pixel step of the point cloud the collision check uses."
+    )
     center_window: int = Field(
         1, ge=0, description="Half size of the window whose minimum is the center depth (orig)."
     )

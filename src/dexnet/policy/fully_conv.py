@@ -26,6 +26,7 @@ from dexnet.errors import ConfigError
 from dexnet.grippers import ParallelJawGripper
 from dexnet.policy.base import Policy, ScoredCandidates
 from dexnet.policy.candidates import PARALLEL_JAW, ParallelJawCandidates, opening_pixels
+from dexnet.policy.collisions import clear_indices
 from dexnet.policy.config import AntipodalSamplerConfig, FullyConvolutionalConfig, PolicyConfig
 from dexnet.policy.observation import Observation
 from dexnet.policy.quality import ModelContractError, _model_config, clearance_score, model_lock
@@ -262,12 +263,12 @@ class FullyConvolutionalPolicy(Policy):
         opening = self.gripper.max_width
         limit = depth_limits(observation, opening, self.sampler, centers, angles, z0)
         valid = (grasp_depth >= z0 + self.sampler.min_depth_offset) & (grasp_depth <= limit)
-        keep = np.flatnonzero(valid)[: 4 * self.config.top_k]
-        grasps = ImageGraspBatch(
-            centers[keep],
-            angles[keep],
-            grasp_depth[keep],
-            opening_pixels(angles[keep], grasp_depth[keep], opening, observation.intrinsics),
+        keep = np.flatnonzero(valid)
+        widths = opening_pixels(angles[keep], grasp_depth[keep], opening, observation.intrinsics)
+        found = ParallelJawCandidates(
+            ImageGraspBatch(centers[keep], angles[keep], grasp_depth[keep], widths), opening
         )
+        # best first, so the collision check stops after the first few clear entries
+        clear = clear_indices(observation, found, self.gripper, self.sampler, 4 * self.config.top_k)
         timing["select"] = time.perf_counter() - start
-        return [ScoredCandidates(ParallelJawCandidates(grasps, opening), q[best][keep])]
+        return [ScoredCandidates(found.subset(clear), q[best][keep[clear]])]

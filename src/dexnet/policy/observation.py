@@ -26,6 +26,12 @@ __all__ = ["Observation"]
 _BACKGROUND_MARGIN = 0.01
 #: ...where the background depth is this percentile of the valid depths (the table).
 _BACKGROUND_PERCENTILE = 90.0
+#: Support-plane fit without a camera pose: background points used, RANSAC trials, inlier
+#: distance (m; several times the sensor noise) and the fewest inliers accepted.
+_PLANE_POINTS = 4000
+_PLANE_TRIALS = 200
+_PLANE_INLIER = 0.003
+_PLANE_MIN_INLIERS = 500
 
 
 def _to_meters(image: ArrayLike, depth_scale: float | None) -> NDArray[np.float32]:
@@ -187,6 +193,49 @@ class Observation:
         background = np.percentile(self.depth[valid], _BACKGROUND_PERCENTILE)
         mask = valid & (self.depth < background - _BACKGROUND_MARGIN)
         return mask if mask.any() else valid
+
+    @cached_property
+    def support_plane(self) -> NDArray[np.float64] | None:
+        """(4,) ``(n, d)``: the plane the objects stand on, camera frame, or None.
+
+        ``points @ n + d`` is the height above it (m); ``n`` is a unit normal towards the
+        camera. With a camera pose it is the table z = 0. Without one it is fit to the
+        measured pixels outside :attr:`object_mask` (RANSAC over at most
+        ``_PLANE_POINTS`` of them, seeded so the fit is reproducible, inliers within
+        ``_PLANE_INLIER`` m, then least squares on the inliers); None when fewer than
+        ``_PLANE_MIN_INLIERS`` pixels agree on a plane.
+        """
+        if self.T_world_camera is not None:
+            T = self.T_world_camera  # world z of a camera point: T[2, :3] @ p + T[2, 3]
+            return np.array([*T[2, :3], T[2, 3]], dtype=np.float64)
+        background = ~self.object_mask
+        if self.missing is not None:
+            background &= ~self.missing
+        points = self.points[background]
+        if len(points) < _PLANE_MIN_INLIERS:
+            return None
+        rng = np.random.default_rng(0)
+        if len(points) > _PLANE_POINTS:
+            points = points[rng.choice(len(points), _PLANE_POINTS, replace=False)]
+        triples = points[rng.integers(len(points), size=(_PLANE_TRIALS, 3))]
+        normals = np.cross(triples[:, 1] - triples[:, 0], triples[:, 2] - triples[:, 0])
+        length = np.linalg.norm(normals, axis=-1)
+        ok = length > 1e-12
+        if not ok.any():
+            return None
+        normals = normals[ok] / length[ok, None]
+        offsets = -np.sum(normals * triples[ok, 0], axis=-1)
+        inliers = np.abs(points @ normals.T + offsets) < _PLANE_INLIER  # (P, trials)
+        best = inliers[:, int(np.argmax(inliers.sum(axis=0)))]
+        if best.sum() < min(_PLANE_MIN_INLIERS, len(points)):
+            return None
+        chosen = points[best]
+        center = chosen.mean(axis=0)
+        normal = np.linalg.svd(chosen - center, full_matrices=False)[2][-1]
+        d = -float(normal @ center)
+        if d < 0:  # the camera (origin) is above the plane: height of the origin is d > 0
+            normal, d = -normal, -d
+        return np.array([*normal, d], dtype=np.float64)
 
     @cached_property
     def mask_centroid(self) -> NDArray[np.float64]:

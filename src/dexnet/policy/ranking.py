@@ -61,12 +61,24 @@ class SamplingPolicy(Policy):
         """``{kind: gripper.name}``."""
         return {self.kind: self.gripper.name}
 
-    def sample(self, observation: Observation, rng: np.random.Generator, **options):
-        """Candidates from the gripper's sampler (options go to the sampler function)."""
+    def sample(
+        self,
+        observation: Observation,
+        rng: np.random.Generator,
+        check_collisions: bool = True,
+        **options,
+    ):
+        """Candidates from the gripper's sampler (options go to the sampler function).
+
+        Parallel-jaw candidates whose gripper would hit the point cloud are dropped
+        (``sampler.collision_clearance``) unless ``check_collisions`` is False.
+        """
         if self.kind == PARALLEL_JAW:
+            gripper = self.gripper if check_collisions else None
             return antipodal_candidates(
-                observation, self.gripper.max_width, self.sampler, rng, **options
-            )
+                observation, self.gripper.max_width, self.sampler, rng, gripper=gripper,
+                **options,
+            )  # fmt: skip
         return suction_candidates(observation, self.sampler, rng, **options)
 
 

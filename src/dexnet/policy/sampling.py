@@ -17,7 +17,10 @@ Antipodal pairs (Algorithm 1 with the refinements of the original gqcnn sampler)
    to ``max_depth_offset`` in steps of δh, where ``z₀`` is the nearest depth in a small
    window at the center (orig). A depth is kept while the jaw center stays above the
    surface under both open jaw tips (no finger would hit the table or a neighbour) and,
-   with a camera pose, above the table (Algorithm 1's ``h > 0``).
+   with a camera pose, above the table (Algorithm 1's ``h > 0``);
+6. given the gripper, grasps whose open fingers or palm, swept along the approach, would
+   come within ``collision_clearance`` of the observed point cloud are dropped
+   (:mod:`dexnet.policy.collisions`, the thesis's pruning of grasps in collision [4.5]).
 
 Suction points: pixels of the mask drawn uniformly, approach = the inward normal of the
 point cloud under the cup (a least-squares plane through the masked points within the cup
@@ -35,7 +38,9 @@ import math
 import numpy as np
 from numpy.typing import NDArray
 
+from dexnet.errors import ConfigError
 from dexnet.policy.candidates import ParallelJawCandidates, SuctionCandidates, opening_pixels
+from dexnet.policy.collisions import collision_free
 from dexnet.policy.config import AntipodalSamplerConfig, SuctionSamplerConfig
 from dexnet.policy.observation import Observation
 from dexnet.render.image_grasps import ImageGraspBatch, ImageSuctionGraspBatch
@@ -140,6 +145,7 @@ def antipodal_candidates(
     num_grasps: int | None = None,
     friction_coef: float | None = None,
     depth_offsets: list[float] | None = None,
+    gripper=None,
 ) -> ParallelJawCandidates:
     """Antipodal parallel-jaw candidates of a depth image (see the module docstring).
 
@@ -156,6 +162,10 @@ def antipodal_candidates(
         One fixed μ instead of the ramp (CEM's initial set [Alg. 2]).
     depth_offsets : list of float, optional
         Overrides the offsets below the center surface, meters.
+    gripper : ParallelJawGripper, optional
+        With it (and ``config.collision_clearance`` set), grasps whose open gripper would hit
+        the observed point cloud are dropped before counting (step 6); its ``max_width``
+        must be ``opening``.
 
     Returns
     -------
@@ -163,6 +173,10 @@ def antipodal_candidates(
         In random order, pair-major (the depths of a pair are consecutive); may be empty.
     """
     wanted = config.num_grasps if num_grasps is None else num_grasps
+    if gripper is not None and not math.isclose(gripper.max_width, opening):
+        raise ConfigError(
+            f"opening {opening} m differs from the gripper's max_width {gripper.max_width} m"
+        )
     offsets = np.asarray(config.depth_offsets if depth_offsets is None else depth_offsets)
     intr = observation.intrinsics
     pixels, normals = depth_edges(observation, config)
@@ -211,6 +225,7 @@ def antipodal_candidates(
         accepted[ok] = True
         if len(ok):
             batch = _with_depths(observation, opening, config, offsets, [x[ok] for x in pair_data])
+            batch = collision_free(observation, batch, gripper, config, wanted - found)
             chosen.append(batch)
             found += len(batch)
         if found >= wanted:
