@@ -126,15 +126,22 @@ class DecompositionConfig(_Model):
         24, ge=4, description="'auto' uses the hull for meshes with fewer faces (tiny meshes)."
     )
     threshold: float = Field(
-        0.03,
+        0.02,
         gt=0,
         le=1,
-        description="CoACD concavity threshold. At 0.1 parts of the held-out revolve objects "
-        "stood up to 4 mm outside the mesh, so palms hit bulges the mesh does not have and "
-        "fingers bridged concavities; at 0.03 (with preprocess 'auto') at most 1.3 mm, in "
-        "1-2 s per object (measured).",
+        description="CoACD concavity threshold. Parts stand outside the mesh where their hull "
+        "faces bridge a concavity, so palms hit bulges the mesh does not have and fingers "
+        "bridged concavities. Measured on points sampled on the parts' faces: at 0.03 with "
+        "at most 16 parts the bowls revolve-02/08 had parts up to 8.7/6.8 mm outside and "
+        "the duck 3.4 mm; at 0.02 with 64 parts 3.2/2.5 mm and 1.9 mm (0.1-10 s per revolve "
+        "object, ~90 s for the duck; cached).",
     )
-    max_convex_hulls: int = Field(16, ge=1, description="Cap on the number of parts.")
+    max_convex_hulls: int = Field(
+        64,
+        ge=1,
+        description="Cap on the number of parts; thin-walled bowls need the most (16 "
+        "bridged their walls, see threshold).",
+    )
     resolution: int = Field(1000, ge=100, description="CoACD sampling resolution.")
     mcts_iterations: int = Field(50, ge=1, description="CoACD tree-search iterations.")
     mcts_nodes: int = Field(10, ge=1, description="CoACD tree-search children per node.")
