@@ -189,3 +189,20 @@ def test_no_candidates_and_missing_pixels(box_scene):
         box_scene.camera.T_world_camera,
     )  # fmt: skip
     assert not gripper_collisions(holes, T, GRIPPER)[0]
+
+
+@pytest.mark.parametrize("min_block", [1, 7, 32, 5000])
+def test_first_clear_candidates_do_not_depend_on_the_blocks(box_scene, monkeypatch, min_block):
+    import dexnet.policy.collisions as C
+
+    obs = box_scene.observation(with_pose=True)
+    config = AntipodalSamplerConfig()
+    unchecked = antipodal_candidates(
+        obs, GRIPPER.max_width, config, np.random.default_rng(4), gripper=None
+    )
+    everyone = np.flatnonzero(~C.colliding(obs, unchecked, GRIPPER, config))
+    assert 20 < len(everyone) < len(unchecked)  # some collide, some do not
+    monkeypatch.setattr(C, "_MIN_BLOCK", min_block)
+    for count in (1, 10, len(everyone), len(unchecked) + 5):
+        got = C.clear_indices(obs, unchecked, GRIPPER, config, count)
+        np.testing.assert_array_equal(got, everyone[:count])

@@ -163,8 +163,9 @@ class Policy(ABC):
             actions += self._actions(observation, scored, rng)
         if not actions:
             raise NoGraspFoundError(
-                f"policy {self.name!r} found no grasp candidate: no antipodal depth edges or "
-                "suction points on the object (check the segmask and the depth image)"
+                f"policy {self.name!r} found no grasp candidate: no antipodal pair on the "
+                "object's depth edges whose open gripper clears the point cloud (sampler "
+                "collision_clearance), or no suction point (check the segmask and the depth image)"
             )
         actions.sort(key=lambda a: -np.inf if a.q is None else -a.q)
         return actions[: self.config.top_k]

@@ -1,9 +1,9 @@
 """Pruning parallel-jaw candidates whose gripper would hit the observed point cloud.
 
-The Dex-Net 2.0 planner executes the most robust grasp that is collision-free [4.3]; the
-GQ-CNN's most common confident failures were collisions with the object (Fig. 4.10), and the
-thesis proposes "analytic methods to prune grasps in collision". This is that check, made on
-the observation alone (no object model):
+The Dex-Net 2.0 planner executes the most robust grasp that is collision-free [4.3]. Among
+the GQ-CNN's failures were collisions with the object misclassified as robust (4.4.9,
+Fig. 4.10), and the thesis proposes "analytic methods to prune grasps in collision". This is
+that check, made on the observation alone (no object model):
 
 * The gripper is its three boxes in the grasp frame (fingers at the opening width and the
   palm, :meth:`ParallelJawGripper.collision_boxes`). It reaches the grasp along +z, so each
@@ -16,7 +16,8 @@ the observation alone (no object model):
   the background): :func:`dexnet.policy.sampling.depth_limits` keeps the pads above the
   surface under the jaw tips, whereas noisy table pixels would prune every grasp of a flat
   object.
-* Pixels are used on a grid of ``stride`` (every pixel for 1); missing pixels are ignored.
+* Pixels are used on a grid of ``stride`` (every pixel for 1); missing pixels count at the
+  depth :meth:`Observation.create` inpainted for them.
 
 Before this check the sampler only limited the grasp depth by the surface under a 1 cm square
 under each jaw tip; the palm (2 cm behind the closing line for the YuMi) and the fingers'
@@ -27,6 +28,7 @@ were the palm touching the top of the object by 0.3-6 mm.
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
@@ -39,16 +41,78 @@ __all__ = ["clear_indices", "colliding", "collision_free", "gripper_collisions"]
 
 #: Candidates are checked in chunks of this many, bounding the (chunk, window) point arrays.
 _CHUNK = 128
+#: :func:`clear_indices` checks at least this many candidates per block.
+_MIN_BLOCK = 32
 
 
-def _obstacle_points(observation: Observation, table_band: float, stride: int):
-    """(H', W', 3) camera-frame points on the ``stride`` grid, NaN where not an obstacle."""
-    points = observation.points[::stride, ::stride].copy()
-    plane = observation.support_plane if table_band > 0 else None
-    if plane is not None:
-        height = points @ plane[:3] + plane[3]  # NaN stays NaN
-        points[height < table_band] = np.nan
-    return points
+@dataclass(frozen=True)
+class _Cloud:
+    """Obstacle points and box geometry prepared once for many pose checks."""
+
+    points: NDArray[np.float32]  # (H', W', 3) camera frame on the stride grid, NaN: none
+    stride: int
+    intrinsics: object
+    offsets: NDArray[np.intp]  # window offsets on the grid, (2r + 1,)
+    lo: NDArray[np.float32]  # (B, 2) box footprints in grasp x, y
+    hi: NDArray[np.float32]
+    front: NDArray[np.float32]  # (B,) a point hits box b if its grasp z < front[b]
+
+
+def _prepare(observation: Observation, gripper, clearance, table_band, stride) -> _Cloud | None:
+    """The :class:`_Cloud` of an observation, or None if no pixel is an obstacle."""
+    points = observation.obstacle_points(table_band, stride)
+    finite = np.isfinite(points[..., 2])
+    if not finite.any():
+        return None
+    boxes = gripper.collision_boxes(gripper.max_width, swept=False)
+    centers = np.array([b.center for b in boxes])
+    half = 0.5 * np.array([b.size for b in boxes])
+    lo, hi = centers[:, :2] - half[:, :2], centers[:, :2] + half[:, :2]
+    corner = np.maximum(np.abs(lo), np.abs(hi))
+    reach = float(np.max(np.hypot(corner[:, 0], corner[:, 1])))
+    intr = observation.intrinsics
+    # the footprint's widest image extent is at the nearest observed point
+    nearest = float(points[..., 2][finite].min())
+    radius = math.ceil(reach * max(intr.fx, intr.fy) / nearest / stride) + 1
+    return _Cloud(
+        points,
+        stride,
+        intr,
+        np.arange(-radius, radius + 1),
+        lo.astype(np.float32),
+        hi.astype(np.float32),
+        (centers[:, 2] + half[:, 2] + clearance).astype(np.float32),
+    )
+
+
+def _hits(cloud: _Cloud, poses: NDArray[np.float64]) -> NDArray[np.bool_]:
+    """(N,) pose checks against a prepared cloud (see :func:`gripper_collisions`)."""
+    n = len(poses)
+    hit = np.zeros(n, dtype=bool)
+    if n == 0:
+        return hit
+    rows, cols = cloud.points.shape[:2]
+    grid = np.floor(cloud.intrinsics.project(poses[:, :3, 3]) / cloud.stride + 0.5)
+    grid = grid.astype(np.intp)  # (N, 2) (col, row) on the grid
+    rotations = poses[:, :3, :3].astype(np.float32)
+    origins = poses[:, :3, 3].astype(np.float32)
+    lo, hi, front, offsets = cloud.lo, cloud.hi, cloud.front, cloud.offsets
+    farthest = float(front.max())
+    for start in range(0, n, _CHUNK):
+        sl = slice(start, min(start + _CHUNK, n))
+        r = np.clip(grid[sl, 1, None, None] + offsets[None, :, None], 0, rows - 1)
+        c = np.clip(grid[sl, 0, None, None] + offsets[None, None, :], 0, cols - 1)
+        p = cloud.points[r, c].reshape(len(r), -1, 3) - origins[sl, None, :]
+        local = np.matmul(p, rotations[sl])  # row-wise R^T (p - t): grasp frame
+        i, k = np.nonzero(local[..., 2] < farthest)  # NaN (table band) compares False
+        x, y, z = local[i, k, 0], local[i, k, 1], local[i, k, 2]
+        inside = np.zeros(len(i), dtype=bool)
+        for b in range(len(front)):
+            inside |= (
+                (x > lo[b, 0]) & (x < hi[b, 0]) & (y > lo[b, 1]) & (y < hi[b, 1]) & (z < front[b])
+            )
+        hit[start + i[inside]] = True
+    return hit
 
 
 def gripper_collisions(
@@ -84,44 +148,20 @@ def gripper_collisions(
     tested against the boxes.
     """
     poses = np.asarray(poses, dtype=np.float64).reshape(-1, 4, 4)
-    n = len(poses)
-    hit = np.zeros(n, dtype=bool)
-    points = _obstacle_points(observation, table_band, stride) if n else None
-    if n == 0 or not np.isfinite(points[..., 2]).any():
-        return hit
-    boxes = gripper.collision_boxes(gripper.max_width, swept=False)
-    centers = np.array([b.center for b in boxes])
-    half = 0.5 * np.array([b.size for b in boxes])
-    lo = (centers[:, :2] - half[:, :2]).astype(np.float32)  # (B, 2) footprint, grasp x, y
-    hi = (centers[:, :2] + half[:, :2]).astype(np.float32)
-    front = (centers[:, 2] + half[:, 2] + clearance).astype(np.float32)  # (B,) hit if z < front
-    corner = np.maximum(np.abs(lo), np.abs(hi))
-    reach = float(np.max(np.hypot(corner[:, 0], corner[:, 1])))
-    intr = observation.intrinsics
-    nearest = float(np.nanmin(points[..., 2]))
-    radius = math.ceil(reach * max(intr.fx, intr.fy) / nearest / stride) + 1
-    offsets = np.arange(-radius, radius + 1)
-    rows, cols = points.shape[:2]
-    points = points.astype(np.float32)
-    grid = np.floor(intr.project(poses[:, :3, 3]) / stride + 0.5).astype(np.intp)  # (col, row)
-    rotations = poses[:, :3, :3].astype(np.float32)
-    origins = poses[:, :3, 3].astype(np.float32)
-    farthest = float(front.max())
-    for start in range(0, n, _CHUNK):
-        sl = slice(start, min(start + _CHUNK, n))
-        r = np.clip(grid[sl, 1, None, None] + offsets[None, :, None], 0, rows - 1)
-        c = np.clip(grid[sl, 0, None, None] + offsets[None, None, :], 0, cols - 1)
-        p = points[r, c].reshape(len(r), -1, 3) - origins[sl, None, :]
-        local = np.matmul(p, rotations[sl])  # row-wise R^T (p - t): grasp frame
-        i, k = np.nonzero(local[..., 2] < farthest)  # NaN compares False: missing never hits
-        x, y, z = local[i, k, 0], local[i, k, 1], local[i, k, 2]
-        inside = np.zeros(len(i), dtype=bool)
-        for b in range(len(boxes)):
-            inside |= (
-                (x > lo[b, 0]) & (x < hi[b, 0]) & (y > lo[b, 1]) & (y < hi[b, 1]) & (z < front[b])
-            )
-        hit[start + i[inside]] = True
-    return hit
+    if len(poses) == 0:
+        return np.zeros(0, dtype=bool)
+    cloud = _prepare(observation, gripper, clearance, table_band, stride)
+    return np.zeros(len(poses), dtype=bool) if cloud is None else _hits(cloud, poses)
+
+
+def _cloud_for(observation, gripper, config) -> _Cloud | None:
+    return _prepare(
+        observation,
+        gripper,
+        config.collision_clearance,
+        config.collision_table_band,
+        config.collision_stride,
+    )
 
 
 def colliding(
@@ -134,16 +174,13 @@ def colliding(
 
     All False when ``gripper`` is None or ``config.collision_clearance`` is None (check off).
     """
-    if gripper is None or config.collision_clearance is None or len(candidates) == 0:
-        return np.zeros(len(candidates), dtype=bool)
-    return gripper_collisions(
-        observation,
-        candidates.grasps.poses(observation.intrinsics)[0],
-        gripper,
-        config.collision_clearance,
-        config.collision_table_band,
-        config.collision_stride,
-    )
+    n = len(candidates)
+    if gripper is None or config.collision_clearance is None or n == 0:
+        return np.zeros(n, dtype=bool)
+    cloud = _cloud_for(observation, gripper, config)
+    if cloud is None:
+        return np.zeros(n, dtype=bool)
+    return _hits(cloud, candidates.grasps.poses(observation.intrinsics)[0])
 
 
 def clear_indices(
@@ -155,23 +192,29 @@ def clear_indices(
 ) -> NDArray[np.intp]:
     """Ascending indices of the first ``count`` candidates that are not :func:`colliding`.
 
-    Candidates are checked in blocks in their order and checking stops once ``count`` are
-    clear, so taking the first few of a long, randomly ordered set costs few checks. All
-    clear ones when ``count`` is None.
+    Candidates are checked in blocks, in their order, until ``count`` are clear; each block
+    is sized by the clear fraction seen so far, so taking the first few of a long, randomly
+    ordered set checks about ``count / clear fraction`` of them. The answer does not depend
+    on the blocks. All clear ones when ``count`` is None.
     """
     n = len(candidates)
     if gripper is None or config.collision_clearance is None:
         return np.arange(n if count is None else min(count, n))
     if count is None:
         return np.flatnonzero(~colliding(observation, candidates, gripper, config))
-    clear, found, block = [], 0, max(_CHUNK, 2 * count)
-    for start in range(0, n, block):
-        index = np.arange(start, min(start + block, n))
-        ok = index[~colliding(observation, candidates.subset(index), gripper, config)]
+    cloud = _cloud_for(observation, gripper, config) if n and count > 0 else None
+    if cloud is None:
+        return np.arange(min(count, n))
+    clear, found, start, rate = [], 0, 0, 1.0
+    while start < n and found < count:
+        size = max(_MIN_BLOCK, math.ceil(1.2 * (count - found) / max(rate, 0.05)))
+        index = np.arange(start, min(start + size, n))
+        poses = candidates.subset(index).grasps.poses(observation.intrinsics)[0]
+        ok = index[~_hits(cloud, poses)]
         clear.append(ok[: count - found])
         found += len(clear[-1])
-        if found >= count:
-            break
+        rate = max(len(ok), 1) / len(index)
+        start += len(index)
     return np.concatenate(clear) if clear else np.zeros(0, dtype=np.intp)
 
 

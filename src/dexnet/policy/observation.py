@@ -211,12 +211,16 @@ class Observation:
         background = ~self.object_mask
         if self.missing is not None:
             background &= ~self.missing
-        points = self.points[background]
-        if len(points) < _PLANE_MIN_INLIERS:
+        index = np.flatnonzero(background)
+        if len(index) < _PLANE_MIN_INLIERS:
             return None
         rng = np.random.default_rng(0)
-        if len(points) > _PLANE_POINTS:
-            points = points[rng.choice(len(points), _PLANE_POINTS, replace=False)]
+        if len(index) > _PLANE_POINTS:
+            index = np.sort(rng.choice(len(index), _PLANE_POINTS, replace=False))
+            index = np.flatnonzero(background)[index]
+        rows, cols = np.unravel_index(index, self.shape)
+        pixels = np.stack([cols, rows], axis=-1).astype(np.float64)
+        points = self.intrinsics.deproject(pixels, self.depth[rows, cols].astype(np.float64))
         triples = points[rng.integers(len(points), size=(_PLANE_TRIALS, 3))]
         normals = np.cross(triples[:, 1] - triples[:, 0], triples[:, 2] - triples[:, 0])
         length = np.linalg.norm(normals, axis=-1)
@@ -236,6 +240,32 @@ class Observation:
         if d < 0:  # the camera (origin) is above the plane: height of the origin is d > 0
             normal, d = -normal, -d
         return np.array([*normal, d], dtype=np.float64)
+
+    @cached_property
+    def _obstacle_cache(self) -> dict:
+        return {}
+
+    def obstacle_points(self, table_band: float, stride: int) -> NDArray[np.float32]:
+        """(H', W', 3) float32 camera-frame points on a ``stride`` pixel grid, read-only.
+
+        NaN where a point lies less than ``table_band`` m above :attr:`support_plane` (no
+        band for 0 or without a plane). Cached per ``(table_band, stride)``: the collision
+        checks of one plan share it.
+        """
+        key = (float(table_band), int(stride))
+        cache = self._obstacle_cache
+        if key not in cache:
+            rows, cols = np.mgrid[0 : self.shape[0] : stride, 0 : self.shape[1] : stride]
+            pixels = np.stack([cols, rows], axis=-1).astype(np.float64)
+            depth = self.depth[::stride, ::stride].astype(np.float64)
+            grid = self.intrinsics.deproject(pixels, depth)  # = points[::stride, ::stride]
+            points = grid.astype(np.float32)
+            plane = self.support_plane if table_band > 0 else None
+            if plane is not None:
+                points[grid @ plane[:3] + plane[3] < table_band] = np.nan  # NaN stays NaN
+            points.flags.writeable = False
+            cache[key] = points
+        return cache[key]
 
     @cached_property
     def mask_centroid(self) -> NDArray[np.float64]:

@@ -16,12 +16,16 @@ from dexnet.errors import ConfigError
 from dexnet.grippers import ParallelJawGripper, SuctionGripper
 from dexnet.policy.base import Policy, ScoredCandidates
 from dexnet.policy.candidates import PARALLEL_JAW, SUCTION
+from dexnet.policy.collisions import clear_indices
 from dexnet.policy.config import AntipodalSamplerConfig, PolicyConfig, SuctionSamplerConfig
 from dexnet.policy.observation import Observation
 from dexnet.policy.quality import GraspQualityFunction
 from dexnet.policy.sampling import antipodal_candidates, suction_candidates
 
 __all__ = ["RandomPolicy", "RankingPolicy", "SamplingPolicy"]
+
+#: The ranking policy keeps this many collision-free candidates per action it returns.
+_KEPT_PER_ACTION = 10
 
 
 class SamplingPolicy(Policy):
@@ -124,11 +128,26 @@ class RankingPolicy(SamplingPolicy):
         self.quality = quality
 
     def evaluate(self, observation, rng, timing) -> list[ScoredCandidates]:
-        """Sampled candidates with their q."""
+        """Sampled candidates with their q.
+
+        Parallel jaw: the collision check is the constraint of the argmax [4.3], so it runs
+        after scoring, best q first, until ``_KEPT_PER_ACTION * top_k`` candidates are clear
+        (those are returned); checking all the samples first would cost more than scoring.
+        """
+        deferred = self.kind == PARALLEL_JAW
         start = time.perf_counter()
-        candidates = self.sample(observation, rng)
+        candidates = self.sample(observation, rng, check_collisions=not deferred)
         timing["sample"] = time.perf_counter() - start
         start = time.perf_counter()
         q = self.quality.score(observation, candidates)
         timing["score"] = time.perf_counter() - start
+        if deferred:
+            start = time.perf_counter()
+            order = np.argsort(-q, kind="stable")
+            wanted = _KEPT_PER_ACTION * self.config.top_k
+            clear = clear_indices(
+                observation, candidates.subset(order), self.gripper, self.sampler, wanted
+            )
+            candidates, q = candidates.subset(order[clear]), q[order[clear]]
+            timing["collisions"] = time.perf_counter() - start
         return [ScoredCandidates(candidates, q)]

@@ -20,7 +20,7 @@ Antipodal pairs (Algorithm 1 with the refinements of the original gqcnn sampler)
    with a camera pose, above the table (Algorithm 1's ``h > 0``);
 6. given the gripper, grasps whose open fingers or palm, swept along the approach, would
    come within ``collision_clearance`` of the observed point cloud are dropped
-   (:mod:`dexnet.policy.collisions`, the thesis's pruning of grasps in collision [4.5]).
+   (:mod:`dexnet.policy.collisions`, the pruning of grasps in collision of 4.4.9).
 
 Suction points: pixels of the mask drawn uniformly, approach = the inward normal of the
 point cloud under the cup (a least-squares plane through the masked points within the cup
