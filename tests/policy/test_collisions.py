@@ -10,13 +10,14 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import trimesh
-from policy_helpers import render_scene
+from policy_helpers import RenderedScene, make_camera, render_scene
 
 from dexnet.grippers import ParallelJawGripper
 from dexnet.grippers.collision import GripperCollisionChecker
 from dexnet.policy import AntipodalSamplerConfig, Observation
 from dexnet.policy.collisions import collision_free, gripper_collisions
 from dexnet.policy.sampling import antipodal_candidates
+from dexnet.render import render
 
 GRIPPER = ParallelJawGripper.yumi()
 BOX_ANGLE = 0.3  # rad, the box's x axis in the table plane
@@ -103,15 +104,34 @@ def test_support_plane_fit_matches_the_table(polar):
     assert abs(fit[3] - truth[3]) < 1e-3  # camera height above the table, m
 
 
-def test_agrees_with_the_exact_mesh_checker_away_from_the_boundary(box_scene):
+def _tall_box_scene():
+    """A 3 x 3 x 20 cm box at (0.12, 0.2) m on the table, 0.23 m off the optical axis."""
+    mesh = trimesh.creation.box([0.03, 0.03, 0.2])
+    T = trimesh.transformations.rotation_matrix(BOX_ANGLE, [0, 0, 1])
+    T[:3, 3] = (0.12, 0.2, 0.1)
+    camera = make_camera()
+    depth, labels = render([(mesh, T)], camera, backend="raycast")
+    scene = RenderedScene(depth, labels >= 3, camera, 0.2, "tall-box")
+    return scene, mesh, T
+
+
+@pytest.mark.parametrize("where", ["center", "off-axis"])
+def test_agrees_with_the_exact_mesh_checker_away_from_the_boundary(box_scene, where):
     """Against python-fcl on the true box (GripperCollisionChecker, swept boxes).
 
     A pose is decided when the exact answer is the same after shifting it by 2 mm along
-    each grasp axis (a pixel is 1.3 mm here): the point cloud must agree on all of those.
+    each grasp axis (a pixel is 1.2-1.3 mm here): the point cloud must agree on all of those.
+    Off the axis, the near part of a tall box projects well outside the window around the
+    grasp center's own pixel.
     """
-    mesh = trimesh.creation.box([0.03, 0.08, 0.04])
-    T_world_obj = trimesh.transformations.rotation_matrix(BOX_ANGLE, [0, 0, 1])
-    T_world_obj[2, 3] = 0.02
+    if where == "center":
+        scene, mesh = box_scene, trimesh.creation.box([0.03, 0.08, 0.04])
+        T_world_obj = trimesh.transformations.rotation_matrix(BOX_ANGLE, [0, 0, 1])
+        T_world_obj[2, 3] = 0.02
+        x0, y0, heights, spread = 0.0, 0.0, (0.01, 0.07), (0.05, 0.06)
+    else:
+        scene, mesh, T_world_obj = _tall_box_scene()
+        x0, y0, heights, spread = 0.12, 0.2, (0.03, 0.23), (0.04, 0.04)  # all in view
     checker = GripperCollisionChecker(GRIPPER, mesh)
     rng = np.random.default_rng(3)
     n = 400
@@ -119,9 +139,9 @@ def test_agrees_with_the_exact_mesh_checker_away_from_the_boundary(box_scene):
         [
             _world_grasp(x, y, h, a)
             for x, y, h, a in zip(
-                rng.uniform(-0.05, 0.05, n),
-                rng.uniform(-0.06, 0.06, n),
-                rng.uniform(0.01, 0.07, n),
+                x0 + rng.uniform(-spread[0], spread[0], n),
+                y0 + rng.uniform(-spread[1], spread[1], n),
+                rng.uniform(*heights, n),
                 rng.uniform(-np.pi / 2, np.pi / 2, n),
                 strict=True,
             )
@@ -133,18 +153,25 @@ def test_agrees_with_the_exact_mesh_checker_away_from_the_boundary(box_scene):
         return checker.box_collisions(T_obj, swept=True).any(axis=1)
 
     truth = exact(poses)
-    decided = np.ones(n, dtype=bool)
-    for axis in range(3):
-        for sign in (-1.0, 1.0):
-            shifted = poses.copy()
-            shifted[:, :3, 3] += sign * 0.002 * poses[:, :3, axis]
-            decided &= exact(shifted) == truth
-    assert decided.sum() > 300 and 50 < truth[decided].sum() < decided.sum() - 50
-    cloud = _hits(box_scene, poses)
-    np.testing.assert_array_equal(cloud[decided], truth[decided])
-    # a coarser grid and a positive clearance only ever add collisions on decided poses
-    coarse = _hits(box_scene, poses, clearance=0.002, stride=2)
-    assert np.all(coarse[decided] >= truth[decided])
+
+    def decided(shift):
+        same = np.ones(n, dtype=bool)
+        for axis in range(3):
+            for sign in (-1.0, 1.0):
+                shifted = poses.copy()
+                shifted[:, :3, 3] += sign * shift * poses[:, :3, axis]
+                same &= exact(shifted) == truth
+        return same
+
+    sure = decided(0.002)
+    assert sure.sum() > 250 and 50 < truth[sure].sum() < sure.sum() - 50
+    cloud = _hits(scene, poses)
+    np.testing.assert_array_equal(cloud[sure], truth[sure])
+    # the stride-2 grid (2.6 mm apart) with a clearance only adds collisions, on poses that
+    # stay decided over more than a grid step
+    coarse = _hits(scene, poses, clearance=0.002, stride=2)
+    wide = decided(0.003)
+    assert wide.sum() > 200 and np.all(coarse[wide] >= truth[wide])
 
 
 def test_sampler_drops_exactly_the_colliding_candidates(box_scene):

@@ -52,7 +52,8 @@ class _Cloud:
     points: NDArray[np.float32]  # (H', W', 3) camera frame on the stride grid, NaN: none
     stride: int
     intrinsics: object
-    offsets: NDArray[np.intp]  # window offsets on the grid, (2r + 1,)
+    nearest: float  # smallest camera depth of an obstacle point, m
+    corners: NDArray[np.float64]  # (4, 2) corners of the boxes' joint footprint, grasp x, y
     lo: NDArray[np.float32]  # (B, 2) box footprints in grasp x, y
     hi: NDArray[np.float32]
     front: NDArray[np.float32]  # (B,) a point hits box b if its grasp z < front[b]
@@ -68,21 +69,43 @@ def _prepare(observation: Observation, gripper, clearance, table_band, stride) -
     centers = np.array([b.center for b in boxes])
     half = 0.5 * np.array([b.size for b in boxes])
     lo, hi = centers[:, :2] - half[:, :2], centers[:, :2] + half[:, :2]
-    corner = np.maximum(np.abs(lo), np.abs(hi))
-    reach = float(np.max(np.hypot(corner[:, 0], corner[:, 1])))
-    intr = observation.intrinsics
-    # the footprint's widest image extent is at the nearest observed point
-    nearest = float(points[..., 2][finite].min())
-    radius = math.ceil(reach * max(intr.fx, intr.fy) / nearest / stride) + 1
+    x0, y0 = lo.min(axis=0)
+    x1, y1 = hi.max(axis=0)
     return _Cloud(
         points,
         stride,
-        intr,
-        np.arange(-radius, radius + 1),
+        observation.intrinsics,
+        float(points[..., 2][finite].min()),
+        np.array([[x0, y0], [x0, y1], [x1, y0], [x1, y1]]),
         lo.astype(np.float32),
         hi.astype(np.float32),
         (centers[:, 2] + half[:, 2] + clearance).astype(np.float32),
     )
+
+
+def _windows(cloud: _Cloud, poses: NDArray[np.float64]):
+    """Grid windows holding each swept footprint's image: (N, 2) centers, (N, 2) half sizes.
+
+    The part of the swept prism that can meet an obstacle runs from the nearest obstacle
+    depth to the farthest front face; its image is inside the box around the projections
+    of its 8 corners (it is convex). Off the optical axis a near slice of the prism projects
+    farther out than the grasp center's own depth, so this matters for tall objects near the
+    image border.
+    """
+    R, t = poses[:, :3, :3], poses[:, :3, 3]
+    toward = np.maximum(R[:, 2, 2], 0.2)  # camera z per unit of approach (1 for planar)
+    z_near = np.minimum((cloud.nearest - t[:, 2]) / toward, 0.0)  # grasp z at the nearest depth
+    local = np.empty((len(poses), 8, 3))  # prism corners, grasp frame
+    local[:, :, :2] = np.tile(cloud.corners, (2, 1))
+    local[:, :4, 2] = z_near[:, None]
+    local[:, 4:, 2] = float(cloud.front.max())
+    camera = np.einsum("nij,nkj->nki", R, local) + t[:, None, :]
+    camera[..., 2] = np.maximum(camera[..., 2], 1e-3)  # in front of the camera
+    pixels = cloud.intrinsics.project(camera) / cloud.stride  # (N, 8, 2) grid units
+    low, high = pixels.min(axis=1), pixels.max(axis=1)
+    center = np.floor(0.5 * (low + high) + 0.5).astype(np.intp)
+    half = np.ceil(0.5 * (high - low)).astype(np.intp) + 1
+    return center, half
 
 
 def _hits(cloud: _Cloud, poses: NDArray[np.float64]) -> NDArray[np.bool_]:
@@ -92,16 +115,17 @@ def _hits(cloud: _Cloud, poses: NDArray[np.float64]) -> NDArray[np.bool_]:
     if n == 0:
         return hit
     rows, cols = cloud.points.shape[:2]
-    grid = np.floor(cloud.intrinsics.project(poses[:, :3, 3]) / cloud.stride + 0.5)
-    grid = grid.astype(np.intp)  # (N, 2) (col, row) on the grid
+    center, half = _windows(cloud, poses)
     rotations = poses[:, :3, :3].astype(np.float32)
     origins = poses[:, :3, 3].astype(np.float32)
-    lo, hi, front, offsets = cloud.lo, cloud.hi, cloud.front, cloud.offsets
+    lo, hi, front = cloud.lo, cloud.hi, cloud.front
     farthest = float(front.max())
     for start in range(0, n, _CHUNK):
         sl = slice(start, min(start + _CHUNK, n))
-        r = np.clip(grid[sl, 1, None, None] + offsets[None, :, None], 0, rows - 1)
-        c = np.clip(grid[sl, 0, None, None] + offsets[None, None, :], 0, cols - 1)
+        reach_c, reach_r = half[sl].max(axis=0)
+        dr, dc = np.arange(-reach_r, reach_r + 1), np.arange(-reach_c, reach_c + 1)
+        r = np.clip(center[sl, 1, None, None] + dr[None, :, None], 0, rows - 1)
+        c = np.clip(center[sl, 0, None, None] + dc[None, None, :], 0, cols - 1)
         p = cloud.points[r, c].reshape(len(r), -1, 3) - origins[sl, None, :]
         local = np.matmul(p, rotations[sl])  # row-wise R^T (p - t): grasp frame
         i, k = np.nonzero(local[..., 2] < farthest)  # NaN (table band) compares False
