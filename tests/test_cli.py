@@ -228,3 +228,44 @@ def test_generate_and_dataset_info(tmp_path):
 def test_dataset_info_on_a_non_dataset(tmp_path):
     result = runner.invoke(app, ["dataset", "info", str(tmp_path)])
     assert result.exit_code == 1 and "not a dexnet dataset" in result.output
+
+
+def test_sigterm_stops_child_processes_instead_of_orphaning_them(tmp_path):
+    """A terminated command kills the child it waits on (e.g. CoACD) and exits with 143."""
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    pidfile = tmp_path / "child.pid"
+    script = (
+        "import signal, subprocess\n"
+        "from dexnet.cli import _exit_on_sigterm\n"
+        "signal.signal(signal.SIGTERM, _exit_on_sigterm)\n"
+        f"subprocess.run(['sh', '-c', 'echo $$ > {pidfile}; exec sleep 60'])\n"
+    )
+    parent = subprocess.Popen([sys.executable, "-c", script])
+    deadline = time.monotonic() + 30
+    while not (pidfile.exists() and pidfile.read_text().strip()):
+        assert time.monotonic() < deadline and parent.poll() is None
+        time.sleep(0.05)
+    child = int(pidfile.read_text())
+    parent.send_signal(signal.SIGTERM)
+    assert parent.wait(timeout=20) == 128 + signal.SIGTERM
+    with pytest.raises(ProcessLookupError):  # killed and reaped by subprocess.run
+        os.kill(child, 0)
+
+
+def test_commands_install_the_sigterm_handler():
+    import signal
+
+    from dexnet.cli import _exit_on_sigterm
+
+    before = signal.getsignal(signal.SIGTERM)
+    try:
+        result = CliRunner().invoke(app, ["config", "show"])
+        assert result.exit_code == 0
+        assert signal.getsignal(signal.SIGTERM) is _exit_on_sigterm
+    finally:
+        signal.signal(signal.SIGTERM, before)

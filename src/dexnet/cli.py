@@ -6,7 +6,9 @@ only assembles them.
 
 from __future__ import annotations
 
+import signal
 import sys
+import threading
 from typing import Annotated
 
 import typer
@@ -51,6 +53,17 @@ def _version_callback(value: bool) -> None:
         raise typer.Exit()
 
 
+def _exit_on_sigterm(signum, frame) -> None:
+    """SIGTERM ends a command the way Ctrl-C does, so its cleanup runs.
+
+    Python's default SIGTERM action ends the process on the spot: no ``finally`` blocks, so a
+    child process (a CoACD decomposition, a renderer) would run on orphaned and open record
+    logs would not be closed. Raising SystemExit instead unwinds normally: ``subprocess.run``
+    kills its child and record logs close. Resumable runs continue from their records.
+    """
+    raise SystemExit(128 + signum)
+
+
 @app.callback()
 def main(
     version: Annotated[
@@ -64,6 +77,8 @@ def main(
     ] = False,
 ) -> None:
     """Dexterity Network: objects, robust grasp metrics, synthetic depth data, GQ-CNNs."""
+    if threading.current_thread() is threading.main_thread():
+        signal.signal(signal.SIGTERM, _exit_on_sigterm)
 
 
 @config_app.command("show")
