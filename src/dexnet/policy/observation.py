@@ -216,8 +216,7 @@ class Observation:
             return None
         rng = np.random.default_rng(0)
         if len(index) > _PLANE_POINTS:
-            index = np.sort(rng.choice(len(index), _PLANE_POINTS, replace=False))
-            index = np.flatnonzero(background)[index]
+            index = index[np.sort(rng.choice(len(index), _PLANE_POINTS, replace=False))]
         rows, cols = np.unravel_index(index, self.shape)
         pixels = np.stack([cols, rows], axis=-1).astype(np.float64)
         points = self.intrinsics.deproject(pixels, self.depth[rows, cols].astype(np.float64))
