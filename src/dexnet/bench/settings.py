@@ -53,7 +53,10 @@ class BenchSettings(BaseModel):
         default_factory=lambda: bench_noise(),
         description="Sensor noise (:func:`bench_noise`: correlated ε with σ = 1 mm, no α).",
     )
-    backend: str = Field("opengl", description="Renderer: 'opengl' or 'raycast'.")
+    backend: str = Field(
+        "auto",
+        description="Renderer: auto (EGL, OSMesa, then ray casting), egl, osmesa, opengl, raycast.",
+    )
     object_config: ObjectConfig = Field(
         default_factory=lambda: GenerationConfig().objects,
         description="How test objects are normalized: the same rule as the training data "

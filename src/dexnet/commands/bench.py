@@ -54,7 +54,12 @@ SourceOption = Annotated[
         "pybullet_data models (duck, mug, bunny, toys, ...)."
     ),
 ]
-BackendOption = Annotated[str, typer.Option(help="Renderer: 'opengl' or 'raycast'.")]
+BackendOption = Annotated[
+    str,
+    typer.Option(
+        help="Renderer: auto (EGL, OSMesa, then ray casting), egl, osmesa, opengl or raycast."
+    ),
+]
 NoiseOption = Annotated[
     float, typer.Option("--noise-sigma", help="Additive depth noise σ, meters.")
 ]
@@ -96,7 +101,7 @@ def tabletop_command(
     model_suction: ModelSuction = None,
     objects: ObjectsOption = None,
     source: SourceOption = "builtin",
-    backend: BackendOption = "opengl",
+    backend: BackendOption = "auto",
     noise_sigma: NoiseOption = 0.001,
 ) -> None:
     """Single-object tabletop benchmark: plan, then judge analytically and in physics.
@@ -142,7 +147,7 @@ def bin_command(
     model_suction: ModelSuction = None,
     objects: ObjectsOption = None,
     source: SourceOption = "builtin",
-    backend: BackendOption = "opengl",
+    backend: BackendOption = "auto",
     noise_sigma: NoiseOption = 0.001,
 ) -> None:
     """Bin picking: drop a heap, pick until empty (or 10 failures in a row).

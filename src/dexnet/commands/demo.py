@@ -242,7 +242,7 @@ def _benchmarks(out: Path, sizes: DemoSizes, seed: int, backend: str):
 
 
 def run_demo(out: Path, seed: int = 0, quick: bool = False, workers: int | None = None,
-             backend: str = "opengl") -> Path:  # fmt: skip
+             backend: str = "auto") -> Path:  # fmt: skip
     """Run every stage of the demo into ``out`` (see the module docstring); returns report.md."""
     from dexnet.commands.demo_report import write_demo_report
     from dexnet.data.dataset import TrainingDataset
@@ -300,7 +300,12 @@ def demo_command(
     workers: Annotated[
         int | None, typer.Option(help="Generation worker processes (default: all cores).")
     ] = None,
-    backend: Annotated[str, typer.Option(help="Renderer: 'opengl' or 'raycast'.")] = "opengl",
+    backend: Annotated[
+        str,
+        typer.Option(
+            help="Renderer: auto (EGL, OSMesa, then ray casting), egl, osmesa, opengl or raycast."
+        ),
+    ] = "auto",
 ) -> None:
     """Run the whole pipeline on the bundled data and write OUT/report.md.
 

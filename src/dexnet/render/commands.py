@@ -39,7 +39,12 @@ def render_command(
     grasps: Annotated[
         Path | None, typer.Option(help="Overlay image grasps from an .npz (ImageGraspBatch).")
     ] = None,
-    backend: Annotated[str, typer.Option(help="Render backend: opengl or raycast.")] = "opengl",
+    backend: Annotated[
+        str,
+        typer.Option(
+            help="Renderer: auto (EGL, OSMesa, then ray casting), egl, osmesa, opengl or raycast."
+        ),
+    ] = "auto",
     out: Annotated[Path, typer.Option(help="Output folder.")] = Path("render-out"),
 ) -> None:
     """Render OBJECT in a stable pose at a random planar pose to depth, mask and PNG.

@@ -155,7 +155,11 @@ class ThumbnailConfig(_Model):
 class RenderConfig(_Model):
     """Everything needed to turn an object into observations."""
 
-    backend: str = Field("opengl", description="Render backend (see backend_names()).")
+    backend: str = Field(
+        "auto",
+        description="Render backend (see backend_names()); auto takes EGL, then OSMesa, then "
+        "the ray caster.",
+    )
     table: bool = Field(True, description="Render the table plane z = 0.")
     table_half_extent: float = Field(
         1.0, gt=0, description="Half side of the square table, meters (covers every view)."

@@ -38,7 +38,7 @@ def _as_scene(scene: SceneLike, table: bool | None) -> Scene:
 
 
 def render(
-    scene: SceneLike, camera: Camera, *, table: bool | None = None, backend: str = "opengl"
+    scene: SceneLike, camera: Camera, *, table: bool | None = None, backend: str = "auto"
 ) -> tuple[NDArray[np.float32], NDArray[np.uint16]]:
     """Depth image and segmentation labels of a scene.
 
@@ -52,7 +52,9 @@ def render(
     table : bool, optional
         For a mesh list: add the table plane z = 0 (default True). For a Scene leave None.
     backend : str
-        ``"opengl"`` (default) or ``"raycast"``; see :mod:`dexnet.render.backends`.
+        ``"auto"`` (default: EGL, then OSMesa, then the ray caster), ``"egl"``,
+        ``"osmesa"``, ``"opengl"`` (EGL or OSMesa) or ``"raycast"``; see
+        :mod:`dexnet.render.backends`.
 
     Returns
     -------
@@ -75,7 +77,7 @@ def render(
 
 
 def depth(
-    scene: SceneLike, camera: Camera, *, table: bool | None = None, backend: str = "opengl"
+    scene: SceneLike, camera: Camera, *, table: bool | None = None, backend: str = "auto"
 ) -> NDArray[np.float32]:
     """Depth image only, (height, width) float32 meters; see :func:`render`."""
     return render(scene, camera, table=table, backend=backend)[0]
