@@ -6,7 +6,9 @@ import math
 
 import pytest
 
+import dexnet.metrics
 from dexnet.bench import average_precision, summarize, wilson_interval
+from dexnet.metrics import MetricInputError
 
 
 def test_wilson_interval_known_values():
@@ -27,11 +29,18 @@ def test_wilson_interval_holds_the_rate_exactly_at_the_ends():
         assert wilson_interval(0, n)[0] == 0.0 and wilson_interval(n, n)[1] == 1.0
 
 
-def test_average_precision_matches_sklearn_example():
+def test_average_precision_is_the_one_metrics_module_in_sklearn_order():
     # sklearn.metrics.average_precision_score([0, 0, 1, 1], [0.1, 0.4, 0.35, 0.8]) == 0.8333
-    assert average_precision([0.1, 0.4, 0.35, 0.8], [0, 0, 1, 1]) == pytest.approx(0.83333, 1e-4)
-    assert average_precision([0.5, 0.5], [1, 0]) == pytest.approx(0.5)
-    assert math.isnan(average_precision([0.3], [0]))
+    assert average_precision is dexnet.metrics.average_precision
+    assert average_precision([0, 0, 1, 1], [0.1, 0.4, 0.35, 0.8]) == pytest.approx(0.83333, 1e-4)
+    assert average_precision([1, 0], [0.5, 0.5]) == pytest.approx(0.5)
+    assert math.isnan(average_precision([0], [0.3]))
+
+
+def test_the_old_argument_order_raises():
+    # before the metrics were merged, dexnet.bench took (scores, labels)
+    with pytest.raises(MetricInputError, match="swapped"):
+        average_precision([0.1, 0.4, 0.35, 0.8], [0, 0, 1, 1])
 
 
 def _record(policy, q, analytic, physics, declined=False):

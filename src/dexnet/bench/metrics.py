@@ -1,4 +1,8 @@
-"""Benchmark statistics: Wilson intervals, average precision, per-policy summaries."""
+"""Benchmark statistics: Wilson intervals and per-policy summaries.
+
+Average precision comes from :mod:`dexnet.metrics` (order ``(labels, scores)``, as
+scikit-learn); it is re-exported here as ``dexnet.bench.average_precision``.
+"""
 
 from __future__ import annotations
 
@@ -6,6 +10,8 @@ import math
 from collections.abc import Sequence
 
 import numpy as np
+
+from dexnet.metrics import average_precision
 
 __all__ = ["SUMMARY_COLUMNS", "average_precision", "summarize", "wilson_interval"]
 
@@ -42,24 +48,6 @@ def wilson_interval(successes: int, n: int, z: float = 1.959963984540054) -> tup
     return low, high
 
 
-def average_precision(scores: Sequence[float], labels: Sequence[bool]) -> float:
-    """Area under the precision-recall curve, step-wise (as sklearn's average_precision_score).
-
-    Ties in ``scores`` are grouped. NaN without positives or without scores.
-    """
-    s = np.asarray(scores, dtype=np.float64)
-    y = np.asarray(labels, dtype=bool)
-    if len(s) == 0 or not y.any():
-        return math.nan
-    order = np.argsort(-s, kind="mergesort")
-    s, y = s[order], y[order]
-    last = np.r_[np.flatnonzero(np.diff(s)), len(s) - 1]  # end of each tie group
-    tp = np.cumsum(y)[last]
-    precision = tp / (last + 1)
-    recall = tp / y.sum()
-    return float(np.sum(np.diff(np.r_[0.0, recall]) * precision))
-
-
 def _mean(values) -> float:
     values = [v for v in values if v is not None]
     return float(np.mean(values)) if values else math.nan
@@ -86,7 +74,8 @@ def summarize(records: Sequence[dict], policies: Sequence[str]) -> list[dict]:
                 "precision": _mean(confident),
                 "robust_grasp_rate": _mean([bool(r["robust"]) for r in rs]),
                 "ap": average_precision(
-                    [r["q"] for r in scored], [r["physics_success"] for r in scored]
+                    labels=[bool(r["physics_success"]) for r in scored],
+                    scores=[r["q"] for r in scored],
                 )
                 if scored
                 else math.nan,
