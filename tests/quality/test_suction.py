@@ -216,6 +216,44 @@ def test_planarity_centroid_prefers_flat_patches_near_the_centroid(box):
     assert planarity_centroid(sphere, CUP, [_top(z=0.02)])[0] == 0  # curved: not planar
 
 
+def _open_carton():
+    """A 7 × 7 × 20 cm carton without a lid: 40 faces, an 8-edge hole repair cannot fill."""
+    box = trimesh.creation.box([0.07, 0.07, 0.2]).subdivide()
+    walls = box.faces[box.triangles_center[:, 2] < 0.099]
+    mesh = trimesh.Trimesh(box.vertices, walls, process=False)
+    assert not mesh.is_watertight
+    config = ObjectConfig(frame="none", center_of_mass="centroid", allow_open=True)
+    return make_object(mesh, "carton", config)
+
+
+def test_planarity_centroid_counts_every_flat_wall_patch_of_an_open_carton_as_planar():
+    # Rounding put the fitted plane's variance at -1e-32 m² on some wall patches; the sqrt
+    # then warned (an error under our pytest config) and the NaN scored the patch 0.
+    carton = _open_carton()
+    assert not carton.watertight
+    margin = CUP.radius + 0.002  # keep the cup's disc off the wall's edges
+    u, w = np.meshgrid(
+        np.linspace(-0.035 + margin, 0.035 - margin, 5), np.linspace(-0.1 + margin, 0.05, 6)
+    )
+    u, w = u.ravel(), w.ravel()
+    grasps, expected = [], []
+    for axis in (0, 1):
+        for side in (-1.0, 1.0):
+            point = np.zeros((len(u), 3))
+            point[:, axis], point[:, 1 - axis], point[:, 2] = side * 0.035, u, w
+            approach = np.zeros(3)
+            approach[axis] = -side
+            grasps += [SuctionGrasp(point=p, approach=approach) for p in point]
+            expected.append(1 / np.linalg.norm(point - carton.center_of_mass, axis=1))
+    bottom = SuctionGrasp(point=[0.01, -0.005, -0.1], approach=[0, 0, 1])
+    scores = planarity_centroid(carton, CUP, [*grasps, bottom])
+    # the 64 disc samples' mean is within 0.1 mm of the grasp point, hence rtol 2e-3
+    np.testing.assert_allclose(scores[:-1], np.concatenate(expected), rtol=2e-3)
+    assert scores[-1] == pytest.approx(
+        1 / np.linalg.norm(bottom.point - carton.center_of_mass), rel=2e-3
+    )
+
+
 def test_bad_suction_inputs():
     with pytest.raises(ValidationError, match="radius"):
         SuctionGripper(radius=0.0)

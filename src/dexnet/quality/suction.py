@@ -289,7 +289,9 @@ def planarity_centroid(obj, cup, grasps: list[SuctionGrasp], samples: int = 64) 
     patches, 0 otherwise.
 
     The patch is the surface under a disc of the cup radius (rays along the approach); it is
-    planar when its RMS distance to the best-fit plane is below ``PLANARITY_TOL · radius``.
+    planar when its RMS distance to the best-fit plane is below ``PLANARITY_TOL · radius``
+    (a flat patch has RMS 0, also when round-off puts the fitted variance slightly below 0).
+    A patch with any ray that misses the object (an edge, an open mesh's hole) is not planar.
 
     Returns
     -------
@@ -321,7 +323,13 @@ def planarity_centroid(obj, cup, grasps: list[SuctionGrasp], samples: int = 64) 
     hit_all = np.isfinite(d).all(axis=1)
     pts = origins + np.where(np.isfinite(d), d, 0.0)[..., None] * v[:, None]
     centered = pts - pts.mean(axis=1, keepdims=True)
-    rms = np.sqrt(np.linalg.eigvalsh(np.einsum("nki,nkj->nij", centered, centered) / samples)[:, 0])
+    covariance = np.einsum("nki,nkj->nij", centered, centered) / samples  # (N, 3, 3), m²
+    # The smallest eigenvalue of this PSD matrix is the mean squared distance to the best-fit
+    # plane. For a flat patch it is 0 up to round-off on either side (-1e-32 m² on a carton's
+    # wall); clamp it, else sqrt gives NaN and NaN < tol made the flattest patches "not planar".
+    # Points are finite (misses are set to 0 above and rejected by hit_all), so nothing else
+    # can make it negative or NaN.
+    rms = np.sqrt(np.maximum(np.linalg.eigvalsh(covariance)[:, 0], 0.0))
     planar = hit_all & (rms < PLANARITY_TOL * cup.radius)
     centroid = obj.mass_properties.center_of_mass
     distance = np.linalg.norm(pts.mean(axis=1) - centroid, axis=1)
