@@ -22,7 +22,6 @@ from dexnet.commands.grasps import grasps_app
 from dexnet.commands.learn import evaluate_command, train_command
 from dexnet.commands.objects import objects_app
 from dexnet.commands.plan import plan_command, serve_command
-from dexnet.config import load_config
 from dexnet.render.commands import render_command
 
 app = typer.Typer(
@@ -89,6 +88,8 @@ def config_show(config: ConfigOption = None) -> None:
     Example: dexnet config show > dexnet.yaml
     """
     import yaml
+
+    from dexnet.config import load_config
 
     cfg = load_config(config)
     sys.stdout.write(yaml.safe_dump(cfg.model_dump(mode="json"), sort_keys=False))

@@ -9,15 +9,6 @@ from pathlib import Path
 from typing import Annotated
 
 import typer
-import yaml
-from rich.progress import (
-    BarColumn,
-    MofNCompleteColumn,
-    Progress,
-    TextColumn,
-    TimeElapsedColumn,
-    TimeRemainingColumn,
-)
 from rich.table import Table
 
 from dexnet.commands.common import console, friendly_errors
@@ -28,6 +19,8 @@ __all__ = ["evaluate_command", "train_command"]
 
 def _overrides(pairs: list[str] | None) -> dict:
     """``["epochs=5", "noise=true"]`` → ``{"epochs": 5, "noise": True}`` (YAML values)."""
+    import yaml
+
     result = {}
     for pair in pairs or []:
         key, sep, value = pair.partition("=")
@@ -37,7 +30,16 @@ def _overrides(pairs: list[str] | None) -> dict:
     return result
 
 
-def _progress() -> Progress:
+def _progress():
+    from rich.progress import (
+        BarColumn,
+        MofNCompleteColumn,
+        Progress,
+        TextColumn,
+        TimeElapsedColumn,
+        TimeRemainingColumn,
+    )
+
     return Progress(
         TextColumn("[bold]{task.description}"),
         BarColumn(),

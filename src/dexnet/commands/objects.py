@@ -6,7 +6,6 @@ from pathlib import Path
 from typing import Annotated
 
 import typer
-from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
 from rich.table import Table
 
 import dexnet
@@ -18,7 +17,6 @@ from dexnet.commands.common import (
     err_console,
     friendly_errors,
 )
-from dexnet.config import update_config
 
 objects_app = typer.Typer(
     help="Object meshes: list, inspect, stable poses, reports.", no_args_is_help=True
@@ -92,6 +90,8 @@ def objects_stable_poses(
     cfg = config_from(config, scale)
     pose_cfg = cfg.stable_poses
     if min_probability is not None:
+        from dexnet.config import update_config
+
         pose_cfg = update_config(
             cfg, {"stable_poses.min_probability": min_probability}
         ).stable_poses
@@ -134,6 +134,14 @@ def objects_report(
 
     Example: dexnet objects report --source builtin --out reports/objects
     """
+    from rich.progress import (
+        BarColumn,
+        MofNCompleteColumn,
+        Progress,
+        TextColumn,
+        TimeRemainingColumn,
+    )
+
     from dexnet.viz.object_report import write_object_report
 
     cfg = config_from(config)

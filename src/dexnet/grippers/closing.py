@@ -11,12 +11,14 @@ the surface) is a collision, not a contact.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Literal
+from typing import TYPE_CHECKING, Literal
 
 import numpy as np
 
 from dexnet.grasps import reference_approach
-from dexnet.raycast import MeshRayCaster
+
+if TYPE_CHECKING:  # the caster (and trimesh) comes with the object, not with this module
+    from dexnet.raycast import MeshRayCaster
 
 __all__ = ["ClosingResult", "FingerModel", "close_jaws", "disc_offsets"]
 

@@ -8,118 +8,84 @@
 >>> thumbs = dexnet.render.grasp_thumbnails(noisy, grasps)              # (N, 32, 32)
 
 Frames and units follow DESIGN.md section 3 (OpenCV camera frame, meters, pixel centers at
-integer ``(u, v)``). Renderers are imported lazily (:mod:`dexnet.render.backends`).
+integer ``(u, v)``). Renderers are imported lazily (:mod:`dexnet.render.backends`), and so is
+every name below: ``import dexnet.render`` imports none of its modules (nor trimesh) until one
+is used.
 """
 
 from __future__ import annotations
 
-from dexnet.errors import (
-    BackendUnavailableError,
-    CameraError,
-    DepthImageError,
-    RenderError,
-    SceneError,
-)
-from dexnet.render.backends import backend_names, get_backend, register_backend
-from dexnet.render.camera import Camera, load_camera, sample_cameras
-from dexnet.render.config import (
-    CameraSamplingConfig,
-    NoiseConfig,
-    PlanarPoseConfig,
-    RenderConfig,
-    ThumbnailConfig,
-)
-from dexnet.render.image_grasps import (
-    ImageGraspBatch,
-    ImageSuctionGraspBatch,
-    axis_parallel_to_table,
-    in_image,
-    project_grasps,
-    project_suction_grasps,
-    unoccluded,
-)
-from dexnet.render.noise import add_noise, sample_correlated_noise, sample_multiplicative_noise
-from dexnet.render.preprocess import (
-    as_depth_image,
-    as_segmask,
-    inpaint_depth,
-    missing_pixels,
-    prepare_depth,
-)
-from dexnet.render.rendering import depth, render
-from dexnet.render.scene import (
-    LABEL_BIN,
-    LABEL_FIRST_OBJECT,
-    LABEL_NONE,
-    LABEL_TABLE,
-    Scene,
-    SceneObject,
-    bin_walls,
-    object_label,
-    place_on_table,
-    planar_pose,
-    sample_planar_poses,
-    table_mesh,
-)
-from dexnet.render.tf_files import FrameTransform, read_tf, write_tf
-from dexnet.render.thumbnails import (
-    extract_thumbnails,
-    grasp_thumbnails,
-    suction_thumbnails,
-    thumbnail_affines,
-)
+import importlib
 
-__all__ = [
-    "LABEL_BIN",
-    "LABEL_FIRST_OBJECT",
-    "LABEL_NONE",
-    "LABEL_TABLE",
-    "BackendUnavailableError",
-    "Camera",
-    "CameraError",
-    "CameraSamplingConfig",
-    "DepthImageError",
-    "FrameTransform",
-    "ImageGraspBatch",
-    "ImageSuctionGraspBatch",
-    "NoiseConfig",
-    "PlanarPoseConfig",
-    "RenderConfig",
-    "RenderError",
-    "Scene",
-    "SceneError",
-    "SceneObject",
-    "ThumbnailConfig",
-    "add_noise",
-    "as_depth_image",
-    "as_segmask",
-    "axis_parallel_to_table",
-    "backend_names",
-    "bin_walls",
-    "depth",
-    "extract_thumbnails",
-    "get_backend",
-    "grasp_thumbnails",
-    "in_image",
-    "inpaint_depth",
-    "load_camera",
-    "missing_pixels",
-    "object_label",
-    "place_on_table",
-    "planar_pose",
-    "prepare_depth",
-    "project_grasps",
-    "project_suction_grasps",
-    "read_tf",
-    "register_backend",
-    "render",
-    "sample_cameras",
-    "sample_correlated_noise",
-    "sample_multiplicative_noise",
-    "sample_planar_poses",
-    "suction_thumbnails",
-    "table_mesh",
-    "thumbnail_affines",
-    "unoccluded",
-    "write_tf",
-]
+#: Public name -> the module that defines it, imported on first access.
+_EXPORTS = {
+    "BackendUnavailableError": "dexnet.errors",
+    "CameraError": "dexnet.errors",
+    "DepthImageError": "dexnet.errors",
+    "RenderError": "dexnet.errors",
+    "SceneError": "dexnet.errors",
+    "backend_names": "dexnet.render.backends",
+    "get_backend": "dexnet.render.backends",
+    "register_backend": "dexnet.render.backends",
+    "Camera": "dexnet.render.camera",
+    "load_camera": "dexnet.render.camera",
+    "sample_cameras": "dexnet.render.camera",
+    "CameraSamplingConfig": "dexnet.render.config",
+    "NoiseConfig": "dexnet.render.config",
+    "PlanarPoseConfig": "dexnet.render.config",
+    "RenderConfig": "dexnet.render.config",
+    "ThumbnailConfig": "dexnet.render.config",
+    "ImageGraspBatch": "dexnet.render.image_grasps",
+    "ImageSuctionGraspBatch": "dexnet.render.image_grasps",
+    "axis_parallel_to_table": "dexnet.render.image_grasps",
+    "in_image": "dexnet.render.image_grasps",
+    "project_grasps": "dexnet.render.image_grasps",
+    "project_suction_grasps": "dexnet.render.image_grasps",
+    "unoccluded": "dexnet.render.image_grasps",
+    "add_noise": "dexnet.render.noise",
+    "sample_correlated_noise": "dexnet.render.noise",
+    "sample_multiplicative_noise": "dexnet.render.noise",
+    "as_depth_image": "dexnet.render.preprocess",
+    "as_segmask": "dexnet.render.preprocess",
+    "inpaint_depth": "dexnet.render.preprocess",
+    "missing_pixels": "dexnet.render.preprocess",
+    "prepare_depth": "dexnet.render.preprocess",
+    "depth": "dexnet.render.rendering",
+    "render": "dexnet.render.rendering",
+    "LABEL_BIN": "dexnet.render.scene",
+    "LABEL_FIRST_OBJECT": "dexnet.render.scene",
+    "LABEL_NONE": "dexnet.render.scene",
+    "LABEL_TABLE": "dexnet.render.scene",
+    "Scene": "dexnet.render.scene",
+    "SceneObject": "dexnet.render.scene",
+    "bin_walls": "dexnet.render.scene",
+    "object_label": "dexnet.render.scene",
+    "place_on_table": "dexnet.render.scene",
+    "planar_pose": "dexnet.render.scene",
+    "sample_planar_poses": "dexnet.render.scene",
+    "table_mesh": "dexnet.render.scene",
+    "FrameTransform": "dexnet.render.tf_files",
+    "read_tf": "dexnet.render.tf_files",
+    "write_tf": "dexnet.render.tf_files",
+    "extract_thumbnails": "dexnet.render.thumbnails",
+    "grasp_thumbnails": "dexnet.render.thumbnails",
+    "suction_thumbnails": "dexnet.render.thumbnails",
+    "thumbnail_affines": "dexnet.render.thumbnails",
+}
+
+
+def __getattr__(name: str):
+    """Import the module defining ``name`` when it is first used."""
+    module = _EXPORTS.get(name)
+    if module is None:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    value = getattr(importlib.import_module(module), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(_EXPORTS))
+
+
+__all__ = sorted(_EXPORTS)

@@ -11,7 +11,6 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Annotated
 
-import numpy as np
 import typer
 
 from dexnet.errors import DexnetError
@@ -65,6 +64,8 @@ render_app.command("render")(render_command)
 
 
 def _render(key, stable_pose, seed, camera_intr, camera_pose, noise, grasps, backend, out):
+    import numpy as np
+
     import dexnet.objects
     from dexnet import render as R
     from dexnet.render.figures import save_depth_figure
