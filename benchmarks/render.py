@@ -1,17 +1,24 @@
 """Rendering and thumbnail throughput, printed side by side with slower alternatives.
 
 Depth: a 10,000-triangle torus on the table at 640×480, a new random camera (Dex-Net 2.0
-distribution) per image; the opengl backend against the raycast reference and, if it is
-installed, pyrender (depth + segmentation pass). Thumbnails: 96→32 crops around random
-grasps on one image, stacked cv2.remap against the numpy gather and a per-grasp
-cv2.warpAffine loop. Targets (issue 5, 2 cores): ≥ 100 images/s, ≥ 20,000 thumbnails/s.
+distribution) per image. The OpenGL platforms (EGL, OSMesa) bind PyOpenGL once per process,
+so each is timed in its own subprocess, alternating over ``--rounds`` rounds (the best round
+counts: the machine is shared); then the raycast reference and, if installed, pyrender
+(depth + segmentation pass). OSMesa is timed where ``libOSMesa`` can be loaded (installed, or
+on ``LD_LIBRARY_PATH``). Thumbnails: 96→32 crops around random grasps on one image, stacked
+cv2.remap against the numpy gather and a per-grasp cv2.warpAffine loop. Targets (issues 5
+and 15, 2 cores): EGL at least as fast as OSMesa, ≥ 250 depth + label images/s,
+≥ 20,000 thumbnails/s.
 
-    python benchmarks/render.py [--images 200] [--grasps 20000] [--repeat 3]
+    python benchmarks/render.py [--images 200] [--grasps 20000] [--repeat 3] [--rounds 3]
 """
 
 from __future__ import annotations
 
 import argparse
+import json
+import subprocess
+import sys
 import time
 
 import numpy as np
@@ -89,24 +96,58 @@ def thumbnail_loop(depth, centers, angles, crop=96, size=32):
     return out
 
 
+def worker(backend: str, images: int, repeat: int) -> None:
+    """Print ``{"rate": images/s}`` (or ``{"error": ...}``) for one backend, as one JSON line."""
+    scene = torus_scene()
+    cameras = sample_cameras(np.random.default_rng(0), images)
+    try:
+        get_backend(backend)
+    except BackendUnavailableError as error:
+        print(json.dumps({"error": str(error)}))
+        return
+    render(scene, cameras[0], backend=backend)  # context creation and upload outside timing
+    rate = best_rate(
+        lambda: [render(scene, c, backend=backend) for c in cameras], len(cameras), repeat
+    )
+    print(json.dumps({"rate": rate}))
+
+
+def opengl_rates(images: int, repeat: int, rounds: int) -> dict[str, float]:
+    """Best images/s of each OpenGL platform, timed in alternating subprocesses."""
+    rates: dict[str, float] = {}
+    unavailable: dict[str, str] = {}
+    for _ in range(rounds):
+        for backend in ("egl", "osmesa"):
+            if backend in unavailable:
+                continue
+            command = [sys.executable, __file__, "--worker", backend, "--images", str(images),
+                       "--repeat", str(repeat)]  # fmt: skip
+            line = subprocess.run(command, capture_output=True, text=True, check=True).stdout
+            result = json.loads(line.strip().splitlines()[-1])
+            if "error" in result:
+                unavailable[backend] = result["error"]
+            else:
+                rates[backend] = max(rates.get(backend, 0.0), result["rate"])
+    for backend, reason in unavailable.items():
+        print(f"{backend} unavailable: {reason}")
+    return {f"opengl on {name} (depth + labels)": rate for name, rate in rates.items()}
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--images", type=int, default=200)
     parser.add_argument("--grasps", type=int, default=20_000)
     parser.add_argument("--repeat", type=int, default=3)
+    parser.add_argument("--rounds", type=int, default=3, help="alternations of EGL and OSMesa")
+    parser.add_argument("--worker", help=argparse.SUPPRESS)
     args = parser.parse_args()
+    if args.worker:
+        worker(args.worker, args.images, args.repeat)
+        return
     rng = np.random.default_rng(0)
     scene = torus_scene()
     cameras = sample_cameras(rng, args.images)
-    rates = {}
-    try:
-        get_backend("opengl")
-        render(scene, cameras[0])  # context creation and upload outside the timing
-        rates["opengl (depth + labels)"] = best_rate(
-            lambda: [render(scene, c) for c in cameras], len(cameras), args.repeat
-        )
-    except BackendUnavailableError as error:
-        print(f"opengl unavailable: {error}")
+    rates = opengl_rates(args.images, args.repeat, args.rounds)
     few = cameras[: max(2, args.images // 20)]
     rates["raycast, embree (depth + labels)"] = best_rate(
         lambda: [render(scene, c, backend="raycast") for c in few], len(few), 1
@@ -115,12 +156,18 @@ def main() -> None:
     if pr is not None:
         rates["pyrender OSMesa (depth + SEG pass)"] = pr
     print(f"depth images/s, 640x480, 10k-triangle object on a table ({args.images} cameras):")
-    base = rates.get("opengl (depth + labels)")
+    base_name = next(iter(rates))
+    base = rates[base_name]
     for name, rate in rates.items():
-        ratio = f"  (opengl is {base / rate:5.1f}x)" if base and rate != base else ""
+        ratio = f"  ({base_name.split()[2]} is {base / rate:5.2f}x)" if rate != base else ""
         print(f"  {name:38s} {rate:9.1f}{ratio}")
+    egl, osmesa = (rates.get(f"opengl on {n} (depth + labels)") for n in ("egl", "osmesa"))
+    if egl and osmesa:
+        print(f"EGL / OSMesa: {egl / osmesa:.2f} (target >= 1)")
+    if egl:
+        print(f"EGL: {egl:.0f} images/s (target >= 250)")
 
-    depth, _ = render(scene, cameras[0])
+    depth, _ = render(scene, cameras[0], backend="raycast")
     centers = rng.uniform([48, 48], [592, 432], (args.grasps, 2))
     angles = rng.uniform(-np.pi, np.pi, args.grasps)
     extract_thumbnails(depth, centers[:100], angles[:100])

@@ -49,7 +49,7 @@ def test_invalid_meshes_and_poses():
 
 
 def test_unknown_backend_lists_known_ones():
-    with pytest.raises(UnknownNameError, match="opengl, raycast"):
+    with pytest.raises(UnknownNameError, match="auto, egl, opengl, osmesa, raycast"):
         render(Scene(), make_camera(), backend="povray")
 
 

@@ -1,10 +1,15 @@
 """Render backends: a registry of lazily imported renderers of depth and labels.
 
-``opengl`` (default) rasterizes with OpenGL 3.3 on OSMesa (CPU, llvmpipe) and writes the
-camera-frame depth of every fragment to a float32 target: fast and exact to float32
-round-off at pixel centers. ``raycast`` casts one ray per pixel center with Embree
-(trimesh + embreex) and evaluates the hit triangle's plane in float64: slow, exact, used as
-the reference in tests. Both return the same images up to triangle-edge ties.
+``egl`` and ``osmesa`` rasterize with OpenGL 3.3 (Mesa's CPU llvmpipe) on an offscreen
+context of that platform and write the camera-frame depth of every fragment to a float32
+target: fast and exact to float32 round-off at pixel centers; ``opengl`` is whichever of the
+two works. ``raycast`` casts one ray per pixel center with Embree (trimesh + embreex) and
+evaluates the hit triangle's plane in float64: slow, exact, the reference in tests. They
+return the same images up to triangle-edge ties.
+
+``auto`` (the default everywhere) is the first of ``egl``, ``osmesa``, ``raycast`` that can
+be created in this process; the choice is logged once (``dexnet.render`` logger, INFO) with
+the reason each skipped one was skipped.
 
 Every backend implements :class:`Backend`. Look one up with :func:`get_backend`; add one
 with :func:`register_backend`.
@@ -13,6 +18,7 @@ with :func:`register_backend`.
 from __future__ import annotations
 
 import importlib
+import logging
 from abc import ABC, abstractmethod
 from collections.abc import Sequence
 
@@ -20,18 +26,36 @@ import numpy as np
 import trimesh
 from numpy.typing import NDArray
 
-from dexnet.errors import UnknownNameError
+from dexnet.errors import BackendUnavailableError, UnknownNameError
 
-__all__ = ["Backend", "RenderItem", "backend_names", "get_backend", "register_backend"]
+__all__ = [
+    "AUTO_ORDER",
+    "Backend",
+    "RenderItem",
+    "backend_names",
+    "get_backend",
+    "register_backend",
+    "resolve_backend",
+]
+
+log = logging.getLogger("dexnet.render")
 
 #: ``(mesh, T_world_mesh, label)``: one thing to draw.
 RenderItem = tuple[trimesh.Trimesh, NDArray[np.float64], int]
 
 _REGISTRY: dict[str, str] = {
+    "egl": "dexnet.render.backends.opengl:EGLBackend",
+    "osmesa": "dexnet.render.backends.opengl:OSMesaBackend",
     "opengl": "dexnet.render.backends.opengl:OpenGLBackend",
     "raycast": "dexnet.render.backends.raycast:RaycastBackend",
 }
 _INSTANCES: dict[str, Backend] = {}
+_UNAVAILABLE: dict[str, BackendUnavailableError] = {}
+
+#: What ``auto`` tries, in order: EGL needs no extra system package on a Linux image with
+#: Mesa, OSMesa needs ``libosmesa6``, the ray caster is exact but ~100x slower.
+AUTO_ORDER = ("egl", "osmesa", "raycast")
+_auto: str | None = None
 
 
 class Backend(ABC):
@@ -62,17 +86,60 @@ class Backend(ABC):
 
 def register_backend(name: str, target: str) -> None:
     """Register ``"package.module:ClassName"`` (a :class:`Backend`) under ``name``."""
+    if name == "auto":
+        raise ValueError("'auto' is reserved: it picks one of the registered backends")
     _REGISTRY[name] = target
     _INSTANCES.pop(name, None)
+    _UNAVAILABLE.pop(name, None)
 
 
 def backend_names() -> list[str]:
-    """Names of the registered backends."""
-    return sorted(_REGISTRY)
+    """Names that :func:`get_backend` accepts: ``auto`` and the registered backends."""
+    return ["auto", *sorted(_REGISTRY)]
 
 
-def get_backend(name: str = "opengl") -> Backend:
+def resolve_backend(name: str = "auto") -> str:
+    """The registered backend that ``name`` stands for (``auto`` → the first that works).
+
+    Raises
+    ------
+    UnknownNameError
+        If no backend has that name.
+    BackendUnavailableError
+        If ``name`` is ``auto`` and no backend can be created (every reason is given).
+    """
+    global _auto
+    if name != "auto":
+        if name not in _REGISTRY:
+            raise UnknownNameError(
+                f"unknown render backend {name!r}; known backends: {', '.join(backend_names())}"
+            )
+        return name
+    if _auto is None:
+        skipped = []
+        for candidate in AUTO_ORDER:
+            try:
+                backend = get_backend(candidate)
+            except BackendUnavailableError as error:
+                skipped.append(f"{candidate} skipped: {error}")
+                continue
+            _auto = candidate
+            description = getattr(backend, "description", candidate)
+            log.info("render backend: %s (%s)%s", candidate, description,
+                     "".join(f"; {reason}" for reason in skipped))  # fmt: skip
+            break
+        else:
+            raise BackendUnavailableError(
+                "no render backend works in this process: " + "; ".join(skipped)
+            )
+    return _auto
+
+
+def get_backend(name: str = "auto") -> Backend:
     """The process-wide instance of backend ``name``, created (and imported) on first use.
+
+    A backend that could not be created raises the same error again on later calls, without
+    retrying.
 
     Raises
     ------
@@ -81,12 +148,15 @@ def get_backend(name: str = "opengl") -> Backend:
     BackendUnavailableError
         If the backend's libraries are missing (the message says what to install).
     """
-    if name not in _REGISTRY:
-        raise UnknownNameError(
-            f"unknown render backend {name!r}; known backends: {', '.join(backend_names())}"
-        )
+    name = resolve_backend(name)
+    if name in _UNAVAILABLE:
+        raise _UNAVAILABLE[name]
     if name not in _INSTANCES:
         module_name, class_name = _REGISTRY[name].split(":")
-        backend = getattr(importlib.import_module(module_name), class_name)()
+        try:
+            backend = getattr(importlib.import_module(module_name), class_name)()
+        except BackendUnavailableError as error:
+            _UNAVAILABLE[name] = error
+            raise
         _INSTANCES[name] = backend
     return _INSTANCES[name]

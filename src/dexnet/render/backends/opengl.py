@@ -1,4 +1,4 @@
-"""OpenGL 3.3 rasterizer on OSMesa (Mesa's CPU llvmpipe): depth and labels in one pass.
+"""OpenGL 3.3 rasterizer on Mesa's CPU llvmpipe: depth and labels in one pass.
 
 Each fragment writes ``(z_camera, label)`` into a single-sample float32 RG target; the
 camera-frame z is a perspective-correct varying, so a pixel's depth is the exact depth of the
@@ -7,14 +7,16 @@ surface at the pixel center up to float32 round-off (no depth-buffer linearizati
 OpenCV camera frame straight to clip space, with pixel ``(u, v)`` centered at window
 coordinate ``(u + 0.5, v + 0.5)``, so image row 0 is read first and nothing is flipped.
 
-Requirements: ``apt-get install libosmesa6`` and ``pip install PyOpenGL>=3.1.7``.
-``PYOPENGL_PLATFORM`` is set to ``osmesa`` before OpenGL is imported unless already set.
-Contexts are per process: a forked worker creates its own on first use.
+The context is offscreen: ``egl`` (surfaceless EGL, no extra package on a Linux image with
+Mesa) or ``osmesa`` (``libOSMesa``); ``opengl`` takes the first of the two that works. The
+renderer draws into its own framebuffers, so the images are the same on either; see
+:mod:`dexnet.render.backends.gl_context`. Contexts are per process and per thread (each
+thread that renders gets its own); a spawned worker creates its own, a forked child of a
+process that has one cannot render (Mesa's threads are not forked) and says so.
 """
 
 from __future__ import annotations
 
-import ctypes
 import os
 import threading
 import weakref
@@ -28,11 +30,12 @@ from numpy.typing import NDArray
 from dexnet.errors import BackendUnavailableError, RenderError
 from dexnet.render.backends import Backend, RenderItem
 from dexnet.render.backends.frustum import visible_depth_range
+from dexnet.render.backends.gl_context import EGLContext, OSMesaContext
 from dexnet.render.tolerances import GPU_MESH_CACHE_SIZE
 
-__all__ = ["OpenGLBackend", "projection_matrix"]
+__all__ = ["EGLBackend", "OSMesaBackend", "OpenGLBackend", "projection_matrix"]
 
-_INSTALL_HINT = "install it with `apt-get install libosmesa6` and `pip install PyOpenGL>=3.1.7`"
+_CONTEXTS = {"egl": EGLContext, "osmesa": OSMesaContext}
 
 _VERTEX_SHADER = """#version 330 core
 layout(location = 0) in vec3 position;
@@ -51,23 +54,6 @@ uniform float label;
 layout(location = 0) out vec2 depth_label;
 void main() { depth_label = vec2(camera_z, label); }
 """
-
-
-def _import_gl():
-    """Import PyOpenGL on the OSMesa platform, or raise BackendUnavailableError."""
-    platform = os.environ.setdefault("PYOPENGL_PLATFORM", "osmesa")
-    if platform != "osmesa":
-        raise BackendUnavailableError(
-            f"the opengl backend needs PYOPENGL_PLATFORM=osmesa, but it is {platform!r}; "
-            "unset it or use backend='raycast'"
-        )
-    try:
-        from OpenGL import GL, osmesa
-    except Exception as error:  # ImportError, or PyOpenGL failing to load libOSMesa
-        raise BackendUnavailableError(
-            f"the opengl backend could not load PyOpenGL with OSMesa ({error}); {_INSTALL_HINT}"
-        ) from error
-    return GL, osmesa
 
 
 def projection_matrix(intrinsics, near: float, far: float) -> NDArray[np.float32]:
@@ -98,29 +84,27 @@ class _GpuMesh:
     count: int
 
 
-class _Context:
-    """One OSMesa context with a shader program, framebuffers and uploaded meshes."""
+class _Renderer:
+    """A context with a shader program, framebuffers and uploaded meshes."""
 
-    def __init__(self) -> None:
-        self.gl, osmesa = _import_gl()
-        gl = self.gl
-        attributes = [
-            osmesa.OSMESA_FORMAT, osmesa.OSMESA_RGBA, osmesa.OSMESA_DEPTH_BITS, 24,
-            osmesa.OSMESA_PROFILE, osmesa.OSMESA_CORE_PROFILE,
-            osmesa.OSMESA_CONTEXT_MAJOR_VERSION, 3, osmesa.OSMESA_CONTEXT_MINOR_VERSION, 3, 0,
-        ]  # fmt: skip
-        try:
-            self.context = osmesa.OSMesaCreateContextAttribs(
-                (ctypes.c_int * len(attributes))(*attributes), None
-            )
-        except Exception as error:
-            raise BackendUnavailableError(f"OSMesa context creation failed ({error}); "
-                                          f"{_INSTALL_HINT}") from error  # fmt: skip
-        if not self.context:
-            raise RenderError("OSMesa could not create an OpenGL 3.3 core context")
-        self._osmesa = osmesa
-        self._dummy = np.zeros((1, 1, 4), dtype=np.uint8)  # default framebuffer (unused)
-        self.make_current()
+    def __init__(self, platforms: Sequence[str]) -> None:
+        reasons = []
+        for platform in platforms:
+            try:
+                self.context = _CONTEXTS[platform]()
+                break
+            except BackendUnavailableError as error:
+                reasons.append(f"{platform}: {error}" if len(platforms) > 1 else str(error))
+        else:
+            raise BackendUnavailableError("; ".join(reasons))
+        from OpenGL import GL  # after the context: PYOPENGL_PLATFORM is set by then
+
+        self.gl = gl = GL
+        self.platform = self.context.platform
+        self.description = (
+            f"OpenGL on {self.context.description}, "
+            f"{gl.glGetString(gl.GL_RENDERER).decode(errors='replace')}"
+        )
         self.program = self._link_program()
         self.uniforms = {
             name: gl.glGetUniformLocation(self.program, name)
@@ -128,14 +112,6 @@ class _Context:
         }
         self.framebuffers: dict[tuple[int, int], tuple[int, int, int, NDArray]] = {}
         self.meshes: OrderedDict[int, _GpuMesh] = OrderedDict()
-
-    def make_current(self) -> None:
-        ok = self._osmesa.OSMesaMakeCurrent(
-            self.context, self._dummy, self.gl.GL_UNSIGNED_BYTE, 1, 1
-        )
-        if not ok:
-            raise RenderError("OSMesaMakeCurrent failed")
-        self.thread = threading.get_ident()
 
     def _link_program(self) -> int:
         gl = self.gl
@@ -214,21 +190,37 @@ class _Context:
 
 
 class OpenGLBackend(Backend):
-    """Rasterize with OpenGL on OSMesa; see the module docstring."""
+    """Rasterize with OpenGL on EGL or OSMesa, the first that works; see the module docstring.
+
+    Raises
+    ------
+    BackendUnavailableError
+        At construction, when no platform gives a context (the message gives each reason).
+    """
 
     name = "opengl"
+    platforms: tuple[str, ...] = ("egl", "osmesa")
 
     def __init__(self) -> None:
-        _import_gl()  # fail at lookup time, with the install hint, if PyOpenGL is missing
-        self._context: _Context | None = None
+        renderer = _Renderer(self.platforms)
+        self._platform = renderer.platform
+        self._local = threading.local()  # one context per thread: no hand-over per render
+        self._local.renderer = renderer
         self._pid = os.getpid()
+        self.description = renderer.description
 
-    def _current(self) -> _Context:
-        if self._context is None or self._pid != os.getpid():
-            self._context, self._pid = _Context(), os.getpid()  # forked: a new context
-        elif self._context.thread != threading.get_ident():
-            self._context.make_current()
-        return self._context
+    def _current(self) -> _Renderer:
+        if self._pid != os.getpid():
+            raise RenderError(
+                f"this process was forked from one that made an OpenGL context on "
+                f"{self._platform}, and Mesa's llvmpipe threads do not survive a fork (the "
+                "child would hang); start workers with the 'spawn' method (dexnet's executors "
+                "do)"
+            )
+        renderer = getattr(self._local, "renderer", None)
+        if renderer is None:  # a new thread: its own context, current on it from now on
+            renderer = self._local.renderer = _Renderer((self._platform,))
+        return renderer
 
     def render(
         self, items: Sequence[RenderItem], camera
@@ -238,7 +230,10 @@ class OpenGLBackend(Backend):
         depth_range = visible_depth_range(items, camera)
         if depth_range is None:
             return np.zeros((height, width), np.float32), np.zeros((height, width), np.uint16)
-        context = self._current()
+        return self._draw(self._current(), items, camera, depth_range)
+
+    def _draw(self, context: _Renderer, items, camera, depth_range):
+        height, width = camera.shape
         gl = context.gl
         fbo, readback = context.framebuffer(width, height)
         gl.glBindFramebuffer(gl.GL_FRAMEBUFFER, fbo)
@@ -261,3 +256,17 @@ class OpenGLBackend(Backend):
         gl.glBindVertexArray(0)
         gl.glReadPixels(0, 0, width, height, gl.GL_RG, gl.GL_FLOAT, readback)
         return readback[..., 0].copy(), readback[..., 1].astype(np.uint16)
+
+
+class EGLBackend(OpenGLBackend):
+    """OpenGL on a surfaceless EGL display only."""
+
+    name = "egl"
+    platforms = ("egl",)
+
+
+class OSMesaBackend(OpenGLBackend):
+    """OpenGL on OSMesa only."""
+
+    name = "osmesa"
+    platforms = ("osmesa",)
