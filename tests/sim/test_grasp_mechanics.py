@@ -14,7 +14,7 @@ import trimesh
 from sim_helpers import top_down
 
 from dexnet.objects import make_object
-from dexnet.sim import PhysicsWorld
+from dexnet.sim import PhysicsWorld, execute_parallel_jaw
 
 HEIGHT, LENGTH, MID_HALF_WIDTH = 0.03, 0.06, 0.015
 
@@ -43,7 +43,7 @@ def test_wedge_is_held_inside_the_friction_cone_and_dropped_outside(tilt_deg, he
     world = PhysicsWorld()
     key = world.place_object(world.add_object(obj), T_world_obj)
     assert world.settle().settled
-    outcome = world.execute_parallel_jaw(top_down(0.0, 0.0, 0.5 * HEIGHT), width=0.05)
+    outcome = execute_parallel_jaw(world, top_down(0.0, 0.0, 0.5 * HEIGHT), width=0.05)
     assert outcome.success is held, (why, outcome)
     if not held:
         assert outcome.reason == "dropped"
@@ -56,7 +56,7 @@ def test_1kg_bar_grasped_at_its_center_is_held(bar, T_bar):
     world = PhysicsWorld()
     world.place_object(world.add_object(bar, mass=1.0), T_bar)
     world.settle()
-    outcome = world.execute_parallel_jaw(top_down(0.0, 0.0, 0.015))
+    outcome = execute_parallel_jaw(world, top_down(0.0, 0.0, 0.015))
     assert outcome.success, outcome
     assert outcome.slip < 0.005
 

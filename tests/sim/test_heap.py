@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import dexnet
-from dexnet.sim import PhysicsWorld, SimConfig, drop_heap, escaped
+from dexnet.sim import PhysicsWorld, SimConfig, drop_heap, escaped, redrop_escaped
 
 KEYS = [f"pybullet/random_urdfs/{i:03d}" for i in range(5)]
 
@@ -66,7 +66,7 @@ def test_escaped_objects_are_redropped_into_the_workspace(five):
     world.place_object(key, T)
     world.settle()
     assert escaped(world) == [key]
-    assert world.redrop_escaped(np.random.default_rng(0)) == [key]
+    assert redrop_escaped(world, np.random.default_rng(0)) == [key]
     _assert_inside_bin(world, world.poses())
 
 

@@ -7,7 +7,13 @@ import pytest
 from sim_helpers import top_down
 
 from dexnet.grasps import InvalidGraspError, ParallelJawGrasp
-from dexnet.sim import PhysicsWorld, SimConfig
+from dexnet.sim import (
+    PhysicsWorld,
+    SimConfig,
+    SimulationError,
+    execute_grasp,
+    execute_parallel_jaw,
+)
 
 
 def _bar_world(bar, T_bar, config=None, **object_kwargs):
@@ -20,7 +26,7 @@ def _bar_world(bar, T_bar, config=None, **object_kwargs):
 
 def test_bar_grasped_across_its_3cm_side_at_the_center_is_held(bar, T_bar):
     world, key = _bar_world(bar, T_bar)
-    outcome = world.execute_parallel_jaw(top_down(0.0, 0.0, 0.015))
+    outcome = execute_parallel_jaw(world, top_down(0.0, 0.0, 0.015))
     assert outcome.success, outcome
     assert outcome.reason == "held"
     assert outcome.object_key_contacted == key
@@ -41,7 +47,7 @@ def test_bar_grasped_near_an_end_slips_when_friction_cannot_carry_it(
     bar, T_bar, object_kwargs, why
 ):
     world, key = _bar_world(bar, T_bar, **object_kwargs)
-    outcome = world.execute_parallel_jaw(top_down(0.0, 0.04, 0.015))
+    outcome = execute_parallel_jaw(world, top_down(0.0, 0.04, 0.015))
     assert not outcome.success, why
     assert outcome.reason == "dropped"
     assert outcome.lifted_height < 0.01
@@ -53,14 +59,14 @@ def test_1kg_bar_grasped_near_an_end_pivots_but_is_held(bar, T_bar):
     # 1 kg at 4 cm: friction carries the weight, torsion cannot carry the 0.39 N·m torque,
     # so the bar swings about the closing axis and hangs, still between the fingers.
     world, _ = _bar_world(bar, T_bar, mass=1.0)
-    outcome = world.execute_parallel_jaw(top_down(0.0, 0.04, 0.015))
+    outcome = execute_parallel_jaw(world, top_down(0.0, 0.04, 0.015))
     assert outcome.success
     assert outcome.slip > 0.02
 
 
 def test_approach_into_the_table_fails_as_a_collision(bar, T_bar):
     world, key = _bar_world(bar, T_bar)
-    outcome = world.execute_parallel_jaw(top_down(0.0, 0.0, 0.004))  # fingertips 6 mm deep
+    outcome = execute_parallel_jaw(world, top_down(0.0, 0.0, 0.004))  # fingertips 6 mm deep
     assert not outcome.success
     assert outcome.reason == "collision"
     assert "table" in outcome.detail
@@ -72,13 +78,13 @@ def test_approach_onto_the_object_fails_as_a_collision(bar, T_bar):
     world, key = _bar_world(bar, T_bar)
     T = top_down(0.0, 0.0, 0.015)
     T[:3, :3] = [[0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, -1.0]]  # across the 10 cm side
-    outcome = world.execute_parallel_jaw(T)
+    outcome = execute_parallel_jaw(world, T)
     assert (outcome.reason, outcome.detail) == ("collision", f"the approach hit the {key}")
 
 
 def test_jaws_closing_beside_the_object_miss(bar, T_bar):
     world, _ = _bar_world(bar, T_bar)
-    outcome = world.execute_parallel_jaw(top_down(0.2, 0.0, 0.015))
+    outcome = execute_parallel_jaw(world, top_down(0.2, 0.0, 0.015))
     assert (outcome.reason, outcome.detail) == ("missed", "the jaws closed on nothing")
     assert outcome.object_key_contacted is None
 
@@ -86,7 +92,7 @@ def test_jaws_closing_beside_the_object_miss(bar, T_bar):
 def test_opening_wider_than_the_gripper_is_refused(bar, T_bar):
     world, _ = _bar_world(bar, T_bar)
     with pytest.raises(InvalidGraspError, match="outside the yumi range"):
-        world.execute_parallel_jaw(top_down(0.0, 0.0, 0.015), width=0.06)
+        execute_parallel_jaw(world, top_down(0.0, 0.0, 0.015), width=0.06)
 
 
 def test_object_frame_grasp_through_execute(bar, T_bar):
@@ -94,17 +100,19 @@ def test_object_frame_grasp_through_execute(bar, T_bar):
     # object frame: long side x, so close along object y at the center, approach from above
     down_in_obj = np.linalg.inv(world.pose(key))[:3, :3] @ [0.0, 0.0, -1.0]
     grasp = ParallelJawGrasp(np.zeros(3), [0.0, 1.0, 0.0], 0.05).with_approach(down_in_obj)
-    assert world.execute(grasp, key).success
+    assert execute_grasp(world, grasp, key).success
+    with pytest.raises(SimulationError, match="cannot execute a ndarray"):
+        execute_grasp(world, np.eye(4), key)
 
 
 def test_trials_are_deterministic_from_a_snapshot(bar, T_bar):
     config = SimConfig(trial={"remove_held": False})
     world, key = _bar_world(bar, T_bar, config)
     state = world.snapshot()
-    first = world.execute_parallel_jaw(top_down(0.0, 0.03, 0.015))
+    first = execute_parallel_jaw(world, top_down(0.0, 0.03, 0.015))
     pose = world.pose(key)
     world.restore(state)
-    second = world.execute_parallel_jaw(top_down(0.0, 0.03, 0.015))
+    second = execute_parallel_jaw(world, top_down(0.0, 0.03, 0.015))
     assert (first.success, first.reason, first.lifted_height, first.slip, first.steps) == (
         second.success,
         second.reason,
@@ -129,6 +137,6 @@ def test_jaws_closing_on_two_objects_side_by_side_fail_as_multiple_objects():
         T[:3, 3] = [x, 0.0, 0.015]
         world.place_object(world.add_object(slab, name), T)
     world.settle()
-    outcome = world.execute_parallel_jaw(top_down(0.0, 0.0, 0.015))
+    outcome = execute_parallel_jaw(world, top_down(0.0, 0.0, 0.015))
     assert outcome.reason == "multiple_objects", outcome
     assert set(outcome.contacted_keys) == {"a", "b"}

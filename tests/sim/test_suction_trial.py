@@ -7,7 +7,7 @@ import pytest
 
 import dexnet
 from dexnet.grippers import SuctionGripper
-from dexnet.sim import PhysicsWorld
+from dexnet.sim import PhysicsWorld, execute_suction
 from dexnet.sim.hands import teleport
 from dexnet.sim.suction_trial import _attach, _contact_wrench, cup_frame
 
@@ -32,7 +32,7 @@ def _cube_world(cube, suction=None, mass=None):
 
 def test_suction_at_the_center_of_the_top_holds(cube):
     world, top = _cube_world(cube)
-    outcome = world.execute_suction(top, DOWN)
+    outcome = execute_suction(world, top, DOWN)
     assert outcome.success, outcome
     assert outcome.object_key_contacted == cube.key
     assert outcome.lifted_height > 0.14
@@ -43,7 +43,7 @@ def test_suction_at_the_center_of_the_top_holds(cube):
 @pytest.mark.parametrize("offset", [0.02, 0.0265])
 def test_suction_at_the_edge_forms_no_seal(cube, offset):
     world, top = _cube_world(cube)
-    outcome = world.execute_suction(top + [offset, 0.0, 0.0], DOWN)
+    outcome = execute_suction(world, top + [offset, 0.0, 0.0], DOWN)
     assert not outcome.success
     assert outcome.reason == "no_seal"
     assert outcome.object_key_contacted == cube.key
@@ -52,13 +52,13 @@ def test_suction_at_the_edge_forms_no_seal(cube, offset):
 
 def test_suction_into_the_air_touches_nothing(cube):
     world, top = _cube_world(cube)
-    outcome = world.execute_suction(top + [0.2, 0.0, 0.05], DOWN)
+    outcome = execute_suction(world, top + [0.2, 0.0, 0.05], DOWN)
     assert (outcome.reason, outcome.object_key_contacted) == ("no_contact", None)
 
 
 def test_suction_onto_the_table_is_a_collision(cube):
     world, _ = _cube_world(cube)
-    outcome = world.execute_suction(np.array([0.2, 0.0, 0.0]), DOWN)
+    outcome = execute_suction(world, np.array([0.2, 0.0, 0.0]), DOWN)
     assert (outcome.reason, outcome.detail) == ("collision", "the cup hit the table")
 
 
@@ -66,17 +66,17 @@ def test_off_center_seal_breaks_at_the_material_torque_limit(cube):
     # 1 kg 1.5 cm off the COM: gravity alone loads 9.81 × 0.015 = 0.147 N·m; with the lift's
     # acceleration that exceeds π r κ / √2 = 0.167 N·m at κ = 10, not at κ = 50 (0.83 N·m)
     weak, top = _cube_world(cube, mass=1.0)
-    outcome = weak.execute_suction(top + [0.015, 0.0, 0.0], DOWN)
+    outcome = execute_suction(weak, top + [0.015, 0.0, 0.0], DOWN)
     assert outcome.reason == "seal_broke"
     assert "material" in outcome.detail
     strong, top = _cube_world(cube, SuctionGripper(material_limit=50.0), mass=1.0)
-    assert strong.execute_suction(top + [0.015, 0.0, 0.0], DOWN).success
+    assert execute_suction(strong, top + [0.015, 0.0, 0.0], DOWN).success
 
 
 def test_off_center_seal_of_a_payload_mass_object_holds(cube):
     # 0.25 kg (the default trial mass) 1.5 cm off: 0.037 N·m, a quarter of the limit
     world, top = _cube_world(cube)
-    assert world.execute_suction(top + [0.015, 0.0, 0.0], DOWN).success
+    assert execute_suction(world, top + [0.015, 0.0, 0.0], DOWN).success
 
 
 @pytest.mark.parametrize("offset", [0.0, 0.01])

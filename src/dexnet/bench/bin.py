@@ -80,7 +80,7 @@ class BinResult:
 def _heap(config: BinBenchConfig, episode: int):
     from dexnet import objects, render
     from dexnet.objects.splits import heldout_keys
-    from dexnet.sim import PhysicsWorld
+    from dexnet.sim import PhysicsWorld, drop_heap
 
     keys = list(config.objects) if config.objects else heldout_keys(config.source)
     if not keys:
@@ -89,7 +89,7 @@ def _heap(config: BinBenchConfig, episode: int):
     chosen = rng.choice(len(keys), config.num_objects, replace=len(keys) < config.num_objects)
     world = PhysicsWorld(config=config.sim, bin=True)
     object_config = config.objects_config()
-    world.drop_heap([objects.load(keys[int(i)], object_config) for i in chosen], rng)
+    drop_heap([objects.load(keys[int(i)], object_config) for i in chosen], rng, world=world)
     camera = render.sample_cameras(rng, 1, config.camera)[0]
     return world, camera, world.snapshot()
 
@@ -127,6 +127,8 @@ def _plan(world, camera, bp, rng, config: BinBenchConfig) -> tuple[BenchPlan, st
 
 
 def _attempt(world, camera, bp, rng, config: BinBenchConfig) -> dict:
+    from dexnet.sim import redrop_escaped
+
     plan, error, target = _plan(world, camera, bp, rng, config)
     record = {"q": plan.q, "declined": plan.declined, "planning_time": plan.planning_time,
               "gripper": plan.kind, "success": False, "reason": "declined", "detail": error,
@@ -139,7 +141,7 @@ def _attempt(world, camera, bp, rng, config: BinBenchConfig) -> dict:
         record["object"] = outcome.object_key_contacted
         world.remove_object(outcome.object_key_contacted)
     world.settle()
-    world.redrop_escaped(rng)
+    redrop_escaped(world, rng)
     return record
 
 

@@ -153,11 +153,13 @@ def judge_analytic(
 
 def judge_physics(world, plan: BenchPlan, T_world_camera: np.ndarray):
     """Execute a plan in ``world`` (world frame) and return the :class:`GraspOutcome`."""
+    from dexnet.sim import execute_parallel_jaw, execute_suction
+
     T_world_grasp = T_world_camera @ plan.pose
     if plan.kind == "suction":
         approach = T_world_grasp[:3, 2] / np.linalg.norm(T_world_grasp[:3, 2])
-        return world.execute_suction(T_world_grasp[:3, 3], approach)
+        return execute_suction(world, T_world_grasp[:3, 3], approach)
     gripper = world.parallel_jaw
     width = gripper.max_width if plan.width_m is None else float(plan.width_m)
     width = min(max(width, gripper.min_width), gripper.max_width)
-    return world.execute_parallel_jaw(T_world_grasp, width)
+    return execute_parallel_jaw(world, T_world_grasp, width)

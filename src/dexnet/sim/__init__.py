@@ -2,10 +2,19 @@
 
 >>> world = dexnet.sim.PhysicsWorld()                         # table at z = 0
 >>> world.place_object(obj, T_world_obj); world.settle()
->>> outcome = world.execute_parallel_jaw(T_world_grasp)       # GraspOutcome(success, reason, ...)
+>>> outcome = dexnet.sim.execute_parallel_jaw(world, T_world_grasp)  # GraspOutcome(success, ...)
 >>> world, poses = dexnet.sim.drop_heap(objects, rng)         # heap in a bin [thesis 5.3.5]
->>> outcome = world.execute_suction(point, approach)          # world frame
->>> world.redrop_escaped(rng); depth, mask = dexnet.render.render(world.scene(), camera)
+>>> outcome = dexnet.sim.execute_suction(world, point, approach)     # world frame
+>>> outcome = dexnet.sim.execute_grasp(world, grasp, key)     # a grasp in an object's frame
+>>> dexnet.sim.redrop_escaped(world, rng)
+>>> depth, mask = dexnet.render.render(world.scene(), camera)
+
+Layers, bottom up (nothing imports a layer above it; ``tests/sim/test_imports.py`` checks):
+configs, ids, tolerances, errors and outcomes; the world (:mod:`~dexnet.sim.world`, built by
+:mod:`~dexnet.sim.model`, settling by :mod:`~dexnet.sim.settle`); queries and motions on a
+world (:mod:`~dexnet.sim.contacts`, :mod:`~dexnet.sim.hands`); the tasks that take a world
+(:mod:`~dexnet.sim.trials`, :mod:`~dexnet.sim.jaw_trial`, :mod:`~dexnet.sim.suction_trial`,
+:mod:`~dexnet.sim.execute`, :mod:`~dexnet.sim.heap`).
 
 Engine: MuJoCo. Measured against pybullet 3.2.7 on the same task (a 1 kg, 3 cm bar squeezed
 with 20 N per finger at μ 0.5, lifted 0.15 m, carried, shaken): MuJoCo with elliptic friction
@@ -30,6 +39,7 @@ from dexnet.sim.config import (
 )
 from dexnet.sim.decompose import CollisionShape, collision_shape
 from dexnet.sim.errors import PhysicsUnavailableError, SimulationError
+from dexnet.sim.execute import execute_grasp
 from dexnet.sim.heap import drop_heap, drop_objects, escaped, redrop_escaped
 from dexnet.sim.jaw_trial import execute_parallel_jaw
 from dexnet.sim.outcome import REASONS, GraspOutcome
@@ -57,6 +67,7 @@ __all__ = [
     "drop_heap",
     "drop_objects",
     "escaped",
+    "execute_grasp",
     "execute_parallel_jaw",
     "execute_suction",
     "redrop_escaped",

@@ -7,14 +7,11 @@ bin and gripper-part codes. MuJoCo reports contacts with penetration (dist < 0).
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import TYPE_CHECKING
 
 import numpy as np
 
 from dexnet.sim.ids import owner_label
-
-if TYPE_CHECKING:
-    from dexnet.sim.world import PhysicsWorld
+from dexnet.sim.world import PhysicsWorld
 
 __all__ = ["contacts", "owner_name", "touching"]
 

@@ -12,8 +12,6 @@ lifts straight up. Held means both fingers touched the object within the last
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
-
 import numpy as np
 
 from dexnet.geometry import is_rigid_transform
@@ -25,9 +23,7 @@ from dexnet.sim.hands import smooth_path, teleport
 from dexnet.sim.ids import FINGER_L, FINGER_R, PJ_PARTS
 from dexnet.sim.outcome import GraspOutcome
 from dexnet.sim.trials import Trial
-
-if TYPE_CHECKING:
-    from dexnet.sim.world import PhysicsWorld
+from dexnet.sim.world import PhysicsWorld
 
 __all__ = ["execute_parallel_jaw"]
 

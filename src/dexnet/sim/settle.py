@@ -1,4 +1,4 @@
-"""Settling: run a world until its objects are at rest.
+"""Settling: when a world's objects are at rest (``PhysicsWorld.settle`` steps until they are).
 
 Poses are compared over windows rather than speeds thresholded, because resting contacts
 vibrate at a few mm/s with amplitudes of microns (random_urdfs heaps, measured: 0.01 mm and
@@ -8,19 +8,17 @@ vibrate at a few mm/s with amplitudes of microns (random_urdfs heaps, measured: 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
 
 import numpy as np
 
-if TYPE_CHECKING:
-    from dexnet.sim.world import PhysicsWorld
+from dexnet.sim.config import SettleConfig
 
-__all__ = ["SettleResult", "pose_changes", "settle"]
+__all__ = ["SettleResult", "at_rest", "pose_changes"]
 
 
 @dataclass(frozen=True)
 class SettleResult:
-    """Outcome of :func:`settle`: at rest or not, and the simulated time it took."""
+    """Outcome of ``PhysicsWorld.settle``: at rest or not, and the simulated time it took."""
 
     settled: bool
     steps: int
@@ -47,24 +45,15 @@ def pose_changes(before: np.ndarray, after: np.ndarray) -> tuple[np.ndarray, np.
     return moved, 2.0 * np.arccos(dots)
 
 
-def settle(world: PhysicsWorld, max_time: float | None = None) -> SettleResult:
-    """Step until no object moves more than ``SettleConfig`` allows within a window.
+def at_rest(before: np.ndarray, after: np.ndarray, config: SettleConfig) -> bool:
+    """Whether no object moved or turned more than ``config`` allows between two snapshots.
 
     Parameters
     ----------
-    world : PhysicsWorld
-    max_time : float, optional
-        Bound on simulated seconds (default ``SettleConfig.max_time``).
+    before, after : (n, 7) float
+        Poses a settling window apart, as ``PhysicsWorld.pose_array``.
+    config : SettleConfig
+        ``max_translation`` (meters) and ``max_rotation`` (radians) per window.
     """
-    cfg = world.config.settle
-    window = max(1, round(cfg.window / world.timestep))
-    windows = max(1, int(np.ceil((max_time or cfg.max_time) / cfg.window)))
-    before = world.pose_array()
-    for i in range(1, windows + 1):
-        world.step(window)
-        after = world.pose_array()
-        moved, turned = pose_changes(before, after)
-        if np.all(moved <= cfg.max_translation) and np.all(turned <= cfg.max_rotation):
-            return SettleResult(True, i * window, i * window * world.timestep)
-        before = after
-    return SettleResult(False, windows * window, windows * window * world.timestep)
+    moved, turned = pose_changes(before, after)
+    return bool(np.all(moved <= config.max_translation) and np.all(turned <= config.max_rotation))

@@ -13,8 +13,6 @@ Dex-Net 3.0 trials the object is lifted and transported, not shaken
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
-
 import numpy as np
 
 from dexnet.contacts.suction_ring import CONSTRAINT_NAMES, ring_constraints
@@ -27,9 +25,7 @@ from dexnet.sim.hands import hand_pose, smooth_path, teleport
 from dexnet.sim.ids import CUP, HOUSING, STATIC, SUCTION_PARTS
 from dexnet.sim.outcome import GraspOutcome
 from dexnet.sim.trials import Trial
-
-if TYPE_CHECKING:
-    from dexnet.sim.world import PhysicsWorld
+from dexnet.sim.world import PhysicsWorld
 
 __all__ = ["cup_frame", "execute_suction", "weld_wrench"]
 

@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
-from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -19,9 +18,7 @@ from dexnet.sim.contacts import contacts, owner_name, touching
 from dexnet.sim.hands import drive, euler_zyx, hand_pose, shake_path, smooth_path
 from dexnet.sim.ids import STATIC, HandIds
 from dexnet.sim.outcome import GraspOutcome
-
-if TYPE_CHECKING:
-    from dexnet.sim.world import PhysicsWorld
+from dexnet.sim.world import PhysicsWorld
 
 __all__ = ["Trial"]
 

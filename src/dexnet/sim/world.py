@@ -1,5 +1,10 @@
 """The physics world: a table (z = 0), an optional bin, objects and two kinematic grippers.
 
+The world is the base layer of :mod:`dexnet.sim`: it holds the MuJoCo model and state and
+knows nothing of tasks. Grasp trials (:mod:`~dexnet.sim.jaw_trial`,
+:mod:`~dexnet.sim.suction_trial`, :mod:`~dexnet.sim.execute`) and heaps
+(:mod:`~dexnet.sim.heap`) are functions that take a world.
+
 World frame: z up, table plane z = 0 (DESIGN.md section 3). Each object's body frame is its
 object frame, so ``T_world_obj`` maps ``GraspableObject.mesh`` coordinates into the world.
 Objects added but not in the world are parked (far away, no collisions, no gravity). The
@@ -9,7 +14,7 @@ keeping its state.
 >>> world = PhysicsWorld()
 >>> key = world.add_object(obj)
 >>> world.place_object(key, T_world_obj); world.settle()
->>> outcome = world.execute_parallel_jaw(T_world_grasp)
+>>> outcome = dexnet.sim.execute_parallel_jaw(world, T_world_grasp)
 """
 
 from __future__ import annotations
@@ -30,7 +35,7 @@ from dexnet.sim.config import BinConfig, SimConfig
 from dexnet.sim.decompose import CollisionShape, collision_shape
 from dexnet.sim.errors import SimulationError
 from dexnet.sim.hands import teleport
-from dexnet.sim.settle import SettleResult, settle
+from dexnet.sim.settle import SettleResult, at_rest
 
 __all__ = ["PhysicsWorld", "WorldState"]
 
@@ -228,8 +233,26 @@ class PhysicsWorld:
             raise SimulationError(f"simulation diverged at t = {data.time:.3f} s (NaN state)")
 
     def settle(self, max_time: float | None = None) -> SettleResult:
-        """Run until at rest (:func:`dexnet.sim.settle.settle`), at most ``max_time`` s."""
-        return settle(self, max_time)
+        """Step until no object moves more than ``SettleConfig`` allows within a window.
+
+        Poses are compared a window apart (:func:`dexnet.sim.settle.at_rest`, which says why).
+
+        Parameters
+        ----------
+        max_time : float, optional
+            Bound on simulated seconds (default ``SettleConfig.max_time``).
+        """
+        cfg = self.config.settle
+        window = max(1, round(cfg.window / self.timestep))
+        windows = max(1, int(np.ceil((max_time or cfg.max_time) / cfg.window)))
+        before = self.pose_array()
+        for i in range(1, windows + 1):
+            self.step(window)
+            after = self.pose_array()
+            if at_rest(before, after, cfg):
+                return SettleResult(True, i * window, i * window * self.timestep)
+            before = after
+        return SettleResult(False, windows * window, windows * window * self.timestep)
 
     def pose_array(self) -> np.ndarray:
         """(n, 7) float64 position (m) and quaternion (w, x, y, z) of each object in the world."""
@@ -237,51 +260,6 @@ class PhysicsWorld:
         if not rows:
             return np.zeros((0, 7))
         return self.data.qpos[np.array(rows)[:, None] + np.arange(7)].copy()
-
-    # ------------------------------------------------------------------ tasks
-    def drop_heap(self, objects, rng: np.random.Generator) -> dict[str, np.ndarray]:
-        """Add ``objects``, drop them as a heap and settle (:func:`dexnet.sim.drop_heap`).
-
-        Returns ``{key: (4, 4) T_world_obj}`` of the objects in the world afterwards.
-        """
-        from dexnet.sim.heap import drop_heap
-
-        return drop_heap(objects, rng, world=self)[1]
-
-    def redrop_escaped(self, rng: np.random.Generator) -> list[str]:
-        """Re-drop objects outside the workspace (:func:`dexnet.sim.redrop_escaped`)."""
-        from dexnet.sim.heap import redrop_escaped
-
-        return redrop_escaped(self, rng)
-
-    def execute_parallel_jaw(self, T_world_grasp: np.ndarray, width: float | None = None):
-        """Run a jaw grasp trial (:func:`dexnet.sim.execute_parallel_jaw`)."""
-        from dexnet.sim.jaw_trial import execute_parallel_jaw
-
-        return execute_parallel_jaw(self, T_world_grasp, width)
-
-    def execute_suction(self, point: np.ndarray, approach: np.ndarray):
-        """Run a suction grasp trial (:func:`dexnet.sim.execute_suction`), world frame."""
-        from dexnet.sim.suction_trial import execute_suction
-
-        return execute_suction(self, point, approach)
-
-    def execute(self, grasp, key: str | None = None):
-        """Run a ``ParallelJawGrasp`` or ``SuctionGrasp`` in an object's frame.
-
-        The grasp is in ``key``'s object frame at its current pose, or in the world frame
-        when ``key`` is None.
-        """
-        from dexnet.grasps import ParallelJawGrasp, SuctionGrasp
-
-        T = np.eye(4) if key is None else self.pose(key)
-        if isinstance(grasp, ParallelJawGrasp):
-            return self.execute_parallel_jaw(T @ grasp.T_obj_grasp, grasp.width)
-        if isinstance(grasp, SuctionGrasp):
-            return self.execute_suction(
-                T[:3, :3] @ grasp.point + T[:3, 3], T[:3, :3] @ grasp.approach
-            )
-        raise SimulationError(f"cannot execute a {type(grasp).__name__}; expected a grasp")
 
     # ------------------------------------------------------------------ snapshots
     def snapshot(self) -> WorldState:
