@@ -51,7 +51,7 @@ def test_tabletop_command_report_is_complete_and_reproducible(tmp_path, bench_ob
             assert 0.0 <= float(row[key]) <= 1.0, (row["policy"], key)
     report = (out / "report.md").read_text()
     table = [line for line in report.splitlines() if line.startswith("|")]
-    assert table[0].startswith("| Policy | Trials | Success (physics) | 95% CI |")
+    assert table[0].startswith("| Policy | Gripper | Trials | Success (physics) | 95% CI |")
     assert [line.split("|")[1].strip() for line in table[2 : 2 + len(POLICIES)]] == POLICIES
     for png in ("success_rates.png", "success_curve.png"):
         assert (out / png).stat().st_size > 1000

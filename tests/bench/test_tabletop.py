@@ -43,8 +43,14 @@ def test_report_structure(first_run, bench_objects):
         assert {"policy", "object", "q", "analytic_success", "physics_success",
                 "planning_time", "reason"} <= set(r)  # fmt: skip
         assert r["declined"] == (r["reason"] == "declined")
+    # CI compares this header exactly; the gripper is in report.md only
+    header = "policy,trials,success_rate,physics_success_rate,precision,robust_grasp_rate,ap,"
+    header += "planning_time_s,ci_low,ci_high,agreement"
+    assert (out / "results.csv").read_text().splitlines()[0] == header
     report = (out / "report.md").read_text()
-    assert "| Policy | Trials | Success (physics) |" in report
+    assert "| Policy | Gripper | Trials | Success (physics) |" in report
+    for name in POLICIES:
+        assert f"| {name} | parallel jaw | 3 |" in report
     config = _config(bench_objects)
     mass = config.sim.physics.object_mass
     assert config.object_config.mass != mass  # the report shows the mass objects are judged at

@@ -24,13 +24,13 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import ClassVar
 
-import numpy as np
 from pydantic import Field
 
 from dexnet.bench.judge import BenchPlan, judge_physics
 from dexnet.bench.metrics import wilson_interval
 from dexnet.bench.policies import resolve_policies
 from dexnet.bench.records import RecordLog
+from dexnet.bench.report import plot_cumulative
 from dexnet.bench.settings import BenchSettings
 from dexnet.data.seeding import derive_rng
 from dexnet.errors import DexnetError
@@ -274,14 +274,13 @@ def _write_bin_report(out: Path, result: BinResult, config: BinBenchConfig) -> N
     lines += [""] + [f"- {n}" for n in result.notes] + ["", "![picks](picks_vs_attempts.png)"]
     (out / "report.md").write_text("\n".join(lines) + "\n")
     fig, ax = plt.subplots(figsize=(5, 3.5))
-    for name in result.policies:
-        hits = [a["success"] for r in result.records if r["policy"] == name for a in r["attempts"]]
-        if hits:
-            ax.plot(np.arange(1, len(hits) + 1), np.cumsum(hits), label=name)
+    curves = {
+        name: [a["success"] for r in result.records if r["policy"] == name for a in r["attempts"]]
+        for name in result.policies
+    }
+    plot_cumulative(ax, curves)
     ax.set_xlabel("attempts")
     ax.set_ylabel("cumulative picks")
-    if result.policies:
-        ax.legend(fontsize=7)
     fig.tight_layout()
     fig.savefig(out / "picks_vs_attempts.png", dpi=100)
     plt.close(fig)

@@ -85,6 +85,17 @@ class BenchPolicy:
             return self.oracle_kind
         return next(iter(self.policy.gripper_names), "parallel_jaw")
 
+    @property
+    def gripper(self) -> str:
+        """What it grasps with, for reports: "parallel jaw", "suction" or "composite" (both)."""
+        if self.oracle_kind is not None:
+            kinds = {self.oracle_kind}
+        else:
+            kinds = set(self.policy.gripper_names)
+        if len(kinds) > 1:
+            return "composite"
+        return (kinds.pop() if kinds else "parallel_jaw").replace("_", " ")
+
 
 #: model slot → gripper name of :mod:`dexnet.policy.defaults`
 _GRIPPERS = {"pj": "parallel_jaw", "suction": "suction", "pj_dense": "dense"}

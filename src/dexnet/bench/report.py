@@ -10,10 +10,11 @@ import numpy as np
 
 from dexnet.bench.metrics import SUMMARY_COLUMNS
 
-__all__ = ["format_table", "write_report"]
+__all__ = ["format_table", "plot_cumulative", "write_report"]
 
 _HEADERS = {
     "policy": "Policy",
+    "gripper": "Gripper",
     "trials": "Trials",
     "physics_success_rate": "Success (physics)",
     "ci": "95% CI",
@@ -31,13 +32,19 @@ def _pct(value: float) -> str:
 
 
 def format_table(summary: list[dict]) -> str:
-    """A markdown table of the summary rows (thesis-style: percentages, CI, times)."""
+    """A markdown table of the summary rows (thesis-style: percentages, CI, times).
+
+    A row's optional ``"gripper"`` (``BenchPolicy.gripper``: parallel jaw, suction or
+    composite) fills the Gripper column; without it the cell is "–".
+    """
     lines = ["| " + " | ".join(_HEADERS.values()) + " |", "|" + "---|" * len(_HEADERS)]
     for row in summary:
         cells = []
         for key in _HEADERS:
             if key == "policy":
                 cells.append(row["policy"])
+            elif key == "gripper":  # in the table only, not in results.csv (SUMMARY_COLUMNS)
+                cells.append(row.get("gripper") or "–")
             elif key == "trials":
                 cells.append(str(row["trials"]))
             elif key == "ci":
@@ -143,15 +150,70 @@ def _plots(out: Path, result) -> None:
     plt.close(fig)
 
     fig, ax = plt.subplots(figsize=(5, 3.5))
-    for name in result.policies:
-        hits = [bool(r["physics_success"]) for r in result.records if r["policy"] == name]
-        if hits:
-            ax.plot(np.arange(1, len(hits) + 1), np.cumsum(hits), label=name)
+    curves = {
+        name: [bool(r["physics_success"]) for r in result.records if r["policy"] == name]
+        for name in result.policies
+    }
+    plot_cumulative(ax, curves)
     ax.set_xlabel("attempts")
     ax.set_ylabel("successful grasps")
     ax.set_title("Successes vs attempts")
-    if result.policies:
-        ax.legend(fontsize=7)
     fig.tight_layout()
     fig.savefig(out / "success_curve.png", dpi=100)
     plt.close(fig)
+
+
+#: (line style, marker) per policy in order; with ten colors no two policies look alike.
+_STYLES = (("-", "o"), ("--", "s"), ("-.", "^"), (":", "D"), ("-", "v"), ("--", "P"))
+#: Vertical offset between curves with identical results, as a fraction of the y range.
+_TIE_OFFSET = 0.012
+
+
+def plot_cumulative(ax, curves: dict[str, list[bool]]) -> None:
+    """Cumulative successes per attempt, one line per policy, every policy visible.
+
+    Each policy gets its own color, line style and marker. Policies with identical results
+    (often a policy that matches the oracle) would hide under one line: the group's reference
+    (an oracle if one is in it, else its first policy) is drawn as is, each other member
+    shifted up by a small fraction of the y range, with a legend entry that says
+    ``= <reference>`` so the shift is never read as a difference.
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes
+    curves : dict of str to list of bool
+        Policy name → success of each attempt, in order; empty lists are skipped.
+    """
+    groups: dict[tuple[bool, ...], list[str]] = {}
+    for name, hits in curves.items():
+        if hits:
+            groups.setdefault(tuple(hits), []).append(name)
+    reference = {}
+    for members in groups.values():
+        first = next((m for m in members if m.startswith("oracle")), members[0])
+        for rank, name in enumerate([first] + [m for m in members if m != first]):
+            reference[name] = (first, rank)
+    top = max((sum(hits) for hits in groups), default=0)
+    step = _TIE_OFFSET * max(top, 1)
+    for i, (name, hits) in enumerate(curves.items()):
+        if not hits:
+            continue
+        first, rank = reference[name]
+        linestyle, marker = _STYLES[i % len(_STYLES)]
+        ax.plot(
+            np.arange(1, len(hits) + 1),
+            np.cumsum(hits) + step * rank,
+            label=name if rank == 0 else f"{name} (= {first})",
+            color=f"C{i % 10}",
+            linestyle=linestyle,
+            marker=marker,
+            markersize=4,
+            markevery=max(1, len(hits) // 8),
+            linewidth=1.5,
+        )
+    from matplotlib.ticker import MaxNLocator
+
+    ax.xaxis.set_major_locator(MaxNLocator(integer=True))  # attempts and successes are counts
+    ax.yaxis.set_major_locator(MaxNLocator(integer=True))
+    if groups:
+        ax.legend(fontsize=7)

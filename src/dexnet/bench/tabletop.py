@@ -58,7 +58,11 @@ class TabletopConfig(BenchSettings):
 
 @dataclass
 class TabletopResult:
-    """Records of the requested trials and policies, and the per-policy summary."""
+    """Records of the requested trials and policies, and the per-policy summary.
+
+    ``summary`` rows hold :data:`~dexnet.bench.SUMMARY_COLUMNS` (the columns of results.csv)
+    and the policy's ``"gripper"`` (``BenchPolicy.gripper``) for the report's table.
+    """
 
     records: list[dict]
     summary: list[dict]
@@ -265,7 +269,10 @@ def run_tabletop(
                 progress(t + 1, config.trials)
     names = [bp.name for bp in bench]
     records.sort(key=lambda r: (r["trial"], names.index(r["policy"])))
-    result = TabletopResult(records, summarize(records, names), names, notes, log.reused)
+    summary = summarize(records, names)
+    for row, bp in zip(summary, bench, strict=True):
+        row["gripper"] = bp.gripper  # for the report's table; results.csv keeps SUMMARY_COLUMNS
+    result = TabletopResult(records, summary, names, notes, log.reused)
     if report:
         from dexnet.bench.report import write_report
 
