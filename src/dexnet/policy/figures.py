@@ -1,4 +1,4 @@
-"""Pictures of plans: the depth image with the top grasps drawn and labelled by q.
+"""Pictures of plans: the depth image with a colorbar (m) and the top grasps, labelled by q.
 
 Kept apart from the policies (STYLE.md habit 6); matplotlib is imported on use, with the
 Agg backend. :func:`depth_preview_png` is a fast colormapped PNG (no matplotlib figure)
@@ -14,7 +14,16 @@ from numpy.typing import ArrayLike, NDArray
 
 from dexnet.policy.action import GraspAction
 
-__all__ = ["depth_colors", "depth_preview_png", "grasp_segments", "save_plan_figure"]
+__all__ = [
+    "add_depth_colorbar",
+    "depth_colors",
+    "depth_preview_png",
+    "depth_range",
+    "draw_grasps",
+    "grasp_segments",
+    "plan_figure",
+    "save_plan_figure",
+]
 
 
 def grasp_segments(action: GraspAction, suction_tick: float = 12.0) -> NDArray[np.float64]:
@@ -27,22 +36,31 @@ def grasp_segments(action: GraspAction, suction_tick: float = 12.0) -> NDArray[n
     return np.stack([c, c + suction_tick * max(lean, 0.2) * direction])
 
 
-def depth_colors(depth: ArrayLike, mask: ArrayLike | None = None) -> NDArray[np.uint8]:
-    """(H, W, 3) uint8 RGB image of a depth image (near = yellow), robust range.
+#: Colormap of depth images: near is yellow, far is dark blue.
+DEPTH_COLORMAP = "viridis_r"
+#: Smallest depth range a colormap spans, meters: below it, sensor noise would fill the colors.
+MIN_DEPTH_SPAN = 0.01
+#: Colors of the chosen grasp and of the other top-k candidates in plan figures.
+CHOSEN_COLOR, OTHER_COLOR = "red", "orange"
 
-    Missing pixels (0/NaN) are gray. With a ``mask`` the range runs from its nearest depth
-    to the surface around it, and the colors outside it are dimmed.
+
+def depth_range(depth: ArrayLike, mask: ArrayLike | None = None) -> tuple[float, float]:
+    """``(near, far)`` depths in meters that :func:`depth_colors` maps to its colormap's ends.
+
+    The 1st to 99th percentile of the valid pixels (> 0, finite), or their full range when
+    that is narrower than :data:`MIN_DEPTH_SPAN`; with a ``mask``, from its nearest depth to
+    the 95th percentile of the surface around it (its bounding box grown by half). Always at
+    least :data:`MIN_DEPTH_SPAN` wide; ``(nan, nan)`` when no pixel is valid.
     """
-    import matplotlib
-
     image = np.asarray(depth, dtype=np.float64)
     valid = np.isfinite(image) & (image > 0)
     if not valid.any():
-        return np.full((*image.shape, 3), 128, np.uint8)
+        return float("nan"), float("nan")
     low, high = np.percentile(image[valid], [1.0, 99.0])
+    if high - low < MIN_DEPTH_SPAN:  # a small object on a big table: the table fills 1-99 %
+        low, high = float(image[valid].min()), float(image[valid].max())
     if mask is not None and np.any(np.asarray(mask, dtype=bool) & valid):
-        # contrast where the grasps are: from the mask's nearest depth to the surface
-        # around it (its bounding box grown by half)
+        # contrast where the grasps are: from the mask's nearest depth to the surface around it
         inside = np.asarray(mask, dtype=bool) & valid
         rows, cols = np.nonzero(inside)
         grow_v, grow_u = (np.ptp(rows) + 1) // 2, (np.ptp(cols) + 1) // 2
@@ -51,15 +69,93 @@ def depth_colors(depth: ArrayLike, mask: ArrayLike | None = None) -> NDArray[np.
             max(cols.min() - grow_u, 0) : cols.max() + grow_u + 1,
         ]
         low = float(image[inside].min())
-        high = max(float(np.percentile(box[np.isfinite(box) & (box > 0)], 95.0)), low + 0.01)
-    scaled = np.clip((image - low) / max(high - low, 1e-6), 0.0, 1.0)
-    lut = (matplotlib.colormaps["viridis_r"](np.linspace(0, 1, 256))[:, :3] * 255).astype(np.uint8)
+        high = float(np.percentile(box[np.isfinite(box) & (box > 0)], 95.0))
+    return float(low), float(max(high, low + MIN_DEPTH_SPAN))
+
+
+def depth_colors(depth: ArrayLike, mask: ArrayLike | None = None) -> NDArray[np.uint8]:
+    """(H, W, 3) uint8 RGB image of a depth image (near = yellow) over :func:`depth_range`.
+
+    Missing pixels (0/NaN) are gray. With a ``mask`` the colors outside it are dimmed.
+    """
+    import matplotlib
+
+    image = np.asarray(depth, dtype=np.float64)
+    valid = np.isfinite(image) & (image > 0)
+    if not valid.any():
+        return np.full((*image.shape, 3), 128, np.uint8)
+    low, high = depth_range(image, mask)
+    scaled = np.clip((image - low) / (high - low), 0.0, 1.0)
+    colormap = matplotlib.colormaps[DEPTH_COLORMAP]
+    lut = (colormap(np.linspace(0, 1, 256))[:, :3] * 255).astype(np.uint8)
     rgb = lut[np.where(valid, np.rint(scaled * 255), 0).astype(np.intp)]
     rgb[~valid] = 128
     if mask is not None:
         outside = ~np.asarray(mask, dtype=bool)
         rgb[outside] = (0.45 * rgb[outside] + 0.55 * 40).astype(np.uint8)
     return rgb
+
+
+def add_depth_colorbar(figure, axes, depth: ArrayLike, mask: ArrayLike | None = None):
+    """A colorbar in meters beside ``axes`` for an image drawn with :func:`depth_colors`.
+
+    Returns the matplotlib ``Colorbar`` (None when no pixel is valid).
+    """
+    import matplotlib
+
+    low, high = depth_range(depth, mask)
+    if not np.isfinite(low):
+        return None
+    mappable = matplotlib.cm.ScalarMappable(
+        norm=matplotlib.colors.Normalize(low, high), cmap=DEPTH_COLORMAP
+    )
+    colorbar = figure.colorbar(mappable, ax=axes, fraction=0.046, pad=0.02)
+    colorbar.ax.yaxis.get_major_formatter().set_useOffset(False)
+    colorbar.set_label("depth (m)" + (", dimmed outside the mask" if mask is not None else ""))
+    return colorbar
+
+
+def draw_grasps(axes, action: GraspAction, labels: bool = True) -> None:
+    """Draw the top-k grasps of ``action`` (the chosen one in red) and a legend saying so.
+
+    Parameters
+    ----------
+    axes : matplotlib.axes.Axes
+        Showing the image in pixel coordinates.
+    action : GraspAction
+        Its ``top_k`` (or the action alone) is drawn; the first is the chosen grasp.
+    labels : bool
+        Annotate each grasp with its q.
+    """
+    from matplotlib.lines import Line2D
+
+    actions = list(action.top_k) or [action]
+    for rank, item in reversed(list(enumerate(actions))):
+        color = CHOSEN_COLOR if rank == 0 else OTHER_COLOR
+        (a, b) = grasp_segments(item)
+        axes.plot([a[0], b[0]], [a[1], b[1]], color=color, linewidth=3 if rank == 0 else 1.5)
+        axes.plot(*item.center_px, "o", color=color, markersize=5 if rank == 0 else 3)
+        if labels and item.q is not None:
+            axes.annotate(
+                f"{item.q:.2f}",
+                item.center_px,
+                xytext=(6, -6),
+                textcoords="offset points",
+                color="white",
+                fontsize=8,
+                bbox={"facecolor": color, "alpha": 0.7, "pad": 1, "lw": 0},
+            )
+    shape = "jaws" if action.kind == "parallel_jaw" else "suction point, tick = approach"
+    chosen = "declined: best candidate" if action.declined else "chosen grasp"
+    handles = [
+        Line2D([], [], color=CHOSEN_COLOR, linewidth=3, marker="o", label=f"{chosen} ({shape})")
+    ]
+    if len(actions) > 1:
+        label = f"other top-{len(actions)} candidates"
+        other = Line2D([], [], color=OTHER_COLOR, linewidth=1.5, marker="o", markersize=3)
+        other.set_label(label)
+        handles.append(other)
+    axes.legend(handles=handles, loc="upper right", fontsize=8, framealpha=0.8)
 
 
 def depth_preview_png(depth: ArrayLike, mask: ArrayLike | None = None) -> bytes:
@@ -72,27 +168,13 @@ def depth_preview_png(depth: ArrayLike, mask: ArrayLike | None = None) -> bytes:
     return data.tobytes()
 
 
-def save_plan_figure(
-    depth: ArrayLike,
-    action: GraspAction,
-    path: str | PathLike[str],
-    mask: ArrayLike | None = None,
-    title: str = "",
-) -> None:
-    """Write a PNG of the depth image with the top-k grasps of ``action``.
+def plan_figure(
+    depth: ArrayLike, action: GraspAction, mask: ArrayLike | None = None, title: str = ""
+):
+    """A matplotlib figure of the depth image, a depth colorbar (m) and the top-k grasps.
 
-    Parameters
-    ----------
-    depth : (H, W) float
-        Meters (the observation's depth).
-    action : GraspAction
-        Its ``top_k`` (or the action alone) is drawn; the best in red, labelled with q.
-    path : path
-        PNG to write.
-    mask : (H, W) bool, optional
-        Segmask; the outside is dimmed.
-    title : str
-        Figure title (default: policy, q and timing).
+    Parameters as :func:`save_plan_figure`. The caller closes the figure
+    (``matplotlib.pyplot.close``).
     """
     import matplotlib
 
@@ -101,24 +183,10 @@ def save_plan_figure(
 
     rgb = depth_colors(depth, mask)
     height, width = rgb.shape[:2]
-    figure, axes = plt.subplots(figsize=(8, 8 * height / width + 0.5), dpi=100)
+    figure, axes = plt.subplots(figsize=(9, 8 * height / width + 0.5), dpi=100)
     axes.imshow(rgb, interpolation="nearest")
-    actions = list(action.top_k) or [action]
-    for rank, item in reversed(list(enumerate(actions))):
-        color = "red" if rank == 0 else "orange"
-        (a, b) = grasp_segments(item)
-        axes.plot([a[0], b[0]], [a[1], b[1]], color=color, linewidth=3 if rank == 0 else 1.5)
-        axes.plot(*item.center_px, "o", color=color, markersize=5 if rank == 0 else 3)
-        if item.q is not None:
-            axes.annotate(
-                f"{item.q:.2f}",
-                item.center_px,
-                xytext=(6, -6),
-                textcoords="offset points",
-                color="white",
-                fontsize=8,
-                bbox={"facecolor": color, "alpha": 0.7, "pad": 1, "lw": 0},
-            )
+    add_depth_colorbar(figure, axes, depth, mask)
+    draw_grasps(axes, action)
     q = "n/a" if action.q is None else f"{action.q:.3f}"
     status = "  DECLINED" if action.declined else ""
     total = action.timing.get("total", 0.0) * 1000
@@ -128,5 +196,34 @@ def save_plan_figure(
     axes.set_xlabel("u (px)")
     axes.set_ylabel("v (px)")
     figure.tight_layout()
+    return figure
+
+
+def save_plan_figure(
+    depth: ArrayLike,
+    action: GraspAction,
+    path: str | PathLike[str],
+    mask: ArrayLike | None = None,
+    title: str = "",
+) -> None:
+    """Write a PNG of the depth image, a depth colorbar (m) and the top-k grasps of ``action``.
+
+    Parameters
+    ----------
+    depth : (H, W) float
+        Meters (the observation's depth).
+    action : GraspAction
+        Its ``top_k`` (or the action alone) is drawn; the chosen grasp in red, the others in
+        orange, each labelled with q; a legend says which is which.
+    path : path
+        PNG to write.
+    mask : (H, W) bool, optional
+        Segmask; the outside is dimmed.
+    title : str
+        Figure title (default: policy, q and timing).
+    """
+    import matplotlib.pyplot as plt
+
+    figure = plan_figure(depth, action, mask, title)
     figure.savefig(path)
     plt.close(figure)
