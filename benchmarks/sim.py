@@ -19,7 +19,14 @@ import trimesh
 
 import dexnet
 from dexnet.objects import make_object
-from dexnet.sim import PhysicsWorld, SimConfig, collision_shape, drop_heap
+from dexnet.sim import (
+    PhysicsWorld,
+    SimConfig,
+    collision_shape,
+    drop_heap,
+    execute_parallel_jaw,
+    execute_suction,
+)
 
 
 def _rate(label: str, seconds: list[float], extra: str = "") -> None:
@@ -43,7 +50,7 @@ def bench_jaw(trials: int, rng: np.random.Generator) -> None:
         grasp[:3, :3] = [[1.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, -1.0]]
         grasp[:3, 3] = [rng.normal(0, 0.002), rng.uniform(-0.04, 0.04), 0.015]
         start = time.perf_counter()
-        outcome = world.execute_parallel_jaw(grasp)
+        outcome = execute_parallel_jaw(world, grasp)
         seconds.append(time.perf_counter() - start)
         held += outcome.success
         sim.append(outcome.sim_time)
@@ -66,7 +73,7 @@ def bench_suction(trials: int, rng: np.random.Generator) -> None:
         world.restore(state)
         point = top + [rng.uniform(-0.008, 0.008), rng.uniform(-0.008, 0.008), 0.0]
         start = time.perf_counter()
-        outcome = world.execute_suction(point, np.array([0.0, 0.0, -1.0]))
+        outcome = execute_suction(world, point, np.array([0.0, 0.0, -1.0]))
         seconds.append(time.perf_counter() - start)
         held += outcome.success
         sim.append(outcome.sim_time)
