@@ -1,8 +1,10 @@
+import json
 import os
 import signal
 import subprocess
 import sys
 import time
+import types
 from pathlib import Path
 
 import numpy as np
@@ -13,7 +15,8 @@ from dexnet.data.config import GenerationConfig
 from dexnet.data.database import ObjectDatabase
 from dexnet.data.generate import generate_database, generate_dataset
 from dexnet.data.gqcnn_format import GQCNNTensorDataset
-from dexnet.errors import DatasetError
+from dexnet.errors import BackendUnavailableError, DatasetError
+from dexnet.render.backends import Backend, get_backend, register_backend
 
 KEYS = ["builtin/box-03", "builtin/extrusion-05", "builtin/union-02", "builtin/revolve-07"]
 
@@ -208,3 +211,67 @@ def test_parallel_writers_do_not_remove_each_others_files(tmp_path):
     ObjectDatabase(tmp_path)  # a worker opening the database must leave it alone
     assert pending.is_file()
     assert db.remove_leftovers() == 1 and not pending.exists()
+
+
+class _FlakyBackend(Backend):
+    """A renderer that raises while ``failing`` is set, else renders with the ray caster."""
+
+    name = "flaky"
+    failing = True
+
+    def render(self, items, camera):
+        if _FlakyBackend.failing:
+            raise BackendUnavailableError("test: the renderer's library is not installed")
+        return get_backend("raycast").render(items, camera)
+
+
+@pytest.fixture
+def flaky(monkeypatch):
+    module = types.ModuleType("dexnet_test_flaky_backend")
+    module.FlakyBackend = _FlakyBackend
+    monkeypatch.setitem(sys.modules, module.__name__, module)
+    register_backend("flaky", f"{module.__name__}:FlakyBackend")
+    monkeypatch.setattr(_FlakyBackend, "failing", True)
+    return _FlakyBackend
+
+
+def test_a_dataset_stage_whose_objects_failed_is_not_cached_as_done(built, tmp_path, flaky):
+    root, _, _ = built
+    config = _config(images_per_pose=2)
+    run = dict(config=config, executor="inline", backend="flaky")
+    failed = generate_dataset(root / "db", tmp_path / "ds", **run)
+    assert sorted(failed.failures) == sorted(KEYS) and failed.produced_nothing
+    assert failed.failure_text().count("not installed") == 1  # the cause once, not per object
+    assert failed.failure_text().startswith(f"{len(KEYS)} of {len(KEYS)} objects failed")
+    manifest = json.loads((tmp_path / "ds" / "manifest.json").read_text())
+    assert manifest["complete"] is False and manifest["num_rows"] == 0
+    with pytest.raises(DatasetError, match=f"incomplete, {len(KEYS)} object"):
+        TrainingDataset(tmp_path / "ds")
+    flaky.failing = False  # the user installed the library: the same call computes everything
+    again = generate_dataset(root / "db", tmp_path / "ds", **run)
+    assert sorted(again.done) == sorted(KEYS) and not again.failures and again.rows > 0
+    assert len(TrainingDataset(tmp_path / "ds")) == again.rows
+    assert not (tmp_path / "ds" / "units").exists()
+
+
+def test_a_resumed_dataset_retries_only_the_failed_object_and_matches_a_clean_run(
+    built, tmp_path, flaky
+):
+    root, _, _ = built
+    config = _config(images_per_pose=2)
+    run = dict(config=config, executor="inline", backend="flaky")
+
+    def first_object_fails(key, done, total):
+        flaky.failing = False  # called after each object: only the first one failed
+
+    partial = generate_dataset(root / "db", tmp_path / "ds", progress=first_object_fails, **run)
+    assert list(partial.failures) == [KEYS[0]] and partial.rows > 0
+    assert not TrainingDataset(tmp_path / "ds", allow_incomplete=True).manifest["complete"]
+    resumed = generate_dataset(root / "db", tmp_path / "ds", **run)
+    assert resumed.done == [KEYS[0]] and sorted(resumed.reused) == sorted(KEYS[1:])
+    clean = generate_dataset(root / "db", tmp_path / "clean", config, "inline", backend="raycast")
+    assert resumed.rows == clean.rows
+    assert (
+        TrainingDataset(tmp_path / "ds").checksum()
+        == TrainingDataset(tmp_path / "clean").checksum()
+    )

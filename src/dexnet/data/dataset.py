@@ -212,11 +212,18 @@ class ShardWriter:
             },
         )
 
-    def close(self) -> None:
-        """Write the remaining rows as the last shard and mark the dataset complete."""
+    def close(self, complete: bool = True) -> None:
+        """Write the remaining rows as the last shard and mark the dataset complete.
+
+        Parameters
+        ----------
+        complete : bool
+            False: write the rows but leave the dataset incomplete (some of its input failed;
+            readers need ``allow_incomplete``).
+        """
         if self._buffered:
             self._flush(self._buffered)
-        self._write_manifest(complete=True)
+        self._write_manifest(complete=complete)
 
 
 def _read_manifest(path: Path) -> dict:
@@ -271,6 +278,14 @@ class TrainingDataset:
             raise DatasetError(f"{self.root}: no {MANIFEST}; not a dexnet dataset")
         self.manifest = _read_manifest(path)
         if not self.manifest.get("complete") and not allow_incomplete:
+            failures = self.manifest.get("metadata", {}).get("failures") or {}
+            if failures:
+                key, error = next(iter(failures.items()))
+                raise DatasetError(
+                    f"{self.root}: incomplete, {len(failures)} object(s) failed (first: {key}: "
+                    f"{error}); fix the cause and run the same generate command again, it "
+                    "retries them"
+                )
             raise DatasetError(f"{self.root}: generation has not finished (resume it first)")
         self.schema = {k: FieldSpec.from_json(v) for k, v in self.manifest["schema"].items()}
         self.shards = self.manifest["shards"]

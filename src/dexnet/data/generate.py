@@ -4,7 +4,10 @@ Both stages split work by object and run it on an executor (inline, local proces
 They resume: the database keeps every finished object (atomic per-object files), and the
 dataset stage keeps every finished object's rows (``units/``, atomic) and every complete shard,
 then packs rows in sorted object order, so an interrupted and resumed run (even after SIGKILL)
-writes exactly the bytes of an uninterrupted one. Objects that fail are listed, not fatal.
+writes exactly the bytes of an uninterrupted one. Objects that fail are listed, not fatal to
+the run, but never cached as done: a failed object has no database record, and a dataset with
+failed objects is packed from the others and left *incomplete* (its manifest says so and its
+``units/`` stay), so running the same command again retries exactly the failed objects.
 """
 
 from __future__ import annotations
@@ -20,7 +23,7 @@ import numpy as np
 import dexnet
 from dexnet.data.config import GenerationConfig, fingerprint
 from dexnet.data.database import ObjectDatabase, safe_name
-from dexnet.data.dataset import ShardWriter, TrainingDataset
+from dexnet.data.dataset import MANIFEST, ShardWriter, TrainingDataset
 from dexnet.data.executors import TaskFailure, get_executor
 from dexnet.data.schema import schema_for
 from dexnet.errors import DatasetError
@@ -50,6 +53,33 @@ class StageSummary:
     reused: list[str] = field(default_factory=list)
     failures: dict[str, str] = field(default_factory=dict)
     rows: int = 0
+
+    @property
+    def complete(self) -> bool:
+        """Whether every object succeeded (a stage with failures is not done; rerun it)."""
+        return not self.failures
+
+    @property
+    def produced_nothing(self) -> bool:
+        """Whether no object succeeded (now or in an earlier run): nothing to build on."""
+        return not self.done and not self.reused
+
+    def failure_text(self) -> str:
+        """The failures in one line, each distinct error once ("8 of 8 objects failed: ...")."""
+        if not self.failures:
+            return ""
+        total = len(self.done) + len(self.reused) + len(self.failures)
+        by_error: dict[str, list[str]] = {}
+        for key, error in self.failures.items():
+            by_error.setdefault(error, []).append(key)
+        head = f"{len(self.failures)} of {total} objects failed"
+        if len(by_error) == 1:
+            return f"{head}: {next(iter(by_error))}"
+        parts = [
+            f"{keys[0]}{f' and {len(keys) - 1} more' if len(keys) > 1 else ''}: {error}"
+            for error, keys in by_error.items()
+        ]
+        return f"{head}: " + "; ".join(parts)
 
 
 def _selected_keys(config: GenerationConfig) -> list[str]:
@@ -143,7 +173,7 @@ def _dataset_task(item) -> int:
     """Worker: render one object's rows into ``units/<object>.npz``; returns the row count."""
     from dexnet.data.stage_dataset import render_object_rows
 
-    db_root, out_root, key, object_id, config_json, fp = item
+    db_root, out_root, key, object_id, config_json, fp, backend = item
     config = GenerationConfig.model_validate_json(config_json)
     path = Path(out_root) / "units" / f"{safe_name(key)}.npz"
     if path.is_file() and _unit_fingerprint(path) == fp:
@@ -151,7 +181,7 @@ def _dataset_task(item) -> int:
     record = ObjectDatabase(db_root).read(key)
     if config.dataset.gripper not in record.get("grippers", {}):
         raise DatasetError(f"{key}: the database has no {config.dataset.gripper} grasps")
-    rows = render_object_rows(record, object_id, config)
+    rows = render_object_rows(record, object_id, config, backend)
     tmp = path.with_name(path.name + ".tmp.npz")
     np.savez(tmp, __fingerprint__=np.array(fp), **rows)
     os.replace(tmp, path)
@@ -174,6 +204,7 @@ def generate_dataset(
     workers: int | None = None,
     address: str | None = None,
     progress: Progress | None = None,
+    backend: str = "auto",
 ) -> StageSummary:
     """Database → scenes → renders → thumbnails + labels, as a sharded training dataset.
 
@@ -185,10 +216,15 @@ def generate_dataset(
         Dataset folder (created; an interrupted run resumes).
     config, executor, workers, address, progress
         As for :func:`generate_database`.
+    backend : str
+        Render backend (:func:`dexnet.render.backend_names`; ``"auto"`` picks one).
 
     Returns
     -------
     StageSummary
+        When objects failed, the dataset holds the others' rows but is not complete
+        (:class:`~dexnet.data.TrainingDataset` refuses it without ``allow_incomplete``); the
+        same call again retries the failed objects and reuses the rest.
     """
     config = config or GenerationConfig()
     db = ObjectDatabase(db_root)
@@ -200,19 +236,22 @@ def generate_dataset(
     for leftover in (out / "units").glob("*.tmp.npz"):
         leftover.unlink()
     fp = fingerprint(config) + "-" + str(config.seed)
-    finished = _finished_dataset(out, fp)
+    finished = _finished_dataset(out, fp, keys)
     if finished is not None:
         return StageSummary(reused=list(keys), rows=len(finished))
+    _discard_partial_pack(out)
     items = [
-        (str(db.root), str(out), key, i, config.model_dump_json(), fp) for i, key in enumerate(keys)
+        (str(db.root), str(out), key, i, config.model_dump_json(), fp, backend)
+        for i, key in enumerate(keys)
     ]
     summary = _run_tasks(_dataset_task, items, 2, (executor, workers, address), progress)
     summary.rows = _pack(out, keys, config, fp, summary.failures)
-    shutil.rmtree(out / "units", ignore_errors=True)
+    if summary.complete:  # the units of a dataset with failures are kept for the retry
+        shutil.rmtree(out / "units", ignore_errors=True)
     return summary
 
 
-def _finished_dataset(out: Path, fp: str) -> TrainingDataset | None:
+def _finished_dataset(out: Path, fp: str, keys: list[str]) -> TrainingDataset | None:
     """The complete dataset in ``out`` made with fingerprint ``fp``, if there is one."""
     try:
         dataset = TrainingDataset(out)
@@ -220,7 +259,30 @@ def _finished_dataset(out: Path, fp: str) -> TrainingDataset | None:
         return None
     if dataset.metadata.get("fingerprint") != fp:
         raise DatasetError(f"{out}: holds a dataset made with another config; use another folder")
+    if dataset.metadata.get("objects") != keys:
+        made = len(dataset.metadata.get("objects", []))
+        raise DatasetError(
+            f"{out}: holds a dataset of {made} objects, the database now has {len(keys)} of the "
+            "selected ones; use another folder (or delete this one) to make it again"
+        )
     return dataset
+
+
+def _discard_partial_pack(out: Path) -> None:
+    """Remove shards packed by a run with failed objects (their rows are in ``units/``).
+
+    Such a dataset skipped the failed objects' rows; once they succeed their rows belong in
+    the middle of the object order, so the shards are packed again from the units. (A pack
+    interrupted without failures is resumed instead: its rows are a prefix of the final ones.)
+    """
+    try:
+        partial = TrainingDataset(out, allow_incomplete=True)
+    except DatasetError:
+        return
+    if partial.manifest.get("complete") or not partial.metadata.get("failures"):
+        return
+    (out / MANIFEST).unlink()
+    shutil.rmtree(out / "shards", ignore_errors=True)
 
 
 def _pack(out: Path, keys: list[str], config: GenerationConfig, fp: str, failures: dict) -> int:
@@ -250,5 +312,5 @@ def _pack(out: Path, keys: list[str], config: GenerationConfig, fp: str, failure
             continue
         writer.append({name: value[skip:] for name, value in rows.items()})
         skip = 0
-    writer.close()
-    return len(TrainingDataset(out))
+    writer.close(complete=not failures)
+    return len(TrainingDataset(out, allow_incomplete=bool(failures)))

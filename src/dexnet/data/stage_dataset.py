@@ -22,7 +22,9 @@ __all__ = ["render_object_rows"]
 SUCTION_VISIBILITY_TOL = 0.005
 
 
-def render_object_rows(record: dict, object_id: int, config: GenerationConfig) -> dict:
+def render_object_rows(
+    record: dict, object_id: int, config: GenerationConfig, backend: str = "auto"
+) -> dict:
     """Dataset rows of one object (every field of the gripper's schema).
 
     Parameters
@@ -32,6 +34,8 @@ def render_object_rows(record: dict, object_id: int, config: GenerationConfig) -
     object_id : int
         Index of the object in the dataset's object list.
     config : GenerationConfig
+    backend : str
+        Render backend (:func:`dexnet.render.backend_names`; ``"auto"`` picks one).
 
     Returns
     -------
@@ -57,7 +61,7 @@ def render_object_rows(record: dict, object_id: int, config: GenerationConfig) -
             camera = sample_cameras(rng, 1, ds.camera)[0]
             x, y, theta = sample_planar_poses(rng, 1, ds.planar_pose)[0]
             placed = place_on_table(mesh, T_table_obj, x, y, theta, name=key)
-            depth, _ = render(Scene((placed,)), camera)
+            depth, _ = render(Scene((placed,)), camera, backend=backend)
             if ds.noise is not None:
                 depth = add_noise(depth, rng, ds.noise)
             T_camera_obj = camera.T_camera_world @ placed.T_world_obj
