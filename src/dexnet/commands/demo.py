@@ -14,22 +14,24 @@ Stages (each in its own folder of ``--out``, each resumable where the library st
 6. ``report.md``: tables and images of all of it.
 
 Same ``--seed``, same numbers (stage times aside). ``--quick`` shrinks every stage (for tests).
+A stage whose objects failed stops the demo with the cause (once); running the same command
+again retries what failed and reuses what finished. ``--fresh`` discards the stages of an
+earlier run in ``--out`` first.
 """
 
 from __future__ import annotations
 
 import json
+import shutil
 import time
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Annotated
 
-import numpy as np
 import typer
-from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
 from dexnet.commands.common import console, friendly_errors
-from dexnet.errors import ConfigError
+from dexnet.errors import ConfigError, DatasetError
 
 __all__ = ["DEMO_SIZES", "DemoSizes", "demo_command", "run_demo"]
 
@@ -74,8 +76,14 @@ DEMO_SIZES = {
 #: Architecture of the briefly trained GQ-CNN (that of the shipped parallel-jaw model).
 DEMO_ARCHITECTURE = "fc-gqcnn-4.0-pj-32-wide-sub"
 
+#: What a demo run writes into ``--out`` (what ``--fresh`` removes; nothing else is touched).
+STAGE_OUTPUTS = ("database", "dataset", "model", "plans", "bench-tabletop", "bench-bin",
+                 "report.md")  # fmt: skip
 
-def _progress() -> Progress:
+
+def _progress():
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
     return Progress(
         TextColumn("  {task.description}"),
         BarColumn(),
@@ -102,22 +110,39 @@ def _generation_config(sizes: DemoSizes, seed: int):
     })  # fmt: skip
 
 
-def _generate(label: str, func, **kwargs):
+def _generate(stage: str, func, **kwargs):
+    """Run a generation stage with a progress bar; stop the demo if any object failed."""
     with _progress() as bar:
-        task = bar.add_task(label, total=None, status="")
+        task = bar.add_task("objects", total=None, status="")
 
         def progress(key, done, total):
             bar.update(task, completed=done, total=total, status=key)
 
         summary = func(progress=progress, **kwargs)
-    for key, error in summary.failures.items():
-        console.print(f"  [yellow]failed[/] {key}: {error}", highlight=False)
-    console.print(f"  {len(summary.done)} computed, {len(summary.reused)} reused")
+    failed = f", {len(summary.failures)} failed" if summary.failures else ""
+    console.print(f"  {len(summary.done)} computed, {len(summary.reused)} reused{failed}")
+    if summary.failures:
+        raise DatasetError(
+            f"the {stage} stage did not finish: {summary.failure_text()}. Fix the cause and run "
+            "the same command again: it retries the failed objects and reuses the rest"
+        )
     return summary
+
+
+def _discard_previous_run(out: Path) -> None:
+    """Remove the stage outputs of an earlier demo run in ``out`` (``--fresh``)."""
+    for name in STAGE_OUTPUTS:
+        path = out / name
+        if path.is_dir():
+            shutil.rmtree(path)
+        elif path.exists():
+            path.unlink()
 
 
 def _database_table(db_root: Path) -> list[dict]:
     """One row per object: stable poses, grasps per gripper and the robust fraction."""
+    import numpy as np
+
     from dexnet.data.database import ObjectDatabase
 
     rows = []
@@ -242,14 +267,20 @@ def _benchmarks(out: Path, sizes: DemoSizes, seed: int, backend: str):
 
 
 def run_demo(out: Path, seed: int = 0, quick: bool = False, workers: int | None = None,
-             backend: str = "auto") -> Path:  # fmt: skip
-    """Run every stage of the demo into ``out`` (see the module docstring); returns report.md."""
+             backend: str = "auto", fresh: bool = False) -> Path:  # fmt: skip
+    """Run every stage of the demo into ``out`` (see the module docstring); returns report.md.
+
+    ``fresh`` first removes the stage outputs of an earlier run in ``out``. Raises
+    :class:`~dexnet.errors.DatasetError` when objects of the database or dataset stage failed.
+    """
     from dexnet.commands.demo_report import write_demo_report
     from dexnet.data.dataset import TrainingDataset
     from dexnet.data.generate import generate_database, generate_dataset
 
     sizes = DEMO_SIZES["quick" if quick else "full"]
     out = Path(out)
+    if fresh:
+        _discard_previous_run(out)
     out.mkdir(parents=True, exist_ok=True)
     config = _generation_config(sizes, seed)
     executor = "inline" if workers == 1 else "local"
@@ -262,13 +293,13 @@ def run_demo(out: Path, seed: int = 0, quick: bool = False, workers: int | None 
         times[name], clock = now - clock, now
 
     _stage(1, f"database: {len(sizes.objects)} built-in objects, parallel jaw and suction")
-    _generate("objects", generate_database, root=out / "database", config=config,
+    _generate("database", generate_database, root=out / "database", config=config,
               executor=executor, workers=workers)  # fmt: skip
     database = _database_table(out / "database")
     lap("database")
     _stage(2, "dataset: rendered parallel-jaw grasps")
-    _generate("objects", generate_dataset, db_root=out / "database", out_root=out / "dataset",
-              config=config, executor=executor, workers=workers)  # fmt: skip
+    _generate("dataset", generate_dataset, db_root=out / "database", out_root=out / "dataset",
+              config=config, executor=executor, workers=workers, backend=backend)  # fmt: skip
     from dexnet.data.card import dataset_card
 
     card = dataset_card(TrainingDataset(out / "dataset"))
@@ -286,7 +317,7 @@ def run_demo(out: Path, seed: int = 0, quick: bool = False, workers: int | None 
     _stage(6, "report")
     report = write_demo_report(
         out, sizes=sizes, seed=seed, database=database, card=card, metrics=metrics,
-        plans=plans, tabletop=tabletop, heap=heap, times=times,
+        plans=plans, tabletop=tabletop, heap=heap, times=times, architecture=DEMO_ARCHITECTURE,
     )  # fmt: skip
     console.print(f"report: {report}  ({sum(times.values()):.0f} s)", highlight=False)
     return report
@@ -306,12 +337,16 @@ def demo_command(
             help="Renderer: auto (EGL, OSMesa, then ray casting), egl, osmesa, opengl or raycast."
         ),
     ] = "auto",
+    fresh: Annotated[
+        bool, typer.Option(help="Discard the stages of an earlier run in --out and start over.")
+    ] = False,
 ) -> None:
     """Run the whole pipeline on the bundled data and write OUT/report.md.
 
     Database, dataset, a brief training, planning on rendered scenes, short tabletop and bin
-    benchmarks, and a report linking all of it (a few minutes on 2 cores; resumes).
+    benchmarks, and a report linking all of it (a few minutes on 2 cores; resumes, and retries
+    what failed; --fresh starts over).
 
     Example: dexnet demo --out reports/demo
     """
-    run_demo(out, seed=seed, quick=quick, workers=workers, backend=backend)
+    run_demo(out, seed=seed, quick=quick, workers=workers, backend=backend, fresh=fresh)

@@ -150,7 +150,7 @@ def _bench_section(tabletop, heap) -> list[str]:
 
 def write_demo_report(
     out: Path, *, sizes, seed: int, database, card: str, metrics: dict, plans, tabletop, heap,
-    times: dict[str, float],
+    times: dict[str, float], architecture: str,
 ) -> Path:  # fmt: skip
     """Write ``out/report.md`` (and the dataset card figure) and return its path.
 
@@ -171,8 +171,9 @@ def write_demo_report(
     tabletop, heap : TabletopResult, BinResult
     times : dict of str to float
         Wall seconds per stage (the only numbers that vary between runs of one seed).
+    architecture : str
+        Architecture of the briefly trained GQ-CNN.
     """
-    from dexnet.commands.demo import DEMO_ARCHITECTURE
     from dexnet.data.card import save_card_figure
     from dexnet.data.dataset import TrainingDataset
 
@@ -190,7 +191,7 @@ def write_demo_report(
     ]  # fmt: skip
     lines += _database_section(database)
     lines += _dataset_section(card)
-    lines += _training_section(metrics, sizes.epochs, DEMO_ARCHITECTURE)
+    lines += _training_section(metrics, sizes.epochs, architecture)
     lines += _planning_section(plans)
     lines += _bench_section(tabletop, heap)
     path = out / "report.md"

@@ -6,17 +6,8 @@ from pathlib import Path
 from typing import Annotated
 
 import typer
-from rich.progress import (
-    BarColumn,
-    MofNCompleteColumn,
-    Progress,
-    TextColumn,
-    TimeElapsedColumn,
-    TimeRemainingColumn,
-)
 
 from dexnet.commands.common import ConfigOption, console, err_console, friendly_errors
-from dexnet.config import load_config
 
 generate_app = typer.Typer(
     help="Generate object databases and training datasets.", no_args_is_help=True
@@ -31,12 +22,22 @@ AddressOption = Annotated[
 
 
 def _config(path: Path | None):
+    from dexnet.config import load_config
     from dexnet.data.config import GenerationConfig
 
     return load_config(path, GenerationConfig)
 
 
 def _run_with_progress(label: str, func, **kwargs):
+    from rich.progress import (
+        BarColumn,
+        MofNCompleteColumn,
+        Progress,
+        TextColumn,
+        TimeElapsedColumn,
+        TimeRemainingColumn,
+    )
+
     columns = (
         TextColumn("{task.description}"),
         BarColumn(),
@@ -54,13 +55,28 @@ def _run_with_progress(label: str, func, **kwargs):
         return func(progress=progress, **kwargs)
 
 
-def _report(summary, what: str) -> None:
+def _report(summary, what: str, failures_are_fatal: bool) -> None:
+    """Print the counts; failures once per distinct cause; exit 1 when the stage is unusable.
+
+    A database with some failed objects is usable (the dataset stage takes the objects it
+    has); one with none, or a dataset with any failed object (left incomplete), is not.
+    """
     console.print(
         f"{what}: {len(summary.done)} computed, {len(summary.reused)} reused, "
         f"{len(summary.failures)} failed" + (f", {summary.rows} rows" if summary.rows else "")
     )
-    for key, error in summary.failures.items():
-        err_console.print(f"  [yellow]failed[/] {key}: {error}", highlight=False)
+    if not summary.failures:
+        return
+    retry = "run the same command again to retry the failed objects (the rest is reused)"
+    if failures_are_fatal or summary.produced_nothing:
+        state = "incomplete" if what == "dataset" else "empty"
+        err_console.print(
+            f"[bold red]error:[/] {what} {state}: {summary.failure_text()}; fix the cause and "
+            f"{retry}",
+            highlight=False,
+        )
+        raise typer.Exit(1)
+    err_console.print(f"[yellow]warning:[/] {summary.failure_text()}; {retry}", highlight=False)
 
 
 @generate_app.command("database")
@@ -87,7 +103,7 @@ def generate_database_command(
         workers=workers,
         address=address,
     )
-    _report(summary, "database")
+    _report(summary, "database", failures_are_fatal=False)
 
 
 @generate_app.command("dataset")
@@ -116,7 +132,7 @@ def generate_dataset_command(
         workers=workers,
         address=address,
     )
-    _report(summary, "dataset")
+    _report(summary, "dataset", failures_are_fatal=True)
 
 
 @dataset_app.command("info")
@@ -139,5 +155,5 @@ def dataset_info_command(
     if verify:
         ds.verify()
     console.print(dataset_card(ds), markup=False, highlight=False)
-    path = save_card_figure(ds, png or Path(dataset) / "card.png")
+    path = save_card_figure(ds, png or Path(dataset) / "card.png")  # refuses an empty dataset
     console.print(f"wrote {path}")

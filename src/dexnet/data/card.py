@@ -7,6 +7,7 @@ from pathlib import Path
 import numpy as np
 
 from dexnet.data.dataset import TrainingDataset
+from dexnet.errors import DatasetError
 
 __all__ = ["dataset_card", "save_card_figure"]
 
@@ -46,7 +47,21 @@ def dataset_card(dataset: TrainingDataset) -> str:
 def save_card_figure(
     dataset: TrainingDataset, path: str | Path, samples: int = 32, seed: int = 0
 ) -> Path:
-    """PNG: metric histogram by label, label balance per object, a grid of thumbnails."""
+    """PNG: metric histogram by label, label balance per object, a grid of thumbnails.
+
+    Raises
+    ------
+    DatasetError
+        If the dataset has no rows (there is nothing to draw).
+    """
+    if len(dataset) == 0:
+        failures = dataset.metadata.get("failures") or {}
+        if failures:
+            key, error = next(iter(failures.items()))
+            cause = f"{len(failures)} object(s) failed (first: {key}: {error})"
+        else:
+            cause = "no grasp of any object was visible in its images"
+        raise DatasetError(f"{dataset.root}: the dataset has no rows ({cause}); nothing to draw")
     import matplotlib
 
     matplotlib.use("Agg")
