@@ -4,16 +4,21 @@ from __future__ import annotations
 
 import functools
 from pathlib import Path
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated
 
 import typer
 from rich.console import Console
 
-from dexnet.config import DexnetConfig, load_config, update_config
 from dexnet.errors import DexnetError
 
-console = Console()
-err_console = Console(stderr=True)
+if TYPE_CHECKING:
+    from dexnet.config import DexnetConfig
+
+# soft_wrap: a message or result line is never broken at the console width (80 columns when
+# the output is not a terminal, so a long path or "width = 37.8 px" would be cut mid-value);
+# a terminal wraps long lines itself. Tables and progress bars still fit the width.
+console = Console(soft_wrap=True)
+err_console = Console(stderr=True, soft_wrap=True)
 
 ConfigOption = Annotated[
     Path | None, typer.Option("--config", "-c", help="YAML config (see `dexnet config show`).")
@@ -40,5 +45,7 @@ def friendly_errors(func):
 
 def config_from(path: Path | None, scale: float | None = None) -> DexnetConfig:
     """The config file at ``path`` (defaults if None), with an optional units scale."""
+    from dexnet.config import load_config, update_config
+
     config = load_config(path)
     return update_config(config, {"objects.scale": scale}) if scale is not None else config

@@ -5,21 +5,22 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Annotated
 
-import numpy as np
 import typer
 from rich.table import Table
 
 import dexnet
 from dexnet.commands.common import ConfigOption, ScaleOption, config_from, console, friendly_errors
-from dexnet.config import update_config
-from dexnet.grasps import load_grasps, save_grasps
+from dexnet.errors import ConfigError
 
 grasps_app = typer.Typer(
     help="Grasps: sample on meshes, analyze robust quality.", no_args_is_help=True
 )
 
 GripperOption = Annotated[
-    str, typer.Option(help="Gripper preset ('yumi') or a path to an original params.json.")
+    str,
+    typer.Option(
+        help="Gripper: 'yumi' (parallel jaw), 'suction', or a path to an original params.json."
+    ),
 ]
 SeedOption = Annotated[int, typer.Option(help="Random seed (same seed, same result).")]
 
@@ -43,6 +44,9 @@ def grasps_sample(
 
     Example: dexnet grasps sample builtin/union-01 --gripper yumi -n 100 --png grasps.png
     """
+    import numpy as np
+
+    from dexnet.grasps import save_grasps
     from dexnet.sampling import antipodal_grasps, suction_grasps
 
     cfg = config_from(config, scale)
@@ -90,13 +94,19 @@ def grasps_analyze(
 
     Example: dexnet grasps analyze builtin/union-01 grasps.npz --png analyzed.png
     """
+    import numpy as np
+
+    from dexnet.config import update_config
+    from dexnet.grasps import load_grasps, save_grasps
+
     cfg = config_from(config, scale)
     if samples is not None:
         section = "suction_quality" if gripper == "suction" else "robust_quality"
         cfg = update_config(cfg, {f"{section}.num_samples": samples})
-    obj = dexnet.objects.load(key, cfg.objects)
     grip = dexnet.grippers.get_gripper(gripper)
     grasps, metadata, _ = load_grasps(grasp_file)
+    _check_grasp_type(grasp_file, grasps, grip, gripper)
+    obj = dexnet.objects.load(key, cfg.objects)
     rng = np.random.default_rng(seed)
     if isinstance(grip, dexnet.grippers.SuctionGripper):
         name, threshold, arrays, nominal_name = _analyze_suction(obj, grip, grasps, cfg, rng)
@@ -133,8 +143,29 @@ def grasps_analyze(
         console.print(f"wrote {png}")
 
 
+def _check_grasp_type(path: Path, grasps: list, grip, name: str) -> None:
+    """Refuse grasps of the other kind than the gripper (suction points for jaws, or back)."""
+    from dexnet.grasps import SuctionGrasp
+
+    suction_file = bool(grasps) and isinstance(grasps[0], SuctionGrasp)
+    suction_gripper = isinstance(grip, dexnet.grippers.SuctionGripper)
+    if suction_file and not suction_gripper:
+        raise ConfigError(
+            f"{path} holds suction grasps but --gripper {name} is a parallel-jaw gripper; "
+            "analyze them with --gripper suction"
+        )
+    if suction_gripper and grasps and not suction_file:
+        raise ConfigError(
+            f"{path} holds parallel-jaw grasps but --gripper suction is a suction cup; analyze "
+            "them with --gripper yumi (or a params.json), or sample suction grasps with "
+            "`dexnet grasps sample KEY --gripper suction`"
+        )
+
+
 def _analyze_parallel_jaw(obj, grip, grasps, cfg, rng):
     """Nominal Ferrari-Canny, force closure and the configured robust metric."""
+    import numpy as np
+
     from dexnet.quality import evaluate, robust
 
     quality_cfg = cfg.robust_quality
@@ -153,6 +184,8 @@ def _analyze_parallel_jaw(obj, grip, grasps, cfg, rng):
 
 def _analyze_suction(obj, cup, grasps, cfg, rng):
     """Seal, spring stretch, wrench resistance, planarity-centroid and robust RWR."""
+    import numpy as np
+
     from dexnet.quality.suction import (
         planarity_centroid,
         resist_with_ring,

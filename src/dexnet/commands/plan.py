@@ -8,16 +8,16 @@ from __future__ import annotations
 
 import json
 import math
+import re
 import sys
 from pathlib import Path
 from typing import Annotated
 
-import numpy as np
 import typer
 from rich.table import Table
 
 from dexnet.commands.common import console, friendly_errors
-from dexnet.errors import CameraError, ConfigError, IntrinsicsError
+from dexnet.errors import CameraError, ConfigError, DexnetError, IntrinsicsError
 
 __all__ = ["plan_command", "serve_command"]
 
@@ -27,7 +27,48 @@ ModelOption = Annotated[
 ]
 
 
-def _camera_pose(path: Path) -> np.ndarray:
+#: Library keyword -> the ``dexnet plan`` flag that sets it (for error hints).
+_FLAGS = {
+    "depth_scale": "--depth-scale",
+    "camera_pose": "--camera-pose",
+    "confidence_threshold": "--threshold",
+    "top_k": "--top-k",
+}
+_KEYWORD = re.compile(r"\b(" + "|".join(_FLAGS) + r")\b(=(?=\S))?")
+
+
+def _in_flags(error: DexnetError) -> DexnetError:
+    """The same error with library keywords (``depth_scale=0.001``) named as flags."""
+    text = _KEYWORD.sub(lambda m: _FLAGS[m.group(1)] + (" " if m.group(2) else ""), str(error))
+    if text == str(error):
+        return error
+    try:
+        return type(error)(text)
+    except TypeError:  # an error type with another constructor: keep it as it is
+        return error
+
+
+def _list_policies() -> None:
+    """Print each policy with what it scores grasps with."""
+    import dexnet.policy as P
+    from dexnet.policy.defaults import default_model_path
+
+    for name, text in P.describe_policies().items():
+        need = ""
+        if P.requires_model(name):
+            role = "dense" if name == "fully-convolutional" else "parallel_jaw"
+            shipped = default_model_path(role)
+            need = (
+                f" (shipped model {shipped.name}; or --model / --quality)"
+                if shipped is not None
+                else " (needs --model or --quality: no shipped model installed)"
+            )
+        console.print(f"{name:22s} {text}{need}", highlight=False)
+
+
+def _camera_pose(path: Path):
+    import numpy as np
+
     from dexnet.render.tf_files import read_tf
 
     if path.suffix == ".tf":
@@ -102,8 +143,9 @@ def _summary(action, png: Path | None) -> None:
 @friendly_errors
 def plan_command(
     depth: Annotated[
-        Path, typer.Option(help="Depth image: .npy (float m or uint16 mm) or 16-bit PNG (mm).")
-    ],
+        Path | None,
+        typer.Option(help="Depth image: .npy (float m or uint16 mm) or 16-bit PNG (mm)."),
+    ] = None,
     intrinsics: Annotated[Path | None, typer.Option(help="Camera intrinsics (.intr JSON).")] = None,
     segmask: Annotated[Path | None, typer.Option(help="Object mask (PNG/.npy, nonzero).")] = None,
     camera_pose: Annotated[
@@ -127,26 +169,39 @@ def plan_command(
     cx: Annotated[float | None, typer.Option(help="Principal point u, px.")] = None,
     cy: Annotated[float | None, typer.Option(help="Principal point v, px.")] = None,
     as_json: Annotated[bool, typer.Option("--json", help="Print one JSON object.")] = False,
-    png: Annotated[Path | None, typer.Option(help="PNG with the grasps drawn.")] = Path("plan.png"),
+    png: Annotated[
+        Path | None, typer.Option(help="Also draw the grasps to this PNG (default: no figure).")
+    ] = None,
     list_policies: Annotated[
         bool, typer.Option("--list-policies", help="List the policies and exit.")
     ] = False,
 ) -> None:
-    """Plan a grasp on a depth image and print it (and draw it to a PNG).
+    """Plan a grasp on a depth image and print it (and with --png, draw it).
 
-    Example: dexnet plan --depth d.npy --intrinsics cam.intr --segmask m.png --policy igq
+    Example: dexnet plan --depth d.npy --intrinsics cam.intr --segmask m.png --png plan.png
     """
+    if list_policies:
+        _list_policies()
+        return
+    if depth is None:
+        raise ConfigError("pass a depth image with --depth (or --list-policies to list policies)")
+    try:
+        _plan(depth, intrinsics, segmask, camera_pose, policy, model, quality, top_k,
+              threshold, seed, depth_scale, (fx, fy, cx, cy), as_json, png)  # fmt: skip
+    except DexnetError as error:
+        raise _in_flags(error) from None
+
+
+def _plan(depth, intrinsics, segmask, camera_pose, policy, model, quality, top_k, threshold,
+          seed, depth_scale, focal, as_json, png) -> None:  # fmt: skip
+    import numpy as np
+
     import dexnet.policy as P
     from dexnet.policy.inputs import read_image
 
-    if list_policies:
-        for name, text in P.describe_policies().items():
-            need = " (needs --model or --quality)" if P.requires_model(name) else ""
-            console.print(f"{name:22s} {text}{need}", highlight=False)
-        return
     image = read_image(depth)
     mask = read_image(segmask) if segmask is not None else None
-    intr = _intrinsics(intrinsics, (fx, fy, cx, cy), np.shape(image))
+    intr = _intrinsics(intrinsics, focal, np.shape(image))
     pose = _camera_pose(camera_pose) if camera_pose is not None else None
     observation = P.Observation.create(image, intr, mask, pose, depth_scale=depth_scale)
     models = _models(model)
