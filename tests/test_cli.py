@@ -185,11 +185,199 @@ def test_grasps_sample_and_analyze(tmp_path, gripper):
     )
 
 
+def _unwrapped(text: str) -> str:
+    return " ".join(text.split())
+
+
 def test_analyze_rejects_a_non_grasp_file(tmp_path):
-    bad = tmp_path / "bad.npz"
+    # a path far wider than 80 columns: the message must not be wrapped into it
+    folder = tmp_path / ("a-long-folder-name-" * 6)
+    folder.mkdir()
+    bad = folder / "bad.npz"
     np.savez(bad, x=np.zeros(3))
     result = runner.invoke(app, ["grasps", "analyze", "builtin/box-01", str(bad)])
-    assert result.exit_code == 1 and "not a grasp file" in result.output
+    assert result.exit_code == 1 and "not a grasp file" in _unwrapped(result.output)
+    assert f"error: {bad}: not a grasp file" in result.output  # one unbroken line
+    assert len(result.output.strip().splitlines()) == 1
+
+
+def _grasp_files(tmp_path):
+    from dexnet.grasps import ParallelJawGrasp, SuctionGrasp, save_grasps
+
+    jaw = tmp_path / "pj.npz"
+    save_grasps(jaw, [ParallelJawGrasp(np.zeros(3), np.array([1.0, 0, 0]), 0.03, 0.0)])
+    cup = tmp_path / "suction.npz"
+    save_grasps(cup, [SuctionGrasp(np.array([0, 0, 0.01]), np.array([0, 0, -1.0]))])
+    return jaw, cup
+
+
+@pytest.mark.parametrize(
+    ("which", "gripper", "match"),
+    [
+        ("pj", "suction", "holds parallel-jaw grasps but --gripper suction"),
+        ("suction", "yumi", "holds suction grasps but --gripper yumi"),
+    ],
+)
+def test_analyze_refuses_grasps_of_the_other_gripper_in_one_line(tmp_path, which, gripper, match):
+    jaw, cup = _grasp_files(tmp_path)
+    path = jaw if which == "pj" else cup
+    args = ["grasps", "analyze", "builtin/box-01", str(path), "--gripper", gripper]
+    result = runner.invoke(app, args)
+    assert result.exit_code == 1, result.output
+    assert match in result.output and "Traceback" not in result.output
+    assert len(result.output.strip().splitlines()) == 1
+
+
+def test_sample_help_names_both_grippers():
+    result = runner.invoke(app, ["grasps", "sample", "--help"])
+    assert result.exit_code == 0
+    assert "yumi" in result.output and "suction" in result.output
+
+
+def test_results_are_not_wrapped_at_80_columns(tmp_path):
+    from dexnet.commands.common import console
+
+    with console.capture() as captured:
+        console.print("x" * 70 + " width = 37.8 px (0.050 m)", highlight=False)
+    assert captured.get().count("\n") == 1 and "width = 37.8 px" in captured.get()
+
+
+def test_plan_lists_policies_without_a_depth_image():
+    result = runner.invoke(app, ["plan", "--list-policies"])
+    assert result.exit_code == 0, result.output
+    lines = {line.split()[0]: line for line in result.output.splitlines() if line.strip()}
+    assert set(lines) >= {"cem", "ranking", "fully-convolutional", "igq", "random"}
+    from dexnet.policy.defaults import default_model_path
+
+    if default_model_path("parallel_jaw") is not None:  # the shipped models are installed
+        for name in ("cem", "ranking", "fully-convolutional"):
+            assert "shipped model" in lines[name] and "needs --model" not in lines[name]
+
+
+def test_plan_without_depth_says_which_flag():
+    result = runner.invoke(app, ["plan"])
+    assert result.exit_code == 1 and "--depth" in result.output
+
+
+def test_plan_hints_name_the_flags_not_the_keywords(tmp_path):
+    np.save(tmp_path / "d.npy", np.full((48, 64), 700, dtype=np.int32))
+    args = ["plan", "--depth", str(tmp_path / "d.npy"), "--fx", "50", "--fy", "50"]
+    result = runner.invoke(app, [*args, "--cx", "32", "--cy", "24", "--policy", "igq"])
+    assert result.exit_code == 1
+    assert "--depth-scale" in result.output and "depth_scale" not in result.output
+
+
+def test_dataset_info_on_an_empty_dataset_is_one_clear_line(tmp_path):
+    from dexnet.data import ShardWriter, schema_for
+
+    writer = ShardWriter(tmp_path / "ds", schema_for("parallel_jaw", 32), 10, {"objects": []})
+    writer.close()
+    result = runner.invoke(app, ["dataset", "info", str(tmp_path / "ds")])
+    assert result.exit_code == 1
+    assert "has no rows" in result.output and "Traceback" not in result.output
+
+
+def _fake_stage(error: str | None):
+    """A generation stage in which every object fails with ``error`` (or succeeds)."""
+    from dexnet.data.generate import StageSummary
+
+    def stage(*, config, progress=None, **kwargs):
+        keys = list(config.database.keys)
+        if error is None:
+            return StageSummary(done=keys)
+        return StageSummary(failures={key: error for key in keys})
+
+    return stage
+
+
+def test_demo_stops_at_a_stage_that_failed_naming_the_cause_once(tmp_path, monkeypatch):
+    import dexnet.data.generate as generate
+
+    cause = "BackendUnavailableError: OSMesa context creation failed; install libosmesa6"
+    monkeypatch.setattr(generate, "generate_database", _fake_stage(cause))
+    out = tmp_path / "demo"
+    result = runner.invoke(app, ["demo", "--quick", "--out", str(out), "--workers", "1"])
+    assert result.exit_code == 1
+    assert "Stage 1/6" in result.output and "Stage 2/6" not in result.output
+    text = _unwrapped(result.output)
+    assert text.count("OSMesa context creation failed") == 1 and "4 of 4 objects failed" in text
+    assert "run the same command again" in text and "Traceback" not in result.output
+
+
+def test_demo_fresh_discards_the_previous_stages_only(tmp_path, monkeypatch):
+    import dexnet.data.generate as generate
+
+    monkeypatch.setattr(generate, "generate_database", _fake_stage("RenderError: stop here"))
+    out = tmp_path / "demo"
+    (out / "dataset" / "shards").mkdir(parents=True)
+    (out / "report.md").write_text("old")
+    (out / "notes.txt").write_text("the user's own file")
+    runner.invoke(app, ["demo", "--quick", "--out", str(out), "--workers", "1"])
+    assert (out / "dataset" / "shards").is_dir()  # without --fresh a run resumes
+    result = runner.invoke(app, ["demo", "--quick", "--out", str(out), "--fresh"])
+    assert result.exit_code == 1 and "stop here" in result.output
+    assert not (out / "dataset").exists() and not (out / "report.md").exists()
+    assert (out / "notes.txt").read_text() == "the user's own file"
+
+
+#: Libraries that ``import dexnet`` and ``dexnet --help`` / ``--version`` must not import.
+HEAVY = ("torch", "trimesh", "scipy", "matplotlib", "mujoco")
+
+_PROBE = """
+import json, sys
+{code}
+print(json.dumps(sorted(m for m in {heavy!r} if m in sys.modules)))
+"""
+
+
+def _heavy_modules_after(code: str) -> list[str]:
+    import subprocess
+    import sys
+
+    script = _PROBE.format(code=code, heavy=HEAVY)
+    done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    return json.loads(done.stdout.strip().splitlines()[-1])
+
+
+@pytest.mark.parametrize(
+    "code",
+    [
+        "import dexnet",
+        "import dexnet; dexnet.__version__; dexnet.errors",
+        "import dexnet.render, dexnet.grippers",
+        "from dexnet.cli import app\ntry:\n    app(['--help'])\nexcept SystemExit:\n    pass",
+        "from dexnet.cli import app\ntry:\n    app(['--version'])\nexcept SystemExit:\n    pass",
+        "from dexnet.cli import app\ntry:\n    app(['plan', '--help'])\nexcept SystemExit:\n"
+        "    pass",
+    ],
+    ids=["import", "version-attribute", "render-grippers", "help", "version", "plan-help"],
+)
+def test_start_up_imports_no_heavy_library(code):
+    assert _heavy_modules_after(code) == []
+
+
+def test_the_probe_sees_a_heavy_import():
+    """The start-up test above can fail: a subpackage that needs trimesh is seen."""
+    assert "trimesh" in _heavy_modules_after("import dexnet; dexnet.objects.load")
+
+
+def test_subpackages_are_attributes_of_dexnet():
+    import subprocess
+    import sys
+
+    code = (
+        "import dexnet\n"
+        "assert dexnet.geometry.CameraIntrinsics and dexnet.objects.load\n"
+        "assert dexnet.render.Scene and dexnet.grippers.ParallelJawGripper.yumi()\n"
+        "assert 'objects' in dir(dexnet) and dexnet.__version__\n"
+        "from dexnet.render import render, Camera\n"
+        "from dexnet.grippers import SuctionGripper, close_jaws\n"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    with pytest.raises(AttributeError, match="no attribute 'nope'"):
+        dexnet.nope  # noqa: B018
 
 
 def test_generate_and_dataset_info(tmp_path):
