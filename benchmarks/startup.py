@@ -3,8 +3,9 @@
 Targets (issue 15, 2 cores): ``dexnet --version`` and ``dexnet --help`` ≤ 0.4 s,
 ``import dexnet`` ≤ 0.3 s, and ``dexnet plan`` (CEM with the shipped parallel-jaw GQ-CNN) on a
 real 640×480 Primesense depth image ≤ 2 s wall, start-up included. Every number is the median
-wall time of ``--runs`` fresh subprocesses (the best one is printed too: on a shared machine
-the median carries other people's load).
+wall time of ``--runs`` fresh subprocesses; the best run and the median CPU time (user + system
+of the subprocess) are printed too: on a shared machine the wall median carries other people's
+load, the CPU time much less.
 
 The real image is the original Dex-Net single-object Primesense image 0, read from
 ``../shared/fixtures/original-dexnet`` relative to the repository root (research-only
@@ -22,6 +23,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import resource
 import shutil
 import statistics
 import subprocess
@@ -44,16 +46,22 @@ def dexnet_command() -> list[str]:
     return [found] if found else [sys.executable, "-m", "dexnet.cli"]
 
 
-def wall_times(command: list[str], runs: int, cwd: Path) -> list[float]:
-    """Wall seconds of ``runs`` fresh runs of ``command`` (output discarded; must succeed)."""
-    times = []
+def _children_cpu() -> float:
+    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return usage.ru_utime + usage.ru_stime
+
+
+def wall_times(command: list[str], runs: int, cwd: Path) -> tuple[list[float], list[float]]:
+    """Wall and CPU seconds of ``runs`` fresh runs of ``command`` (output discarded)."""
+    walls, cpus = [], []
     for _ in range(runs):
-        start = time.perf_counter()
+        cpu, start = _children_cpu(), time.perf_counter()
         done = subprocess.run(command, cwd=cwd, capture_output=True, text=True)
-        times.append(time.perf_counter() - start)
+        walls.append(time.perf_counter() - start)
+        cpus.append(_children_cpu() - cpu)
         if done.returncode != 0:
             raise SystemExit(f"{' '.join(command)} failed:\n{done.stderr or done.stdout}")
-    return times
+    return walls, cpus
 
 
 def plan_inputs(folder: Path) -> tuple[list[str], str]:
@@ -96,14 +104,16 @@ def rendered_inputs(folder: Path) -> list[str]:
     ]  # fmt: skip
 
 
-def line(name: str, times: list[float], target: float, note: str = "") -> str:
-    median = statistics.median(times)
+def line(name: str, times: tuple[list[float], list[float]], target: float, note: str = "") -> str:
+    walls, cpus = times
+    median = statistics.median(walls)
     verdict = "ok" if median <= target else "OVER"
     text = (
-        f"{name:34s} median {median:6.2f} s  best {min(times):6.2f} s  "
-        f"({len(times)} runs)  target ≤ {target:.1f} s  {verdict}"
+        f"{name:28s} median {median:5.2f} s  best {min(walls):5.2f} s  "
+        f"cpu {statistics.median(cpus):5.2f} s  ({len(walls)} runs)  target ≤ {target:.1f} s  "
+        f"{verdict}"
     )
-    return text + (f"\n{'':34s} {note}" if note else "")
+    return text + (f"\n{'':28s} {note}" if note else "")
 
 
 def main() -> None:

@@ -457,3 +457,21 @@ def test_commands_install_the_sigterm_handler():
         assert signal.getsignal(signal.SIGTERM) is _exit_on_sigterm
     finally:
         signal.signal(signal.SIGTERM, before)
+
+
+def test_generate_dataset_with_failed_objects_exits_1_naming_the_cause_once(tmp_path, monkeypatch):
+    import dexnet.data.generate as generate
+
+    cause = "BackendUnavailableError: no render backend works in this process"
+    monkeypatch.setattr(generate, "generate_dataset", _fake_stage(cause))
+    config = tmp_path / "gen.yaml"
+    config.write_text("database:\n  keys: [builtin/box-03, builtin/box-04, builtin/box-05]\n")
+    args = ["generate", "dataset", str(tmp_path / "db"), str(tmp_path / "ds"), "-c", str(config)]
+    result = runner.invoke(app, args)
+    assert result.exit_code == 1
+    text = _unwrapped(result.output)
+    assert text.count("no render backend works") == 1 and "3 of 3 objects failed" in text
+    assert "dataset incomplete" in text and "Traceback" not in result.output
+    monkeypatch.setattr(generate, "generate_database", _fake_stage(cause))
+    result = runner.invoke(app, ["generate", "database", str(tmp_path / "db"), "-c", str(config)])
+    assert result.exit_code == 1 and "database empty" in _unwrapped(result.output)
