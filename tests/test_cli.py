@@ -475,3 +475,24 @@ def test_generate_dataset_with_failed_objects_exits_1_naming_the_cause_once(tmp_
     monkeypatch.setattr(generate, "generate_database", _fake_stage(cause))
     result = runner.invoke(app, ["generate", "database", str(tmp_path / "db"), "-c", str(config)])
     assert result.exit_code == 1 and "database empty" in _unwrapped(result.output)
+
+
+def test_demo_continues_past_a_partial_database_and_stops_at_a_failed_dataset(
+    tmp_path, monkeypatch
+):
+    import dexnet.data.generate as generate
+    from dexnet.data.generate import StageSummary
+
+    def database(*, config, progress=None, **kwargs):
+        keys = list(config.database.keys)
+        return StageSummary(done=keys[1:], failures={keys[0]: "MeshLoadError: bad mesh"})
+
+    monkeypatch.setattr(generate, "generate_database", database)
+    monkeypatch.setattr(generate, "generate_dataset", _fake_stage("RenderError: no GL"))
+    out = tmp_path / "demo"
+    result = runner.invoke(app, ["demo", "--quick", "--out", str(out), "--workers", "1"])
+    assert result.exit_code == 1
+    text = _unwrapped(result.output)
+    assert "warning: 1 of 4 objects failed: MeshLoadError: bad mesh" in text
+    assert "Stage 2/6" in text and "Stage 3/6" not in text
+    assert "the dataset stage did not finish: 4 of 4 objects failed: RenderError: no GL" in text

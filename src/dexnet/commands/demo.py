@@ -14,9 +14,9 @@ Stages (each in its own folder of ``--out``, each resumable where the library st
 6. ``report.md``: tables and images of all of it.
 
 Same ``--seed``, same numbers (stage times aside). ``--quick`` shrinks every stage (for tests).
-A stage whose objects failed stops the demo with the cause (once); running the same command
-again retries what failed and reuses what finished. ``--fresh`` discards the stages of an
-earlier run in ``--out`` first.
+A stage that produced nothing (or a dataset with failed objects) stops the demo with the cause,
+once; running the same command again retries what failed and reuses what finished.
+``--fresh`` discards the stages of an earlier run in ``--out`` first.
 """
 
 from __future__ import annotations
@@ -110,8 +110,13 @@ def _generation_config(sizes: DemoSizes, seed: int):
     })  # fmt: skip
 
 
-def _generate(stage: str, func, **kwargs):
-    """Run a generation stage with a progress bar; stop the demo if any object failed."""
+def _generate(stage: str, func, *, stop_on_any_failure: bool, **kwargs):
+    """Run a generation stage with a progress bar; stop the demo if the stage is unusable.
+
+    A database missing some objects still feeds the dataset stage (a warning says why they
+    are missing); a database with no object, or a dataset with any failed object (left
+    incomplete, training cannot use it), stops the demo naming each distinct cause once.
+    """
     with _progress() as bar:
         task = bar.add_task("objects", total=None, status="")
 
@@ -121,11 +126,13 @@ def _generate(stage: str, func, **kwargs):
         summary = func(progress=progress, **kwargs)
     failed = f", {len(summary.failures)} failed" if summary.failures else ""
     console.print(f"  {len(summary.done)} computed, {len(summary.reused)} reused{failed}")
-    if summary.failures:
+    if summary.failures and (stop_on_any_failure or summary.produced_nothing):
         raise DatasetError(
             f"the {stage} stage did not finish: {summary.failure_text()}. Fix the cause and run "
             "the same command again: it retries the failed objects and reuses the rest"
         )
+    if summary.failures:
+        console.print(f"  [yellow]warning:[/] {summary.failure_text()}", highlight=False)
     return summary
 
 
@@ -294,12 +301,13 @@ def run_demo(out: Path, seed: int = 0, quick: bool = False, workers: int | None 
 
     _stage(1, f"database: {len(sizes.objects)} built-in objects, parallel jaw and suction")
     _generate("database", generate_database, root=out / "database", config=config,
-              executor=executor, workers=workers)  # fmt: skip
+              executor=executor, workers=workers, stop_on_any_failure=False)  # fmt: skip
     database = _database_table(out / "database")
     lap("database")
     _stage(2, "dataset: rendered parallel-jaw grasps")
     _generate("dataset", generate_dataset, db_root=out / "database", out_root=out / "dataset",
-              config=config, executor=executor, workers=workers, backend=backend)  # fmt: skip
+              config=config, executor=executor, workers=workers, backend=backend,
+              stop_on_any_failure=True)  # fmt: skip
     from dexnet.data.card import dataset_card
 
     card = dataset_card(TrainingDataset(out / "dataset"))

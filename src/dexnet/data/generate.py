@@ -263,7 +263,8 @@ def _finished_dataset(out: Path, fp: str, keys: list[str]) -> TrainingDataset | 
         made = len(dataset.metadata.get("objects", []))
         raise DatasetError(
             f"{out}: holds a dataset of {made} objects, the database now has {len(keys)} of the "
-            "selected ones; use another folder (or delete this one) to make it again"
+            "selected ones; delete it or use another folder to make it again (dexnet demo: "
+            "--fresh)"
         )
     return dataset
 
