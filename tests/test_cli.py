@@ -373,6 +373,8 @@ def test_subpackages_are_attributes_of_dexnet():
         "assert 'objects' in dir(dexnet) and dexnet.__version__\n"
         "from dexnet.render import render, Camera\n"
         "from dexnet.grippers import SuctionGripper, close_jaws\n"
+        "import dexnet.render as R\n"
+        "assert R.scene.sample_planar_poses and R.backends.backend_names()\n"
     )
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert done.returncode == 0, done.stderr

@@ -53,8 +53,12 @@ def __getattr__(name: str):
     if name == "__version__":
         globals()["__version__"] = value = _version()
         return value
-    if name in _SUBMODULES:
-        return importlib.import_module(f"dexnet.{name}")
+    if not name.startswith("__"):  # any submodule, e.g. dexnet.objects or dexnet.cli
+        try:
+            return importlib.import_module(f"dexnet.{name}")
+        except ModuleNotFoundError as error:
+            if error.name != f"dexnet.{name}":
+                raise
     raise AttributeError(f"module 'dexnet' has no attribute {name!r}")
 
 
