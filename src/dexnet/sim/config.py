@@ -19,12 +19,86 @@ __all__ = [
     "PhysicsConfig",
     "SettleConfig",
     "SimConfig",
+    "SuctionCupPhysics",
     "TrialConfig",
 ]
 
 
 class _Model(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class SuctionCupPhysics(_Model):
+    """The simulated suction cup: a compliant lip on springs, and the vacuum it holds.
+
+    The cup's ring (``SuctionGripper.radius``) is ``lip_elements`` small spheres, each on a
+    spring-loaded slide along the cup axis (the bellows). A seal forms when every element
+    touches one object; while sealed the pressure difference pulls the object into the cup
+    with ΔP times the area inside the lip (:mod:`dexnet.sim.suction_physics`).
+    """
+
+    vacuum_pressure: float = Field(
+        50e3,
+        gt=0,
+        description="Pressure difference ΔP across the sealed cup, Pa. The thesis gives the "
+        "hardware, not the vacuum: a 15 mm single-bellows cup on a VacMotion VM5-NC with a "
+        "payload of about 0.9 kg [7.5.2]. A holding force ΔP·π r² equal to that payload "
+        "(0.9 kg × 9.81 = 8.8 N at r = 7.5 mm) needs 50 kPa, a relative vacuum of 50 % "
+        "(cup makers rate holding forces at 60 %). The analytic model's V = 250 N [7.7.1] "
+        "would need 1.4 MPa, 14 atmospheres, over that cup.",
+    )
+    lip_elements: int = Field(
+        16,
+        ge=6,
+        description="Spheres on the lip ring. 16 on a 7.5 mm ring are 2.9 mm apart with gaps "
+        "of 0.5 mm between 1.2 mm spheres, so no edge or rod fits between two of them.",
+    )
+    lip_radius: float = Field(
+        0.0012, gt=0, description="Radius of each lip sphere, m (the lip's thickness)."
+    )
+    lip_travel: float = Field(
+        0.005,
+        gt=0,
+        description="How far a lip element can be pushed back before the rigid cup body "
+        "behind it touches, m: the stroke of a 15 mm single bellows (not in the thesis).",
+    )
+    lip_stiffness: float = Field(
+        8000.0,
+        gt=0,
+        description="Axial stiffness of the whole lip ring, N/m, shared equally by the "
+        "elements. Not in the thesis; chosen so the vacuum force alone (8.8 N) compresses "
+        "the ring by 1.1 mm, a fifth of its travel. With linear springs the torque at which "
+        "the lip peels, (ΔP·A - load)·r/2, does not depend on this stiffness; it sets how "
+        "far the object tilts before (measured in tests/sim/test_suction_physics.py).",
+    )
+    lip_damping: float = Field(
+        80.0,
+        gt=0,
+        description="Axial damping of the whole lip ring, N·s/m, shared by the elements. Not "
+        "in the thesis; with a 0.25 kg load on the 8000 N/m ring the axial mode is damped "
+        "at 0.9 of critical (silicone bellows do not ring).",
+    )
+    seal_gap: float = Field(
+        0.0005,
+        gt=0,
+        description="A lip element seals while its gap to the surface is at most this, m: "
+        "10 % of the lip travel, as the analytic seal allows 10 % spring stretch [7.6]. "
+        "Closer is a seal (the lip edge conforms), wider lets air in.",
+    )
+    seal_break_steps: int = Field(
+        3,
+        ge=1,
+        description="A seal breaks when some lip element stays unsealed this many "
+        "consecutive steps (6 ms): single-step separations are contact-solver chatter.",
+    )
+
+    @model_validator(mode="after")
+    def _check(self) -> SuctionCupPhysics:
+        if self.seal_gap >= self.lip_travel:
+            raise ValueError(
+                f"seal_gap ({self.seal_gap}) must be smaller than lip_travel ({self.lip_travel})"
+            )
+        return self
 
 
 class PhysicsConfig(_Model):
@@ -91,6 +165,10 @@ class PhysicsConfig(_Model):
         description="Mass of every object in a world, kg, unless add_object gets mass=: the "
         "heaviest object of the physical trials (the YuMi payload, thesis 4.4.1, 5.3). None: "
         "the GraspableObject's mass (1 kg after normalization).",
+    )
+    suction_cup: SuctionCupPhysics = Field(
+        default_factory=SuctionCupPhysics,
+        description="Lip and vacuum of the simulated suction cup (judge 'physics').",
     )
 
     @model_validator(mode="after")
@@ -252,6 +330,26 @@ class TrialConfig(_Model):
     )
     suction_overshoot: float = Field(
         0.01, ge=0, description="The cup moves this far past the target point before a miss, m."
+    )
+    suction_judge: Literal["physics", "analytic"] = Field(
+        "analytic",
+        description="How a suction trial decides seal and hold. 'physics': the lip's contacts "
+        "decide the seal, the vacuum acts as a force, and the object stays attached while "
+        "every lip element keeps touching it (dexnet.sim.suction_physics). 'analytic': the "
+        "spring seal model of the labels (quality.suction_seal) and a weld broken by the "
+        "suction-ring wrench limits [7.2] -- the same model that labels the training data.",
+    )
+    suction_press: float = Field(
+        0.002,
+        ge=0,
+        description="Judge 'physics': after the lip first touches, the cup presses this much "
+        "further along the approach before the vacuum is switched on, m.",
+    )
+    suction_evacuation_time: float = Field(
+        0.05,
+        ge=0,
+        description="Judge 'physics': the cup waits this long with the vacuum on before "
+        "lifting, s (a 15 mm cup's few cm³ evacuate in tens of ms).",
     )
     remove_held: bool = Field(
         True, description="A held object is removed from the world (it reached the receptacle)."

@@ -7,8 +7,10 @@ Names in the compiled model (used to look ids up after every compile):
   ``pj:palm``,
   ``pj:finger:<l|r>`` bodies/geoms with slide joints ``pj:joint:<l|r>`` and servos
   ``pj:servo:<l|r>``; the hand frame is the parallel-jaw grasp frame (DESIGN.md section 3);
-- ``suction:hand`` (same joints and servos), geoms ``suction:cup`` and ``suction:housing``; the hand
-  frame has its origin at the cup's contact ring and z along the approach;
+- ``suction:hand`` (same joints and servos), geoms ``suction:cup``, ``suction:body`` and
+  ``suction:housing``, lip bodies/geoms ``suction:lip:<i>`` on slide joints
+  ``suction:lipjoint:<i>``; the hand frame has its origin at the cup's contact ring and z
+  along the approach;
 - ``obj:<i>`` bodies (free joint, geoms ``obj:<i>:<part>``) and their inactive suction welds
   ``suction:attach:<i>``.
 """
@@ -233,25 +235,79 @@ def add_parallel_jaw(spec, gripper: ParallelJawGripper, physics: PhysicsConfig) 
 
 
 def add_suction(spec, cup: SuctionGripper, physics: PhysicsConfig) -> None:
-    """Cup (cylinder of the ring radius and cone height) and housing, in the cup frame."""
+    """The suction hand in the cup frame: two cup models and the housing behind them.
+
+    - ``suction:cup``: a rigid cylinder of the ring radius and cone height, front face on
+      the ring plane (z = 0), for the ``analytic`` judge;
+    - for the ``physics`` judge, the lip: ``lip_elements`` bodies ``suction:lip:<i>`` on the
+      ring, each a sphere whose front point is its body origin (on z = 0 at rest) on a slide
+      joint ``suction:lipjoint:<i>`` along -z (q = how far it is pushed back, 0 … lip_travel)
+      with a spring of ``lip_stiffness / lip_elements``; and ``suction:body``, the rigid cup
+      behind the lip, front face at z = -lip_travel.
+
+    The lip and the cup body collide only while a ``physics``-judged trial has switched them
+    on and the rigid cup off (:func:`dexnet.sim.suction_physics.use_judge`); the housing
+    collides always.
+    """
     mujoco = import_mujoco()
     hand = _hand(spec, "suction", physics)
-    for name, radius, length, z in (
-        ("suction:cup", cup.radius, cup.height, -0.5 * cup.height),
-        (
-            "suction:housing",
-            cup.housing_radius,
-            cup.housing_length,
-            -cup.height - 0.5 * cup.housing_length,
-        ),
+    lip = physics.suction_cup
+    body_back = max(cup.height, lip.lip_travel + 0.001)
+    for name, radius, front, back in (
+        ("suction:cup", cup.radius, 0.0, cup.height),
+        ("suction:body", cup.radius, lip.lip_travel, body_back),
+        ("suction:housing", cup.housing_radius, cup.height, cup.height + cup.housing_length),
     ):
         geom = hand.add_geom()
         geom.name = name
         geom.type = mujoco.mjtGeom.mjGEOM_CYLINDER
-        geom.size = [radius, 0.5 * length, 0.0]
-        geom.pos = [0.0, 0.0, z]
+        geom.size = [radius, 0.5 * (back - front), 0.0]
+        geom.pos = [0.0, 0.0, -0.5 * (front + back)]
         geom.friction = friction_vector(physics.friction_coef, physics)
         geom.condim = 4
+        if name == "suction:body":  # off until a physics-judged trial switches it on
+            geom.contype = geom.conaffinity = 0
+    k = lip.lip_stiffness / lip.lip_elements
+    reflected = k / tol.LIP_BANDWIDTH**2  # see tolerances.LIP_BANDWIDTH
+    for i in range(lip.lip_elements):
+        angle = 2.0 * np.pi * i / lip.lip_elements  # counterclockwise about the cup axis
+        element = hand.add_body()
+        element.name = f"suction:lip:{i}"
+        element.pos = [cup.radius * np.cos(angle), cup.radius * np.sin(angle), 0.0]
+        element.gravcomp = 1.0
+        element.explicitinertial = True
+        element.mass, element.inertia = tol.LIP_MASS, [1e-9] * 3
+        joint = element.add_joint()
+        joint.name = f"suction:lipjoint:{i}"
+        joint.type = mujoco.mjtJoint.mjJNT_SLIDE
+        joint.axis = [0.0, 0.0, -1.0]  # +q pushes the element back into the cup
+        joint.limited = mujoco.mjtLimited.mjLIMITED_TRUE
+        joint.range = [0.0, lip.lip_travel]
+        joint.stiffness = [k, 0.0, 0.0]
+        joint.springref = 0.0
+        joint.armature = reflected
+        joint.damping = [lip.lip_damping / lip.lip_elements, 0.0, 0.0]
+        joint.solref_limit = [_stiff(physics), 1.0]
+        geom = element.add_geom()
+        geom.name = f"suction:lip:{i}"
+        geom.type = mujoco.mjtGeom.mjGEOM_SPHERE
+        geom.size = [lip.lip_radius, 0.0, 0.0]
+        geom.pos = [0.0, 0.0, -lip.lip_radius]
+        geom.mass = 0.0
+        # the lip governs its contacts: condim 3 (the ring's torsion comes from the
+        # elements' sliding friction at radius r), object-like softness; the trial sets
+        # the sliding μ to the touched object's
+        geom.priority = 2
+        geom.condim = 3
+        geom.friction = [physics.friction_coef, 0.0, 0.0]
+        geom.solref = [physics.contact_timeconst, 1.0]
+        geom.solimp = [*physics.contact_impedance, 0.001, 0.5, 2.0]
+        geom.contype = geom.conaffinity = 0  # off until a physics-judged trial
+
+
+#: Collision bits of an active lip element: it collides with everything of contype 1 (table,
+#: bin, objects) but not with the other elements (contype 2 & conaffinity 1 = 0).
+LIP_CONTYPE, LIP_CONAFFINITY = 2, 1
 
 
 def add_object(

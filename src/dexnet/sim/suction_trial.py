@@ -1,8 +1,18 @@
 """Suction grasp trials: approach until the cup touches, seal, attach, lift, transport.
 
 The cup approaches the target point along the approach direction from ``approach_distance``
-back. The simulator decides what the cup touches first; :func:`dexnet.quality.suction_seal`
-decides geometrically whether a seal forms on that object (thesis 7.2.1). A seal becomes a
+back. ``TrialConfig.suction_judge`` decides what happens from first touch on:
+
+``"physics"`` (:mod:`dexnet.sim.suction_physics`)
+    The simulated lip's contacts decide the seal, the vacuum acts as a force, and the object
+    stays attached as long as the lip keeps touching it: independent of the analytic models
+    that label the training data.
+``"analytic"`` (below)
+    The judge of the labels, kept for comparison.
+
+The analytic judge: the simulator decides what the cup touches first;
+:func:`dexnet.quality.suction_seal` decides geometrically whether a seal forms on that
+object (thesis 7.2.1). A seal becomes a
 weld between cup and object whose wrench is checked every step against the suction-ring
 limits (thesis 7.2.2, :func:`dexnet.contacts.suction_ring.ring_constraints` with the cup's
 ``vacuum_force`` V and ``material_limit`` κ, and the object's μ); when a limit stays violated
@@ -24,6 +34,7 @@ from dexnet.sim.errors import SimulationError
 from dexnet.sim.hands import hand_pose, smooth_path, teleport
 from dexnet.sim.ids import CUP, HOUSING, STATIC, SUCTION_PARTS
 from dexnet.sim.outcome import GraspOutcome
+from dexnet.sim.suction_physics import execute_physics, use_judge
 from dexnet.sim.trials import Trial
 from dexnet.sim.world import PhysicsWorld
 
@@ -64,11 +75,20 @@ def execute_suction(world: PhysicsWorld, point: np.ndarray, approach: np.ndarray
     -------
     GraspOutcome
     """
+    point = np.asarray(point, dtype=np.float64).reshape(3)
+    T = cup_frame(point, approach)
+    if world.config.trial.suction_judge == "physics":
+        return execute_physics(world, T)
+    use_judge(world, physics=False)
+    return _execute_analytic(world, T)
+
+
+def _execute_analytic(world: PhysicsWorld, T: np.ndarray) -> GraspOutcome:
+    """The analytic judge: seal by :func:`quality.suction_seal`, a weld with ring limits."""
     from dexnet.quality import suction_seal
 
     cup, cfg = world.suction, world.config.trial
-    point = np.asarray(point, dtype=np.float64).reshape(3)
-    T = cup_frame(point, approach)
+    point = T[:3, 3]
     v = T[:3, 2]
     trial = Trial(world, world.ids.suction_hand, SUCTION_PARTS, cup.name, T[:3, :3])
     pre = point - cup.approach_distance * v

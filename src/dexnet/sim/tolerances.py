@@ -72,3 +72,16 @@ SUCTION_BREAK_SLACK = 1e-6
 #: Consecutive steps the ring constraints must be violated before the seal breaks: one-step
 #: spikes are contact impulses of the solver, not sustained loads.
 SUCTION_BREAK_STEPS = 3
+
+#: Bandwidth (rad/s) of each suction lip element on its spring: its reflected inertia
+#: (joint armature) is k / ω², so ω·dt = 0.4 at 2 ms like the hand servos (MuJoCo integrates
+#: joint stiffness explicitly); critically damped. 16 elements of the default 500 N/m
+#: reflect 12.5 g each, a 0.016 N inertial load per element at the lift's 1.3 m/s².
+LIP_BANDWIDTH = 200.0
+
+#: Mass of each lip element body (kg); gravity-compensated, it only has to be nonzero.
+LIP_MASS = 1e-4
+
+#: Steps the suction cup rests after pressing, before the seal is judged (10 ms): the lip
+#: elements, stopped with the hand, settle on the surface.
+SUCTION_SETTLE_STEPS = 5
