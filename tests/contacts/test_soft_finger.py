@@ -18,16 +18,77 @@ def test_tangent_frames_are_orthonormal_and_right_handed(rng):
     np.testing.assert_allclose(np.cross(t1, t2), n, atol=1e-12)
 
 
-def test_t1_is_the_tangent_closest_to_x_like_the_original_search(rng):
-    # the original Dex-Net searches 1000 angles for the tangent best aligned with +x
+def _search_like_the_original(inward_normal):
+    """The original Contact3D.tangents(align_axes=True), written out: numpy's SVD tangent
+    basis made right-handed, then the first of 1000 accumulated angles whose tangent has the
+    largest strictly positive x component (the basis' first vector if none)."""
+    u = np.linalg.svd(inward_normal.reshape(3, 1))[0]
+    x, y = u[:, 1], u[:, 2]
+    if np.cross(x, y) @ inward_normal < 0:
+        y = -y
+    best_theta, best, theta = 0.0, 0.0, 0.0
+    for _ in range(1000):
+        if (np.cos(theta) * x + np.sin(theta) * y)[0] > best:
+            best_theta, best = theta, (np.cos(theta) * x + np.sin(theta) * y)[0]
+        theta += 2 * np.pi / 1000
+    return np.cos(best_theta) * x + np.sin(best_theta) * y
+
+
+def _normals_with_axis_cases(rng):
+    """Random unit normals, ± the axes exactly, and ± the axes with 1e-7 / 1e-15 noise."""
+    axes = np.vstack([np.eye(3), -np.eye(3)])
+    noisy = [axes + rng.normal(scale=s, size=axes.shape) for s in (1e-7, 1e-15)]
+    n = np.vstack([_unit(rng, 60), axes, *noisy])
+    return n / np.linalg.norm(n, axis=1, keepdims=True)
+
+
+def test_original_convention_reproduces_the_original_search(rng):
+    n = _normals_with_axis_cases(rng)
+    t1, t2 = tangent_frames(n, "original")
+    for normal, a, b in zip(n, t1, t2, strict=True):
+        expected = _search_like_the_original(normal)
+        np.testing.assert_allclose(a, expected, atol=1e-12)
+        np.testing.assert_allclose(b, np.cross(normal, expected), atol=1e-12)
+
+
+def test_continuous_t1_is_the_tangent_closest_to_x(rng):
+    # away from ±x the original's grid search lands within half a step (0.18°) of it
     n = _unit(rng, 50)
-    t1, _ = tangent_frames(n)
-    for normal, tangent in zip(n, t1, strict=True):
-        basis = np.linalg.svd(normal.reshape(3, 1))[0][:, 1:]
-        theta = 2 * np.pi * np.arange(1000) / 1000
-        candidates = np.cos(theta)[:, None] * basis[:, 0] + np.sin(theta)[:, None] * basis[:, 1]
-        best = candidates[np.argmax(candidates[:, 0])]
-        assert np.degrees(np.arccos(np.clip(best @ tangent, -1, 1))) < 0.2
+    continuous, _ = tangent_frames(n)
+    original, _ = tangent_frames(n, "original")
+    projected = np.array([1.0, 0, 0]) - n[:, :1] * n
+    projected /= np.linalg.norm(projected, axis=1, keepdims=True)
+    np.testing.assert_allclose(continuous, projected, atol=1e-12)
+    angle = np.degrees(np.arccos(np.clip(np.sum(original * continuous, axis=1), -1, 1)))
+    assert angle.max() < 0.18 + 1e-6
+
+
+def test_original_convention_follows_round_off_near_the_x_axis():
+    # exactly ±x: the SVD basis' first tangent, +y (like the continuous fallback);
+    # 1e-9 off x: the tangent closest to x, i.e. along the offset, not y
+    exact, _ = tangent_frames(np.array([[1.0, 0, 0], [-1.0, 0, 0]]), "original")
+    np.testing.assert_allclose(exact, [[0, 1, 0], [0, 1, 0]], atol=1e-15)
+    tilted = np.array([[-1.0, 0.0, 1e-9]]) / np.sqrt(1 + 1e-18)
+    t1, _ = tangent_frames(tilted, "original")
+    assert abs(t1[0, 2]) > 0.999
+    np.testing.assert_allclose(tangent_frames(tilted)[0], [[0, 1, 0]], atol=1e-12)
+
+
+def test_unknown_tangent_convention_lists_the_known_ones():
+    with pytest.raises(ValueError, match="original, continuous"):
+        tangent_frames(np.array([[0.0, 0, 1]]), "aligned")
+
+
+def test_wrench_basis_orients_pyramids_the_original_way_by_default(rng):
+    normals = _unit(rng, 6).reshape(3, 2, 3)
+    points = 0.03 * normals
+    default, _ = wrench_basis(points, normals, np.zeros(3), 0.5)
+    original, _ = wrench_basis(points, normals, np.zeros(3), 0.5, tangent_convention="original")
+    continuous, _ = wrench_basis(points, normals, np.zeros(3), 0.5, tangent_convention="continuous")
+    np.testing.assert_array_equal(default, original)
+    assert not np.allclose(default, continuous, atol=1e-9)
+    edges = friction_cone_edges(-normals, 0.5, 8, "original")
+    np.testing.assert_allclose(edges, default[..., :8, :3], atol=1e-15)
 
 
 def test_normal_along_x_falls_back_to_y():

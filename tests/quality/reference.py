@@ -52,3 +52,67 @@ def cvxopt_bounded_nnls(A, b, groups, limits, regularizer=1e-10):
     G = cvxopt.matrix(np.vstack([-np.eye(m), sums]))
     h = cvxopt.matrix(np.concatenate([np.zeros(m), limits]))
     return np.array(cvxopt.solvers.qp(P, q, G, h)["x"]).ravel()
+
+
+# --- the original Dex-Net contact wrenches, one contact at a time ---------------------------
+# Written from the description of the original ``Contact3D.tangents`` / ``friction_cone`` /
+# ``torques`` / ``normal_force_magnitude`` and ``PointGraspMetrics3D.grasp_matrix``
+# (dex-net ``src/dexnet/grasping/contacts.py`` and ``quality.py``), with numpy's own SVD and
+# a plain loop: independent of the closed-form, vectorized code in dexnet.contacts.
+
+
+def original_tangents(inward_normal: np.ndarray, samples: int = 1000):
+    """(t1, t2) as the original aligns them: SVD tangent basis, then a 1000-angle search."""
+    direction = np.asarray(inward_normal, dtype=np.float64)
+    u = np.linalg.svd(direction.reshape(3, 1))[0]
+    x, y = u[:, 1], u[:, 2]
+    if np.cross(x, y) @ direction < 0:  # right-handed with the inward normal
+        y = -y
+    best_theta, best_x_component, theta = 0.0, 0.0, 0.0
+    for _ in range(samples):  # first angle whose tangent has the largest positive x component
+        candidate = np.cos(theta) * x + np.sin(theta) * y
+        if candidate[0] > best_x_component:
+            best_theta, best_x_component = theta, candidate[0]
+        theta += 2.0 * np.pi / samples
+    t1 = np.cos(best_theta) * x + np.sin(best_theta) * y
+    return t1, np.cross(direction, t1)
+
+
+def original_wrenches(
+    points,
+    normals,
+    center_of_mass,
+    friction_coef,
+    closing_directions,
+    num_cone_faces=8,
+    finger_radius=0.01,
+    torque_scaling=1000.0,
+):
+    """Rows of the original's soft-finger grasp matrix (6, k·l + 2k), or None if a finger slips.
+
+    Per contact: cone edges n_in + μ (cos 2πj/l t1 + sin 2πj/l t2), torques (p − com) × f,
+    both scaled by the normal force max(d̂ · n_in, 0); torque rows × torque_scaling; then
+    the k torsion columns +π r² μ n·n_in torque_scaling followed by the k negated ones.
+    """
+    forces, torques, scaled_normals = [], [], []
+    for point, normal, direction in zip(points, normals, closing_directions, strict=True):
+        inward = -np.asarray(normal, dtype=np.float64) / np.linalg.norm(normal)
+        t1, t2 = original_tangents(inward)
+        d = np.asarray(direction, dtype=np.float64) / np.linalg.norm(direction)
+        magnitude = max(float(d @ inward), 0.0)
+        if friction_coef * magnitude < np.hypot(d @ t1, d @ t2):
+            return None  # the finger would slip
+        for j in range(num_cone_faces):
+            angle = 2.0 * np.pi * j / num_cone_faces
+            edge = inward + friction_coef * (np.cos(angle) * t1 + np.sin(angle) * t2)
+            forces.append(magnitude * edge)
+            torques.append(magnitude * np.cross(np.asarray(point) - center_of_mass, edge))
+        scaled_normals.append(magnitude * inward)
+    grasp_matrix = np.zeros((6, len(forces) + 2 * len(scaled_normals)))
+    grasp_matrix[:3, : len(forces)] = np.array(forces).T
+    grasp_matrix[3:, : len(forces)] = torque_scaling * np.array(torques).T
+    torsion = np.pi * finger_radius**2 * friction_coef * torque_scaling * np.array(scaled_normals).T
+    k = len(scaled_normals)
+    grasp_matrix[3:, -2 * k : -k] = torsion
+    grasp_matrix[3:, -k:] = -torsion
+    return grasp_matrix.T

@@ -1,8 +1,9 @@
 import numpy as np
 import pytest
 import trimesh
-from reference import reference_epsilon
+from reference import original_wrenches, reference_epsilon
 from scipy.spatial import ConvexHull
+from scipy.spatial.transform import Rotation
 
 from dexnet.config import ObjectConfig
 from dexnet.contacts import wrench_basis
@@ -110,6 +111,77 @@ def test_matches_the_original_algorithm_on_random_contact_sets(rng):
         assert ours == pytest.approx(expected, rel=1e-6, abs=1e-12)
         checked += expected > 0
     assert checked >= 4  # the comparison covered grasps in force closure
+
+
+def _l_union(transform=None):
+    """An L: two boxes joined by manifold3d, legs 0.08 (x) and 0.06 (y), 0.02 wide, 0.03 thick."""
+    long_leg = trimesh.creation.box((0.08, 0.02, 0.03))
+    long_leg.apply_translation((0.04, 0.01, 0.015))
+    short_leg = trimesh.creation.box((0.02, 0.06, 0.03))
+    short_leg.apply_translation((0.01, 0.03, 0.015))
+    mesh = trimesh.boolean.union([long_leg, short_leg], engine="manifold")
+    return mesh if transform is None else mesh.apply_transform(transform)
+
+
+def _face_aligned_off_center_pairs(obj, gripper, count, seed):
+    """Jaw contacts of grasps along sampled face normals: opposite parallel faces, ≥ 3 mm
+    between the contact line and the center of mass."""
+    rng = np.random.default_rng(seed)
+    found = []
+    while len(found) < count:
+        points, faces = trimesh.sample.sample_surface(obj.mesh, 1, seed=int(rng.integers(2**31)))
+        normal = obj.mesh.face_normals[faces[0]]
+        for depth in (0.01, 0.015, 0.005):  # grasp center this far inside the face
+            grasp = ParallelJawGrasp(center=points[0] - depth * normal, axis=normal, width=0.05)
+            c = gripper.contacts(obj, grasp)
+            if c is not None:
+                break
+        if c is None or abs(c.normals[0] @ c.normals[1] + 1) > 1e-9:
+            continue
+        line = (c.points[1] - c.points[0]) / np.linalg.norm(c.points[1] - c.points[0])
+        if np.linalg.norm(np.cross(obj.center_of_mass - c.points[0], line)) > 0.003:
+            found.append(c)
+    return found
+
+
+_TILT = np.eye(4)
+_TILT[:3, :3] = Rotation.from_rotvec([0.3, 0.5, 0.2]).as_matrix()
+
+
+@pytest.mark.parametrize(
+    ("shape", "normal_noise"),
+    [
+        # axis-aligned faces with normals 1e-7 off the axes, as the original's SDF gradients
+        # give them: its pyramids follow that round-off near ±x (we measured 9e-4 with ours)
+        ("box", 1e-7),
+        ("L", 1e-7),  # principal-axes frame: face normals (±0.894, ±0.447, 0) and ±z
+        ("tilted L", 0.0),  # generic normals: the original's 1000-angle grid (1e-5 with ours)
+    ],
+)
+@pytest.mark.parametrize("mu", [0.3, 0.5, 0.8])
+def test_off_center_face_aligned_grasps_match_the_original(shape, normal_noise, mu, gripper):
+    if shape == "box":
+        obj = make_object(trimesh.creation.box(BOX), "box", ObjectConfig(frame="none"))
+    elif shape == "L":
+        obj = make_object(_l_union(), "L", ObjectConfig())
+    else:
+        obj = make_object(_l_union(_TILT), "tilted L", ObjectConfig(frame="none"))
+    noise = np.random.default_rng(7)
+    compared = 0
+    for c in _face_aligned_off_center_pairs(obj, gripper, 3, seed=1):
+        normals = c.normals + noise.normal(scale=normal_noise, size=(2, 3))
+        normals /= np.linalg.norm(normals, axis=1, keepdims=True)
+        com = obj.center_of_mass
+        rows = original_wrenches(c.points, normals, com, mu, c.directions)
+        ours, _ = wrench_basis(c.points, normals, com, mu, c.directions)
+        cones = ours[:, :8].reshape(-1, 6)
+        np.testing.assert_allclose(cones, rows[:16], atol=1e-12)  # the same pyramids
+        np.testing.assert_allclose(ours[:, 8:].transpose(1, 0, 2).reshape(-1, 6), rows[16:])
+        expected = reference_epsilon(rows)
+        eps = ferrari_canny(c.points, normals, com, mu, c.directions)
+        assert eps == pytest.approx(expected, rel=1e-9)
+        compared += expected > 0
+    assert compared >= 2  # most pairs are in force closure
 
 
 def test_three_and_four_contacts_match_the_reference(rng):

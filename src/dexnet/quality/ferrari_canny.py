@@ -12,6 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from dexnet.contacts import wrench_basis
+from dexnet.contacts.soft_finger import TangentConvention
 from dexnet.quality.hull import origin_depth_in_hull
 
 __all__ = ["epsilon_from_wrenches", "ferrari_canny", "force_closure"]
@@ -56,6 +57,7 @@ def ferrari_canny(
     soft_fingers: bool = True,
     finger_radius: float = 0.01,
     torque_scaling: float = 1000.0,
+    tangent_convention: TangentConvention = "original",
 ) -> float | np.ndarray:
     """Ferrari-Canny L1 epsilon quality of contact sets.
 
@@ -71,8 +73,9 @@ def ferrari_canny(
         Coulomb friction coefficient.
     closing_directions : same shape as points, optional
         Direction each finger pushes (a parallel jaw: ±axis). Default: the inward normals.
-    num_cone_facets, soft_fingers, finger_radius, torque_scaling
-        Contact model (see :func:`dexnet.contacts.wrench_basis`).
+    num_cone_facets, soft_fingers, finger_radius, torque_scaling, tangent_convention
+        Contact model (see :func:`dexnet.contacts.wrench_basis`); the friction pyramids are
+        oriented as in the original Dex-Net by default.
 
     Returns
     -------
@@ -89,6 +92,7 @@ def ferrari_canny(
         soft_fingers,
         finger_radius,
         torque_scaling,
+        tangent_convention=tangent_convention,
     )
     merged = wrenches.reshape(*wrenches.shape[:-3], -1, 6)
     eps = epsilon_from_wrenches(merged, valid)
