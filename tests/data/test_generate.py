@@ -227,6 +227,12 @@ class _FlakyBackend(Backend):
 
 @pytest.fixture
 def flaky(monkeypatch):
+    """The flaky backend, registered for one test (the registry is restored afterwards)."""
+    from dexnet.render import backends
+
+    for table in ("_REGISTRY", "_INSTANCES", "_UNAVAILABLE"):  # registered only in this test
+        if isinstance(getattr(backends, table, None), dict):
+            monkeypatch.setattr(backends, table, dict(getattr(backends, table)))
     module = types.ModuleType("dexnet_test_flaky_backend")
     module.FlakyBackend = _FlakyBackend
     monkeypatch.setitem(sys.modules, module.__name__, module)
@@ -275,3 +281,9 @@ def test_a_resumed_dataset_retries_only_the_failed_object_and_matches_a_clean_ru
         TrainingDataset(tmp_path / "ds").checksum()
         == TrainingDataset(tmp_path / "clean").checksum()
     )
+
+
+def test_the_flaky_backend_is_registered_only_inside_its_test():
+    from dexnet.render.backends import backend_names
+
+    assert "flaky" not in backend_names()
