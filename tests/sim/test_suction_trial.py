@@ -1,4 +1,6 @@
-"""Suction trials: seal by geometry, attachment limited by the suction-ring wrench bounds."""
+"""Suction trials judged analytically (``suction_judge="analytic"``): seal by geometry,
+attachment limited by the suction-ring wrench bounds. The physics judge:
+test_suction_physics.py."""
 
 from __future__ import annotations
 
@@ -7,11 +9,12 @@ import pytest
 
 import dexnet
 from dexnet.grippers import SuctionGripper
-from dexnet.sim import PhysicsWorld, execute_suction
+from dexnet.sim import PhysicsWorld, SimConfig, execute_suction
 from dexnet.sim.hands import teleport
 from dexnet.sim.suction_trial import _attach, _contact_wrench, cup_frame
 
 DOWN = np.array([0.0, 0.0, -1.0])
+ANALYTIC = SimConfig(trial={"suction_judge": "analytic"})
 
 
 @pytest.fixture(scope="module")
@@ -21,7 +24,7 @@ def cube():
 
 
 def _cube_world(cube, suction=None, mass=None):
-    world = PhysicsWorld(suction=suction)
+    world = PhysicsWorld(ANALYTIC, suction=suction)
     key = world.add_object(cube, mass=mass)
     world.place_object(key, dexnet.objects.stable_poses(cube)[0].T_table_obj)
     assert world.settle().settled

@@ -332,7 +332,7 @@ class TrialConfig(_Model):
         0.01, ge=0, description="The cup moves this far past the target point before a miss, m."
     )
     suction_judge: Literal["physics", "analytic"] = Field(
-        "analytic",
+        "physics",
         description="How a suction trial decides seal and hold. 'physics': the lip's contacts "
         "decide the seal, the vacuum acts as a force, and the object stays attached while "
         "every lip element keeps touching it (dexnet.sim.suction_physics). 'analytic': the "
