@@ -69,7 +69,9 @@ class SuctionCupPhysics(_Model):
         "elements. Not in the thesis; chosen so the vacuum force alone (8.8 N) compresses "
         "the ring by 1.1 mm, a fifth of its travel. With linear springs the torque at which "
         "the lip peels, (ΔP·A - load)·r/2, does not depend on this stiffness; it sets how "
-        "far the object tilts before (measured in tests/sim/test_suction_physics.py).",
+        "far the object tilts before. Measured on a 0.25 kg bar (hand calculation 8.2 mm): it "
+        "peels between 7.5 and 8.75 mm off its COM at 8000 N/m, between 8.75 and 10 mm at "
+        "4000 and at 16000 N/m (damping scaled alike).",
     )
     lip_damping: float = Field(
         80.0,
