@@ -23,6 +23,7 @@ from dexnet.render.backends import AUTO_ORDER, backend_names, get_backend, resol
 _SCENE = """
 import numpy as np, trimesh
 from dexnet.render import Scene, place_on_table, render, sample_cameras
+from dexnet.render.config import CameraSamplingConfig
 box = trimesh.creation.box((0.06, 0.04, 0.05))
 T = np.eye(4); T[2, 3] = 0.025
 scene = Scene((place_on_table(box, T, 0.01, -0.02, 0.4),))
@@ -188,3 +189,17 @@ def test_a_forked_child_gets_a_clear_error_not_a_hang(gl):
     message = os.read(read, 4096).decode()
     os.waitpid(pid, 0)
     assert "do not survive a fork" in message and "'spawn'" in message
+
+
+def test_two_opengl_backends_in_one_thread_each_render_with_their_own_context(gl):
+    scene, camera = _box_scene(), sample_cameras(np.random.default_rng(5), 1)[0]
+    items = scene.render_items()
+    kind = type(get_backend(gl))
+    first = kind()
+    expected = first.render(items, camera)  # buffers made in first's context
+    second = kind()  # creating a context makes it current on this thread
+    for backend in (first, second, first):
+        depth, labels = backend.render(items, camera)
+        np.testing.assert_array_equal(depth, expected[0])
+        np.testing.assert_array_equal(labels, expected[1])
+    assert (expected[1] > 0).any()

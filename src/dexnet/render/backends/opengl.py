@@ -36,6 +36,7 @@ from dexnet.render.tolerances import GPU_MESH_CACHE_SIZE
 __all__ = ["EGLBackend", "OSMesaBackend", "OpenGLBackend", "projection_matrix"]
 
 _CONTEXTS = {"egl": EGLContext, "osmesa": OSMesaContext}
+_current_on_thread = threading.local()  # .context: the context last made current here
 
 _VERTEX_SHADER = """#version 330 core
 layout(location = 0) in vec3 position;
@@ -97,6 +98,7 @@ class _Renderer:
                 reasons.append(f"{platform}: {error}" if len(platforms) > 1 else str(error))
         else:
             raise BackendUnavailableError("; ".join(reasons))
+        _current_on_thread.context = self.context  # contexts are made current when created
         from OpenGL import GL  # after the context: PYOPENGL_PLATFORM is set by then
 
         self.gl = gl = GL
@@ -220,6 +222,9 @@ class OpenGLBackend(Backend):
         renderer = getattr(self._local, "renderer", None)
         if renderer is None:  # a new thread: its own context, current on it from now on
             renderer = self._local.renderer = _Renderer((self._platform,))
+        elif getattr(_current_on_thread, "context", None) is not renderer.context:
+            renderer.context.make_current()  # another backend's context was current here
+            _current_on_thread.context = renderer.context
         return renderer
 
     def render(
