@@ -498,3 +498,20 @@ def test_demo_continues_past_a_partial_database_and_stops_at_a_failed_dataset(
     assert "warning: 1 of 4 objects failed: MeshLoadError: bad mesh" in text
     assert "Stage 2/6" in text and "Stage 3/6" not in text
     assert "the dataset stage did not finish: 4 of 4 objects failed: RenderError: no GL" in text
+
+
+def test_render_names_the_backend_it_chose_once_on_stderr(tmp_path):
+    import os
+    import subprocess
+    import sys
+
+    env = {k: v for k, v in os.environ.items() if k != "PYOPENGL_PLATFORM"}
+    command = [sys.executable, "-m", "dexnet.cli", "render", "builtin/box-01", "--out",
+               str(tmp_path)]  # fmt: skip
+    done = subprocess.run(command, capture_output=True, text=True, env=env, timeout=300)
+    assert done.returncode == 0, done.stderr
+    lines = [line for line in done.stderr.splitlines() if line.startswith("render backend: ")]
+    assert len(lines) == 1, done.stderr
+    assert lines[0].split()[2] in ("egl", "osmesa", "raycast")
+    assert "render backend" not in done.stdout  # results stay clean on stdout
+    assert (tmp_path / "depth.npy").is_file()

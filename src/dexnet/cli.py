@@ -15,7 +15,7 @@ import typer
 
 import dexnet
 from dexnet.commands.bench import bench_app
-from dexnet.commands.common import ConfigOption, console, friendly_errors
+from dexnet.commands.common import ConfigOption, configure_logging, console, friendly_errors
 from dexnet.commands.demo import demo_command
 from dexnet.commands.generate import dataset_app, generate_app
 from dexnet.commands.grasps import grasps_app
@@ -76,6 +76,7 @@ def main(
     ] = False,
 ) -> None:
     """Dexterity Network: objects, robust grasp metrics, synthetic depth data, GQ-CNNs."""
+    configure_logging()
     if threading.current_thread() is threading.main_thread():
         signal.signal(signal.SIGTERM, _exit_on_sigterm)
 

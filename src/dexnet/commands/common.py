@@ -29,6 +29,26 @@ ScaleOption = Annotated[
 ]
 
 
+def configure_logging() -> None:
+    """Show dexnet's warnings, and the render backend choice, on stderr (once per process).
+
+    Library modules only log; the CLI decides what a user sees: warnings of every ``dexnet``
+    logger, plus the one INFO line of :mod:`dexnet.render.backends` that says which renderer
+    ``auto`` took and why the others were skipped.
+    """
+    import logging
+
+    root = logging.getLogger("dexnet")
+    if any(getattr(h, "_dexnet_cli", False) for h in root.handlers):
+        return
+    handler = logging.StreamHandler()  # stderr, so results on stdout stay clean
+    handler.setFormatter(logging.Formatter("%(message)s"))
+    handler._dexnet_cli = True
+    root.addHandler(handler)
+    root.setLevel(logging.WARNING)
+    logging.getLogger("dexnet.render").setLevel(logging.INFO)
+
+
 def friendly_errors(func):
     """Print dexnet errors as one line on stderr and exit 1, without a traceback."""
 
