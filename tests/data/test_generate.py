@@ -92,6 +92,25 @@ def test_adding_objects_to_the_run_reuses_the_records_already_there(built):
     assert sorted(generate_database(root / "db", fewer, workers=1).reused) == sorted(KEYS[:2])
 
 
+@pytest.mark.parametrize("part", ["stable_poses", "parallel_jaw"])
+def test_a_changed_algorithm_version_recomputes_instead_of_reusing(
+    built, tmp_path, monkeypatch, part
+):
+    import shutil
+
+    from dexnet.data import stage_database
+
+    root, config, _ = built
+    shutil.copytree(root / "db", tmp_path / "db")
+    one = config.model_copy(update={"database": config.database.model_copy(update={"limit": 1})})
+    assert generate_database(tmp_path / "db", one, workers=1).reused == KEYS[:1]
+    versions = {**stage_database.ALGORITHM_VERSIONS}
+    versions[part] += 1
+    monkeypatch.setattr(stage_database, "ALGORITHM_VERSIONS", versions)
+    summary = generate_database(tmp_path / "db", one, workers=1)
+    assert summary.done == KEYS[:1] and not summary.reused
+
+
 def test_suction_dataset(built, tmp_path):
     root, _, _ = built
     config = _config(gripper="suction")

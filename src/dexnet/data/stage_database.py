@@ -15,7 +15,16 @@ from dexnet.data.config import GenerationConfig, fingerprint
 from dexnet.data.seeding import derive_rng
 from dexnet.grasps import grasp_frames
 
-__all__ = ["build_object_record", "grasps_of", "object_fingerprint"]
+__all__ = ["ALGORITHM_VERSIONS", "build_object_record", "grasps_of", "object_fingerprint"]
+
+
+#: Versions of the algorithms behind a record, part of its fingerprints: bump one when its
+#: results change, so a resumed run recomputes the records instead of reusing stale ones.
+ALGORITHM_VERSIONS = {
+    "stable_poses": 2,  # 2: rests equal up to a spin about the table normal merged (issue 15)
+    "parallel_jaw": 2,  # 2: friction pyramids oriented as the original code's (issue 15)
+    "suction": 1,
+}
 
 
 def object_fingerprint(config: GenerationConfig) -> str:
@@ -24,7 +33,8 @@ def object_fingerprint(config: GenerationConfig) -> str:
     Which objects a run selects (``database.keys``, ``database.limit``) is not part of it:
     adding objects to a run reuses the records of the objects already there.
     """
-    return fingerprint(config.objects, config.stable_poses, _per_object(config))
+    version = ALGORITHM_VERSIONS["stable_poses"]
+    return fingerprint(config.objects, config.stable_poses, _per_object(config)) + f"-p{version}"
 
 
 def _per_object(config: GenerationConfig):
@@ -96,7 +106,8 @@ def build_object_record(key: str, config: GenerationConfig, existing: dict | Non
 def _gripper_fingerprint(name: str, config: GenerationConfig) -> str:
     gripper = dexnet.grippers.get_gripper(name)
     quality = config.suction_quality if name == "suction" else config.robust_quality
-    return fingerprint(gripper, quality, _per_object(config)) + f"-{config.seed}"
+    version = ALGORITHM_VERSIONS["suction" if name == "suction" else "parallel_jaw"]
+    return fingerprint(gripper, quality, _per_object(config)) + f"-{config.seed}-v{version}"
 
 
 def _down(T_table_obj: np.ndarray) -> np.ndarray:
