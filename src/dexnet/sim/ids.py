@@ -1,7 +1,9 @@
 """Indices into a compiled model, looked up by name (see :mod:`dexnet.sim.model`).
 
 Geoms are labeled by *owner codes*: an object's code is its index (≥ 0) in the world; the
-table, bin and gripper parts have the negative codes below.
+table, bin and gripper parts have the negative codes below. Every part of the suction cup
+(the rigid ``suction:cup``, and for the physics judge the lip elements ``suction:lip:<i>``
+and the cup body ``suction:body`` behind them) is :data:`CUP`.
 """
 
 from __future__ import annotations
@@ -49,8 +51,11 @@ _GEOM_CODES = {
     "pj:finger:l": FINGER_L,
     "pj:finger:r": FINGER_R,
     "suction:cup": CUP,
+    "suction:body": CUP,  # the rigid cup behind the lip (judge "physics")
     "suction:housing": HOUSING,
 }
+#: Geom-name prefixes of parts with one owner code: the bin walls and the cup's lip elements.
+_PREFIX_CODES = (("bin:", BIN), ("suction:lip:", CUP))
 
 
 def owner_label(code: int) -> str:
@@ -125,7 +130,8 @@ def resolve(mujoco, model, num_objects: int) -> ModelIds:
     owner = np.full(model.ngeom, OTHER)
     for g in range(model.ngeom):
         name = model.geom(g).name
-        owner[g] = BIN if name.startswith("bin:") else _GEOM_CODES.get(name, OTHER)
+        prefixed = [code for prefix, code in _PREFIX_CODES if name.startswith(prefix)]
+        owner[g] = prefixed[0] if prefixed else _GEOM_CODES.get(name, OTHER)
     objects = []
     for i in range(num_objects):
         body, qpos, dof = free_body(f"obj:{i}")

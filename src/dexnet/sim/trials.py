@@ -3,12 +3,21 @@
 A trial runs in phases (approach, close or attach, lift, transport, shake, hold) and stops at
 the first failure. Afterwards the hands are parked, a held object is removed from the world
 (it reached the receptacle, ``TrialConfig.remove_held``) and the world settles.
+
+A trial can be watched (:func:`observing`): the observer is called with the world and an
+event name at the end of the first motion (``"approach"``: at the grasp pose, or where the
+approach stopped), before lifting (``"closed"``: jaws closed or seal formed), at the end of
+each carry phase (``"lift"``, ``"transport"``, ``"shake"``, ``"hold"``) and when the trial
+ends, before the hands are parked (``"end"``). Replays draw physics frames this way
+(:mod:`dexnet.sim.frames`).
 """
 
 from __future__ import annotations
 
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from contextvars import ContextVar
 
 import numpy as np
 
@@ -16,11 +25,26 @@ from dexnet.geometry import invert_transform
 from dexnet.sim import tolerances as tol
 from dexnet.sim.contacts import contacts, owner_name, touching
 from dexnet.sim.hands import drive, euler_zyx, hand_pose, shake_path, smooth_path
-from dexnet.sim.ids import STATIC, HandIds
+from dexnet.sim.ids import BIN, STATIC, TABLE, HandIds
 from dexnet.sim.outcome import GraspOutcome
 from dexnet.sim.world import PhysicsWorld
 
-__all__ = ["Trial"]
+__all__ = ["Trial", "observing"]
+
+#: ``observer(world, event)`` of the trials run in this context (see the module docstring).
+_OBSERVER: ContextVar[Callable[[PhysicsWorld, str], None] | None] = ContextVar(
+    "trial_observer", default=None
+)
+
+
+@contextmanager
+def observing(observer: Callable[[PhysicsWorld, str], None]) -> Iterator[None]:
+    """Call ``observer(world, event)`` at the events of every trial run inside the block."""
+    token = _OBSERVER.set(observer)
+    try:
+        yield
+    finally:
+        _OBSERVER.reset(token)
 
 
 class Trial:
@@ -47,6 +71,14 @@ class Trial:
         self.position = np.zeros(3)
         self.start_wall = time.perf_counter()
         self.start_z: dict[int, float] = {}
+        self.phase: str | None = None  # the carry phase under way, None before lifting
+        self._moved = False  # the first follow (the approach) has ended
+        self._observer = _OBSERVER.get()
+
+    def notify(self, event: str) -> None:
+        """Tell the observer of :func:`observing` (if any) that ``event`` happened."""
+        if self._observer is not None:
+            self._observer(self.world, event)
 
     # ----------------------------------------------------------------- motion
     def move(self, position: np.ndarray) -> None:
@@ -62,14 +94,22 @@ class Trial:
         self.record_contacts()
 
     def follow(self, path: np.ndarray, stop: Callable[[], object] | None = None):
-        """Move through ``path`` (n, 3); return the first truthy ``stop()`` value, or None."""
+        """Move through ``path`` (n, 3); return the first truthy ``stop()`` value, or None.
+
+        The end of the trial's first ``follow`` (the approach) is the observer's
+        ``"approach"`` event.
+        """
+        found = None
         for position in path:
             self.move(position)
             if stop is not None:
                 found = stop()
                 if found:
-                    return found
-        return None
+                    break
+        if not self._moved:
+            self._moved = True
+            self.notify("approach")
+        return found
 
     def record_contacts(self) -> None:
         """Note objects the hand touches, in order of first contact."""
@@ -132,14 +172,17 @@ class Trial:
             ),
             ("hold", np.repeat(end[None], round(cfg.hold_time / dt), axis=0)),
         )
+        self.notify("closed")
         for name, path in phases:
             if name == "shake" and not shake:
                 continue
+            self.phase = name
             failure = self.follow(path, per_step)
             if failure:
                 return name, failure
             if held is not None and not held():
                 return name, f"lost during {name}"
+            self.notify(name)
         return None
 
     def relative_pose(self, index: int) -> np.ndarray:
@@ -156,8 +199,15 @@ class Trial:
         index: int | None = None,
         slip: float = 0.0,
     ) -> GraspOutcome:
-        """Clean up (park hands, remove a held object, settle) and build the outcome."""
+        """Clean up (park hands, remove a held object, settle) and build the outcome.
+
+        A collision's body (kind and key) is the deepest penetration of a hand part now.
+        """
         world = self.world
+        self.notify("end")
+        hit_kind, hit_key = self._collided() if reason == "collision" else (None, None)
+        if reason == "collision" and hit_kind is None:  # touching, not penetrating: the detail
+            hit_kind = next((k for k in ("bin", "table") if f"the {k}" in detail), "object")
         lifted = 0.0
         if index is not None and index in self.start_z:
             lifted = world.pose(owner_name(world, index))[2, 3] - self.start_z[index]
@@ -181,7 +231,24 @@ class Trial:
             sim_time=sim_time,
             wall_time=time.perf_counter() - self.start_wall,
             steps=self.steps,
+            phase=self.phase,
+            collision_with=hit_kind,
+            collided_key=hit_key,
         )
+
+    def _collided(self) -> tuple[str | None, str | None]:
+        """Kind (object, bin, table) and object key of what a hand part penetrates deepest."""
+        owners, depths = contacts(self.world)
+        best, code = -np.inf, None
+        for (a, b), d in zip(owners.tolist(), depths.tolist(), strict=True):
+            mine_a, mine_b = a in self.parts, b in self.parts
+            if mine_a != mine_b and d > best:
+                best, code = d, (b if mine_a else a)
+        if code is None:
+            return None, None
+        if code >= 0:
+            return "object", owner_name(self.world, code)
+        return {BIN: "bin", TABLE: "table"}.get(code), None
 
     def touches_static(self, index: int) -> bool:
         """Whether object ``index`` rests on the table or the bin."""
