@@ -16,7 +16,7 @@ from dexnet.data.database import ObjectDatabase
 from dexnet.data.generate import generate_database, generate_dataset
 from dexnet.data.gqcnn_format import GQCNNTensorDataset
 from dexnet.errors import BackendUnavailableError, DatasetError
-from dexnet.render.backends import Backend, get_backend, register_backend
+from dexnet.render.backends import Backend, get_backend, register_backend, unregister_backend
 
 KEYS = ["builtin/box-03", "builtin/extrusion-05", "builtin/union-02", "builtin/revolve-07"]
 
@@ -246,18 +246,14 @@ class _FlakyBackend(Backend):
 
 @pytest.fixture
 def flaky(monkeypatch):
-    """The flaky backend, registered for one test (the registry is restored afterwards)."""
-    from dexnet.render import backends
-
-    for table in ("_REGISTRY", "_INSTANCES", "_UNAVAILABLE"):  # registered only in this test
-        if isinstance(getattr(backends, table, None), dict):
-            monkeypatch.setattr(backends, table, dict(getattr(backends, table)))
+    """The flaky backend, registered for one test and removed afterwards."""
     module = types.ModuleType("dexnet_test_flaky_backend")
     module.FlakyBackend = _FlakyBackend
     monkeypatch.setitem(sys.modules, module.__name__, module)
     register_backend("flaky", f"{module.__name__}:FlakyBackend")
     monkeypatch.setattr(_FlakyBackend, "failing", True)
-    return _FlakyBackend
+    yield _FlakyBackend
+    unregister_backend("flaky")
 
 
 def test_a_dataset_stage_whose_objects_failed_is_not_cached_as_done(built, tmp_path, flaky):

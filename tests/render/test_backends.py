@@ -203,3 +203,18 @@ def test_two_opengl_backends_in_one_thread_each_render_with_their_own_context(gl
         np.testing.assert_array_equal(depth, expected[0])
         np.testing.assert_array_equal(labels, expected[1])
     assert (expected[1] > 0).any()
+
+
+def test_a_registered_backend_can_be_removed_again():
+    from dexnet.errors import UnknownNameError
+    from dexnet.render.backends import register_backend, unregister_backend
+
+    register_backend("raycast-copy", "dexnet.render.backends.raycast:RaycastBackend")
+    assert "raycast-copy" in backend_names()
+    get_backend("raycast-copy")
+    unregister_backend("raycast-copy")
+    assert "raycast-copy" not in backend_names()
+    with pytest.raises(UnknownNameError, match="raycast-copy"):
+        get_backend("raycast-copy")
+    with pytest.raises(ValueError, match="reserved"):
+        register_backend("auto", "dexnet.render.backends.raycast:RaycastBackend")

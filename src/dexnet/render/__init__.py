@@ -27,6 +27,7 @@ _EXPORTS = {
     "backend_names": "dexnet.render.backends",
     "get_backend": "dexnet.render.backends",
     "register_backend": "dexnet.render.backends",
+    "unregister_backend": "dexnet.render.backends",
     "Camera": "dexnet.render.camera",
     "load_camera": "dexnet.render.camera",
     "sample_cameras": "dexnet.render.camera",

@@ -36,6 +36,7 @@ __all__ = [
     "get_backend",
     "register_backend",
     "resolve_backend",
+    "unregister_backend",
 ]
 
 log = logging.getLogger("dexnet.render")
@@ -89,6 +90,23 @@ def register_backend(name: str, target: str) -> None:
     if name == "auto":
         raise ValueError("'auto' is reserved: it picks one of the registered backends")
     _REGISTRY[name] = target
+    _INSTANCES.pop(name, None)
+    _UNAVAILABLE.pop(name, None)
+
+
+def unregister_backend(name: str) -> None:
+    """Remove backend ``name`` and its instance (for plug-ins and tests).
+
+    Raises
+    ------
+    UnknownNameError
+        If no backend has that name.
+    """
+    if name not in _REGISTRY:
+        raise UnknownNameError(
+            f"unknown render backend {name!r}; known backends: {', '.join(backend_names())}"
+        )
+    del _REGISTRY[name]
     _INSTANCES.pop(name, None)
     _UNAVAILABLE.pop(name, None)
 
