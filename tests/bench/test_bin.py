@@ -2,8 +2,11 @@
 
 from __future__ import annotations
 
-from dexnet.bench.bin import BIN_COLUMNS, BinBenchConfig, run_bin
+import csv
+
+from dexnet.bench.bin import BIN_COLUMNS, REASON_COLUMNS, BinBenchConfig, run_bin
 from dexnet.bench.records import load_records
+from dexnet.sim.outcome import OUTCOMES
 
 
 def _config(objects):
@@ -31,9 +34,22 @@ def test_bin_episode_and_resume(tmp_path, bench_objects):
     (row,) = result.summary
     assert set(row) == set(BIN_COLUMNS)
     assert row["picks"] == picks and row["cleared"] == picks / 2
-    assert row["picks_per_hour"] <= 3600 / 10 * row["success_rate"] + 1e-9
-    for name in ("results.csv", "report.md", "picks_vs_attempts.png", "episodes.jsonl"):
+    motion = _config(bench_objects).motion_time_s
+    assert motion == 7.2  # the thesis's 8.14 s per attempt less the GQ-CNN's planning
+    assert row["picks_per_hour"] <= 3600 / motion * row["success_rate"] + 1e-9
+    for name in ("results.csv", "reasons.csv", "report.md", "picks_vs_attempts.png",
+                 "episodes.jsonl"):  # fmt: skip
         assert (tmp_path / name).is_file()
+    header = (tmp_path / "results.csv").read_text().splitlines()[0]
+    assert header == ("policy,episodes,attempts,picks,success_rate,ci_low,ci_high,cleared,"
+                      "picks_per_hour,planning_time_s")  # fmt: skip
+    for a in episode["attempts"]:
+        assert a["outcome"] in OUTCOMES
+        assert (a["outcome"] == "held") == a["success"]
+    rows = list(csv.DictReader((tmp_path / "reasons.csv").open()))
+    assert tuple(rows[0]) == REASON_COLUMNS
+    assert sum(int(r["count"]) for r in rows) == len(episode["attempts"])
+    assert "| Outcome | igq | Meaning |" in (tmp_path / "report.md").read_text()
     again = run_bin(tmp_path, _config(bench_objects), ["igq"])
     assert again.reused == 1
     assert len(load_records(tmp_path / "episodes.jsonl")) == 1

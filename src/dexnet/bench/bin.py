@@ -7,8 +7,15 @@ objects), plans, and executes in physics; a held object is removed and the heap 
 (escaped objects are re-dropped). The episode stops when the bin is empty, after
 ``max_consecutive_failures`` failures in a row, or after ``max_attempts``.
 
-Picks per hour charge each attempt its planning time plus a fixed ``motion_time_s`` (the
-robot's motion, 10 s by default, roughly the YuMi cycle of thesis 5.3).
+Every attempt records its outcome in the fixed vocabulary of
+:data:`dexnet.sim.outcome.OUTCOMES` (missed, collision with an object / the bin / the table,
+slipped during the lift, dropped in transport, no seal, seal broken, several objects, left
+the bin, declined), with the body hit and the phase; the report counts them per policy
+(``reasons.csv``) and :mod:`dexnet.bench.replay` re-runs one attempt to draw it.
+
+Picks per hour charge each attempt its planning time plus a fixed ``motion_time_s``: the
+thesis's own sensing-and-motion time per attempt, 7.2 s (derived in the field's description
+from Table 5.2).
 
 The full-state oracles (``oracle``, ``oracle-suction``) plan on the true heap instead of the
 image (:func:`dexnet.bench.heap_oracle.plan_heap_oracle`: the best collision-free robust
@@ -30,15 +37,19 @@ from dexnet.bench.judge import BenchPlan, judge_physics
 from dexnet.bench.metrics import wilson_interval
 from dexnet.bench.policies import resolve_policies
 from dexnet.bench.records import RecordLog
-from dexnet.bench.report import plot_cumulative
+from dexnet.bench.report import outcome_table, plot_cumulative, reason_rows
 from dexnet.bench.settings import BenchSettings
 from dexnet.data.seeding import derive_rng
 from dexnet.errors import DexnetError
 from dexnet.render.config import CameraSamplingConfig
 
-__all__ = ["BIN_COLUMNS", "BinBenchConfig", "BinResult", "run_bin"]
+__all__ = ["BIN_COLUMNS", "REASON_COLUMNS", "BinBenchConfig", "BinResult", "run_bin"]
 
 EPISODES_FILE = "episodes.jsonl"
+#: Columns of the bin benchmark's ``reasons.csv`` (one row per policy and outcome).
+REASON_COLUMNS = ("policy", "outcome", "count", "attempts", "share")
+#: Robot sensing and motion per attempt, s (see ``BinBenchConfig.motion_time_s``).
+MOTION_TIME_S = 7.2
 #: Columns of the bin benchmark's ``results.csv``.
 BIN_COLUMNS = (
     "policy", "episodes", "attempts", "picks", "success_rate", "ci_low", "ci_high",
@@ -55,7 +66,21 @@ class BinBenchConfig(BenchSettings):
     num_objects: int = Field(5, ge=1, description="Objects dropped into the bin.")
     max_attempts: int | None = Field(None, ge=1, description="Default 2 × num_objects + 10.")
     max_consecutive_failures: int = Field(10, ge=1, description="Stop after this many in a row.")
-    motion_time_s: float = Field(10.0, ge=0, description="Robot motion per attempt, s.")
+    motion_time_s: float = Field(
+        MOTION_TIME_S,
+        ge=0,
+        description="Sensing and robot motion per attempt, s, charged on top of the measured "
+        "planning time. From the thesis's own numbers: its picks per hour are the success "
+        "rate times a fixed number of attempts per hour [5.3.2], and Table 5.2 (and 5.3) "
+        "give, at every heap size, 3600 s × success / PPH = 8.14 s per attempt for every "
+        "GQ-CNN policy (Dex-Net 2.1 ε = 0.9: 3600 × 0.94 / 416 = 8.13 s; Dex-Net 2.0: "
+        "3600 × 0.92 / 407 = 8.14 s) and 7.17 s for the image-based force-closure baseline "
+        "(3600 × 0.54 / 271), whose planning from edge detection is near instant. The "
+        "0.97 s between them is the GQ-CNN's planning (0.7-0.9 s in Tables 4.3 and 4.4), so "
+        "sensing and motion are 7.2 s and planning comes on top. Dex-Net 4.0 [8.4.5] counts "
+        "slower attempts on another setup (two grippers, a PhoXi scanner): 310 picks per hour "
+        "at 95 % are 3600 × 0.95 / 310 = 11.0 s per attempt, planning included.",
+    )
     camera: CameraSamplingConfig = Field(default_factory=CameraSamplingConfig.dexnet_2_1)
     oracle_objects: int = Field(
         3, ge=1, description="Objects from the top of the heap the oracle considers."
@@ -94,11 +119,35 @@ def _heap(config: BinBenchConfig, episode: int):
     return world, camera, world.snapshot()
 
 
-def _plan(world, camera, bp, rng, config: BinBenchConfig) -> tuple[BenchPlan, str, str | None]:
-    """A plan, an error message ('' if none) and the object an oracle aimed at.
+@dataclass(frozen=True)
+class Planned:
+    """What planning one attempt produced.
 
-    The plan's ``planning_time`` excludes rendering.
+    Attributes
+    ----------
+    plan : BenchPlan
+    error : str
+        Why the plan is declined ('' if it is not, or the policy declined by itself).
+    target : str or None
+        The object an oracle aimed at.
+    action : GraspAction or None
+        The policy's action (image policies).
+    depth : (H, W) float32 or None
+        The noisy depth image the policy saw, meters (image policies).
+    mask : (H, W) bool or None
+        Its object mask.
     """
+
+    plan: BenchPlan
+    error: str
+    target: str | None = None
+    action: object = None
+    depth: object = None
+    mask: object = None
+
+
+def plan_attempt(world, camera, bp, rng, config: BinBenchConfig) -> Planned:
+    """Plan one attempt on the heap as it is now (the plan's time excludes rendering)."""
     from dexnet import render
     from dexnet.policy import Observation
 
@@ -110,39 +159,67 @@ def _plan(world, camera, bp, rng, config: BinBenchConfig) -> tuple[BenchPlan, st
             config.oracle_samples, config.oracle_objects,
         )  # fmt: skip
         error = "oracle found no collision-free grasp" if pick.plan.declined else ""
-        return pick.plan, error, pick.key
+        return Planned(pick.plan, error, pick.key)
     depth, labels = render.render(world.scene(), camera, backend=config.backend)
     noisy = render.add_noise(depth, rng, config.noise)
+    mask = labels >= render.LABEL_FIRST_OBJECT
     start = time.perf_counter()
     try:
-        observation = Observation.create(
-            noisy, camera.intrinsics, labels >= render.LABEL_FIRST_OBJECT, camera.T_world_camera
-        )
+        observation = Observation.create(noisy, camera.intrinsics, mask, camera.T_world_camera)
         action = bp.policy.plan(observation, rng=rng)
-        return BenchPlan.from_action(action, time.perf_counter() - start), "", None
+        plan = BenchPlan.from_action(action, time.perf_counter() - start)
+        return Planned(plan, "", None, action, noisy, mask)
     except DexnetError as exc:
         seconds = time.perf_counter() - start
         plan = BenchPlan(bp.kind, None, None, declined=True, planning_time=seconds)
-        return plan, str(exc), None
+        return Planned(plan, str(exc), None, None, noisy, mask)
 
 
-def _attempt(world, camera, bp, rng, config: BinBenchConfig) -> dict:
-    from dexnet.sim import redrop_escaped
+def execute_attempt(world, camera, planned: Planned, rng) -> dict:
+    """Execute a planned attempt, settle the heap, re-drop escaped objects; the record.
 
-    plan, error, target = _plan(world, camera, bp, rng, config)
+    The record's ``outcome`` is a :data:`~dexnet.sim.outcome.OUTCOMES` name; a failed
+    attempt after which an object the gripper touched lies outside the bin is ``left_bin``
+    (the trial's own outcome is kept in ``trial_outcome``).
+    """
+    from dexnet.sim import escaped, redrop_escaped
+
+    plan = planned.plan
     record = {"q": plan.q, "declined": plan.declined, "planning_time": plan.planning_time,
-              "gripper": plan.kind, "success": False, "reason": "declined", "detail": error,
-              "object": None, "target": target}  # fmt: skip
+              "gripper": plan.kind, "success": False, "reason": "declined",
+              "detail": planned.error, "outcome": "declined", "trial_outcome": "declined",
+              "phase": None, "collision_with": None, "collided": None, "escaped": [],
+              "object": None, "target": planned.target}  # fmt: skip
     if plan.declined or plan.pose is None:
         return record
     outcome = judge_physics(world, plan, camera.T_world_camera)
-    record.update(success=bool(outcome.success), reason=outcome.reason, detail=outcome.detail)
+    record.update(success=bool(outcome.success), reason=outcome.reason, detail=outcome.detail,
+                  outcome=outcome.outcome, trial_outcome=outcome.outcome, phase=outcome.phase,
+                  collision_with=outcome.collision_with,
+                  collided=outcome.collided_key)  # fmt: skip
     if outcome.success and outcome.object_key_contacted is not None:
         record["object"] = outcome.object_key_contacted
         world.remove_object(outcome.object_key_contacted)
     world.settle()
+    record["escaped"] = out = escaped(world)
+    if not outcome.success and set(out) & set(outcome.contacted_keys):
+        record["outcome"] = "left_bin"
     redrop_escaped(world, rng)
     return record
+
+
+def _attempt(world, camera, bp, rng, config: BinBenchConfig) -> dict:
+    return execute_attempt(world, camera, plan_attempt(world, camera, bp, rng, config), rng)
+
+
+def attempt_rng(config: BinBenchConfig, episode: int, policy: str, attempt: int):
+    """The generator of one attempt (planning, sensor noise, re-drops)."""
+    return derive_rng(config.seed, "bench-bin", episode, policy, attempt)
+
+
+def build_heap(config: BinBenchConfig, episode: int):
+    """``(world, camera, snapshot)`` of episode ``episode``'s settled heap."""
+    return _heap(config, episode)
 
 
 def _episode(world, camera, bp, config: BinBenchConfig, episode: int) -> dict:
@@ -150,7 +227,7 @@ def _episode(world, camera, bp, config: BinBenchConfig, episode: int) -> dict:
     attempts: list[dict] = []
     failures = 0
     while world.keys and len(attempts) < config.attempt_limit():
-        rng = derive_rng(config.seed, "bench-bin", episode, bp.name, len(attempts))
+        rng = attempt_rng(config, episode, bp.name, len(attempts))
         record = _attempt(world, camera, bp, rng, config)
         attempts.append(record)
         failures = 0 if record["success"] else failures + 1
@@ -271,6 +348,14 @@ def _write_bin_report(out: Path, result: BinResult, config: BinBenchConfig) -> N
             f"[{pct(r['ci_low'])}, {pct(r['ci_high'])}] | {pct(r['cleared'])} | "
             f"{r['picks_per_hour']:.0f} | {r['planning_time_s']:.3f} |"
         )
+    rows = reason_rows(result.records, result.policies, nested=True)
+    with (out / "reasons.csv").open("w", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=list(REASON_COLUMNS))
+        writer.writeheader()
+        for row in rows:
+            writer.writerow({**row, "share": f"{row['share']:.6g}"})
+    lines += ["", "Outcomes of the attempts (count and % of the policy's attempts):", "",
+              outcome_table(rows, result.policies)]  # fmt: skip
     lines += [""] + [f"- {n}" for n in result.notes] + ["", "![picks](picks_vs_attempts.png)"]
     (out / "report.md").write_text("\n".join(lines) + "\n")
     fig, ax = plt.subplots(figsize=(5, 3.5))

@@ -4,13 +4,22 @@ from __future__ import annotations
 
 import csv
 import math
+import re
+from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
 
 from dexnet.bench.metrics import SUMMARY_COLUMNS
 
-__all__ = ["format_table", "plot_cumulative", "write_report"]
+__all__ = [
+    "attempt_outcome",
+    "format_table",
+    "outcome_table",
+    "plot_cumulative",
+    "reason_rows",
+    "write_report",
+]
 
 _HEADERS = {
     "policy": "Policy",
@@ -60,15 +69,80 @@ def format_table(summary: list[dict]) -> str:
     return "\n".join(lines)
 
 
-def _reasons(records: list[dict], policies: list[str]) -> str:
-    lines = ["| Policy | Outcomes (physics reason: count) |", "|---|---|"]
+_PHASE = re.compile(r"during (\w+)")
+
+
+def attempt_outcome(record: dict) -> str:
+    """The :data:`~dexnet.sim.outcome.OUTCOMES` name of one attempt or trial record.
+
+    Records written before outcomes were stored get theirs from the trial reason and detail
+    (the phase read from "... during <phase>"; collisions by the body the detail names).
+    """
+    from dexnet.sim.outcome import outcome_of
+
+    if record.get("outcome"):
+        return record["outcome"]
+    detail = record.get("detail") or ""
+    phase = _PHASE.search(detail)
+    body = next((k for k in ("bin", "table") if f"the {k}" in detail), "object")
+    return outcome_of(record["reason"], detail, phase and phase.group(1), body)
+
+
+def reason_rows(records: Sequence[dict], policies: Sequence[str], nested: bool) -> list[dict]:
+    """Outcome counts per policy: rows ``policy, outcome, count, attempts, share``.
+
+    Parameters
+    ----------
+    records : sequence of dict
+        Bin episodes (``nested``: each with its ``attempts``) or tabletop trials.
+    policies : sequence of str
+    nested : bool
+
+    Returns
+    -------
+    list of dict
+        One row per policy and outcome that occurred, outcomes in :data:`OUTCOMES` order;
+        ``share`` is the fraction of the policy's attempts.
+    """
+    from dexnet.sim.outcome import OUTCOMES
+
+    rows = []
     for name in policies:
+        mine = [r for r in records if r["policy"] == name]
+        attempts = [a for r in mine for a in r["attempts"]] if nested else mine
         counts: dict[str, int] = {}
-        for r in records:
-            if r["policy"] == name:
-                counts[r["reason"]] = counts.get(r["reason"], 0) + 1
-        text = ", ".join(f"{k}: {v}" for k, v in sorted(counts.items()))
-        lines.append(f"| {name} | {text} |")
+        for a in attempts:
+            key = attempt_outcome(a)
+            counts[key] = counts.get(key, 0) + 1
+        for key in sorted(counts, key=lambda k: list(OUTCOMES).index(k)):
+            n = counts[key]
+            share = n / len(attempts)
+            rows.append(
+                {
+                    "policy": name,
+                    "outcome": key,
+                    "count": n,
+                    "attempts": len(attempts),
+                    "share": share,
+                }
+            )
+    return rows
+
+
+def outcome_table(rows: Sequence[dict], policies: Sequence[str]) -> str:
+    """A markdown table of :func:`reason_rows`: one row per outcome, one column per policy."""
+    from dexnet.sim.outcome import OUTCOMES
+
+    cells = {(r["policy"], r["outcome"]): r for r in rows}
+    present = [k for k in OUTCOMES if any(o == k for _, o in cells)]
+    lines = ["| Outcome | " + " | ".join(policies) + " | Meaning |",
+             "|---|" + "---|" * len(policies) + "---|"]  # fmt: skip
+    for key in present:
+        values = []
+        for name in policies:
+            r = cells.get((name, key))
+            values.append("–" if r is None else f"{r['count']} ({100 * r['share']:.0f}%)")
+        lines.append(f"| {key} | " + " | ".join(values) + f" | {OUTCOMES[key]} |")
     return "\n".join(lines)
 
 
@@ -114,7 +188,9 @@ def write_report(out: Path, result, title: str, config=None, extra: str = "") ->
         "physics outcome. Agreement: analytic == physics among executed grasps. Declined "
         "plans count as failures.",
         "",
-        _reasons(result.records, result.policies),
+        "Outcomes of the physics trials (count and % of the policy's trials):",
+        "",
+        outcome_table(reason_rows(result.records, result.policies, False), result.policies),
         "",
     ]
     if extra:

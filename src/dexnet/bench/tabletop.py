@@ -189,6 +189,7 @@ def _run_policy(bp, config, t, world, snapshot, obj, T_world_obj, camera, observ
         "analytic_reason": "declined",
         "physics_success": False,
         "reason": "declined",
+        "outcome": "declined",
         "detail": error,
         "pose": None if plan.pose is None else np.round(plan.pose, 9).tolist(),
     }
@@ -207,6 +208,7 @@ def _run_policy(bp, config, t, world, snapshot, obj, T_world_obj, camera, observ
         analytic_reason=verdict.reason,
         physics_success=bool(outcome.success),
         reason=outcome.reason,
+        outcome=outcome.outcome,
         detail=outcome.detail,
     )
     return record
