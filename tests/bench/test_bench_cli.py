@@ -86,3 +86,19 @@ def test_bin_command(tmp_path, bench_objects):
     with (tmp_path / "results.csv").open() as f:
         row = next(csv.DictReader(f))
     assert row["policy"] == "igq" and 1 <= int(row["attempts"]) <= 4
+
+
+def test_bin_replay_command_writes_the_frames(tmp_path, bench_objects):
+    args = ["bin", "--policies", "oracle-suction", "--num-objects", "2", "--max-attempts", "2",
+            "--out", str(tmp_path), "--backend", "raycast"]  # fmt: skip
+    for path in bench_objects:
+        args += ["--objects", path]
+    assert runner.invoke(bench_app, args).exit_code == 0
+    assert (tmp_path / "reasons.csv").is_file()
+    result = runner.invoke(bench_app, [*args, "--replay", "0:0", "--frames", "depth"])
+    assert result.exit_code == 0, result.output
+    assert "episode 0 attempt 0:" in result.output and "differs" not in result.output
+    directory = tmp_path / "replay" / "e0-a0-oracle-suction"
+    assert (directory / "observation.png").is_file() and (directory / "1_approach.png").is_file()
+    bad = runner.invoke(bench_app, [*args, "--replay", "0:0", "--policies", "igq"])
+    assert bad.exit_code != 0 and "exactly one policy" in bad.output

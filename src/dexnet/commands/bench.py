@@ -141,8 +141,12 @@ def bin_command(
         int | None, typer.Option(help="Attempts per episode (default 2 × objects + 10).")
     ] = None,
     motion_time: Annotated[
-        float, typer.Option(help="Robot motion seconds per attempt (picks per hour).")
-    ] = 10.0,
+        float,
+        typer.Option(
+            help="Sensing and robot motion seconds per attempt, on top of planning (picks per "
+            "hour); 7.2 s from the thesis's Table 5.2."
+        ),
+    ] = 7.2,
     seed: SeedOption = 0,
     model_pj: ModelPJ = None,
     model_suction: ModelSuction = None,
@@ -150,10 +154,28 @@ def bin_command(
     source: SourceOption = "builtin",
     backend: BackendOption = "auto",
     noise_sigma: NoiseOption = 0.001,
+    replay: Annotated[
+        str | None,
+        typer.Option(
+            "--replay",
+            metavar="EPISODE:ATTEMPT",
+            help="Re-run one attempt of a finished run (same options, one policy) and write "
+            "OUT/replay/e<E>-a<A>-<policy>/: the observation with the plan drawn and physics "
+            "frames (approach, closed, lifted, transported, end) as PNGs.",
+        ),
+    ] = None,
+    frames: Annotated[
+        str, typer.Option(help="Replay frame renderer: mujoco (falls back to depth) or depth.")
+    ] = "mujoco",
 ) -> None:
     """Bin picking: drop a heap, pick until empty (or 10 failures in a row).
 
+    Writes OUT/results.csv, reasons.csv (outcome counts per policy), report.md, a plot and
+    episodes.jsonl (every attempt with its outcome); a rerun resumes.
+
     Example: dexnet bench bin --policies igq,gqcnn-pj,oracle --num-objects 5 --out bin/
+
+    Replay attempt 3 of episode 0: dexnet bench bin -p oracle --replay 0:3 --out bin/
     """
     from dexnet.bench.bin import BinBenchConfig, run_bin
     from dexnet.bench.tabletop import bench_noise
@@ -163,6 +185,9 @@ def bin_command(
         motion_time_s=motion_time, source=source, backend=backend,
         objects=tuple(objects) if objects else None, noise=bench_noise(noise_sigma),
     )  # fmt: skip
+    if replay is not None:
+        _replay(out, config, _names(policies), replay, model_pj, model_suction, frames)
+        return
     with _progress("episodes") as bar:
         task = bar.add_task("episodes", total=None)
         result = run_bin(
@@ -170,3 +195,28 @@ def bin_command(
             progress=lambda done, total: bar.update(task, completed=done, total=total),
         )  # fmt: skip
     _finish(out, result, (out / "report.md").read_text())
+
+
+def _replay(out: Path, config, names, text: str, model_pj, model_suction, frames: str) -> None:
+    from dexnet.bench.replay import parse_attempt, replay_attempt
+    from dexnet.errors import DexnetError
+
+    episode, attempt = parse_attempt(text)
+    if not names or len(names) != 1:
+        raise DexnetError(f"--replay needs exactly one policy (--policies NAME), got {names}")
+    result = replay_attempt(
+        out, config, names[0], episode, attempt, model_pj, model_suction, renderer=frames
+    )
+    for note in result.notes:
+        err_console.print(f"[yellow]note:[/] {note}", highlight=False)
+    r = result.record
+    console.print(
+        f"{names[0]} episode {episode} attempt {attempt}: {r['outcome']} ({r['detail']})",
+        highlight=False, markup=False,
+    )  # fmt: skip
+    if result.matches is False:
+        err_console.print("[red]the replay differs from the recorded attempt:[/] "
+                          f"{result.stored}", highlight=False)  # fmt: skip
+    elif result.matches is None:
+        err_console.print("no recorded attempt with these settings to compare with")
+    console.print(f"frames ({result.renderer or 'none'}): {result.directory}", highlight=False)
