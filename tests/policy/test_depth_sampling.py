@@ -194,3 +194,38 @@ def test_suction_candidates_without_enough_neighbours_are_dropped():
     kept = suction_at(obs, SuctionSamplerConfig(), np.array([[320, 240], [120, 120]]))
     assert len(kept) == 1 and np.allclose(kept.grasps.centers, [[120, 120]])
     assert np.isclose(kept.grasps.approach_angles[0], 0.0, atol=1e-6)
+
+
+def _kd_tree_pairs(points, radius):
+    from scipy.spatial import cKDTree
+
+    pairs = cKDTree(points).query_pairs(radius, output_type="ndarray").reshape(-1, 2)
+    return pairs[np.lexsort((pairs[:, 1], pairs[:, 0]))]
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_pairs_within_equals_the_kd_tree_pairs(seed):
+    from dexnet.policy.sampling import pairs_within
+
+    rng = np.random.default_rng(seed)
+    for trial in range(40):
+        n = int(rng.integers(0, 700))
+        points = rng.uniform(-50, rng.uniform(5, 640), (n, 2))
+        if trial % 2:  # pixel centers of a downsampled grid, as the sampler's edges are
+            points = np.floor(points / 2) * 2 + 0.5
+        if trial % 5 == 0 and n > 3:  # repeated points are pairs at distance 0
+            points[: n // 3] = points[n // 3 : 2 * (n // 3)]
+        radius = float(rng.uniform(0.5, 90))
+        got = pairs_within(points, radius)
+        assert got.dtype == np.intp and got.shape[1] == 2
+        np.testing.assert_array_equal(got, _kd_tree_pairs(points, radius) if n else got[:0])
+
+
+def test_pairs_within_on_depth_edges(box_scene):
+    from dexnet.policy.sampling import pairs_within
+
+    observation = box_scene.observation()
+    pixels, _ = depth_edges(observation, AntipodalSamplerConfig())
+    for radius in (3.0, 39.0, 120.0):
+        np.testing.assert_array_equal(pairs_within(pixels, radius), _kd_tree_pairs(pixels, radius))
+    assert pairs_within(pixels[:1], 10.0).shape == (0, 2)

@@ -7,7 +7,7 @@ Antipodal pairs (Algorithm 1 with the refinements of the original gqcnn sampler)
    writes ``G_x² + G_y² > g``; the original code thresholds the magnitude, and with
    g = 0.0025 only the magnitude (2.5 mm per pixel) finds object edges, so we follow it;
 2. the outward normal of an edge pixel is its gradient direction (towards larger depth);
-3. pairs of edge pixels within the gripper's reach are enumerated with a k-d tree, and
+3. pairs of edge pixels within the gripper's reach are enumerated (:func:`pairs_within`), and
    pairs whose normals cannot both lie in friction cones of the largest μ are dropped:
    these steps only save draws (Algorithm 1 would reject such pairs anyway);
 4. friction ramp: ``N`` pairs are drawn uniformly per μ and kept when both contacts lie
@@ -50,6 +50,7 @@ __all__ = [
     "center_depths",
     "depth_edges",
     "depth_limits",
+    "pairs_within",
     "plane_fit_normals",
     "suction_at",
     "suction_candidates",
@@ -58,7 +59,7 @@ __all__ = [
 ]
 
 #: At most this many edge pixels enter the pair search (a uniform subset beyond): bounds
-#: the k-d tree pairs in large cluttered scenes without changing the pair distribution.
+#: the pairs in large cluttered scenes without changing the pair distribution.
 MAX_EDGE_PIXELS = 6000
 #: Half size (m) of the patch under a jaw tip (a finger 1 cm thick, outside the opening)
 #: whose nearest depth limits the grasp depth.
@@ -114,6 +115,48 @@ def depth_edges(
     normals /= magnitude[rows, cols, None]
     keep = observation.in_mask(pixels)
     return pixels[keep], normals[keep]
+
+
+#: Forward neighbour cells (du, dv) of the pair search: with the cell itself, every pair of
+#: cells that can hold points within the radius is visited once.
+_FORWARD_CELLS = ((0, 1), (1, -1), (1, 0), (1, 1))
+
+
+def pairs_within(points: NDArray, radius: float) -> NDArray[np.intp]:
+    """(P, 2) index pairs ``i < j`` of (N, 2) points at most ``radius`` apart, sorted.
+
+    The pairs of ``scipy.spatial.cKDTree.query_pairs`` (tests/policy check they are the
+    same), in lexicographic order instead of the tree's traversal order, without importing
+    scipy.spatial (0.45 s of a plan's start-up): points are bucketed into square cells of
+    side ``radius``, and only points of the same or neighbouring cells are compared.
+    """
+    points = np.asarray(points, dtype=np.float64)
+    n = len(points)
+    if n < 2 or not radius > 0:
+        return np.zeros((0, 2), np.intp)
+    cells = np.floor(points / radius).astype(np.int64)
+    cells -= cells.min(axis=0)
+    stride = int(cells[:, 1].max()) + 3  # neighbours of the last row never alias a real cell
+    key = cells[:, 0] * stride + cells[:, 1]
+    order = np.argsort(key, kind="stable")
+    sorted_key = key[order]
+    u, v = points[order, 0].copy(), points[order, 1].copy()  # contiguous, in cell order
+    position = np.arange(n)
+    firsts, lasts = [position + 1], [np.searchsorted(sorted_key, sorted_key, "right")]
+    for du, dv in _FORWARD_CELLS:
+        target = sorted_key + du * stride + dv
+        firsts.append(np.searchsorted(sorted_key, target, "left"))
+        lasts.append(np.searchsorted(sorted_key, target, "right"))
+    first, last = np.concatenate(firsts), np.concatenate(lasts)
+    counts = np.maximum(last - first, 0)
+    left = np.repeat(np.tile(position, len(firsts)), counts)
+    right = np.repeat(first - np.cumsum(counts) + counts, counts)
+    right += np.arange(len(left))
+    distance_2 = np.square(u[left] - u[right]) + np.square(v[left] - v[right])
+    near = distance_2 <= radius * radius
+    a, b = order[left[near]], order[right[near]]
+    pair_key = np.sort(np.minimum(a, b) * n + np.maximum(a, b))  # unique: (i, j) in order
+    return np.stack(np.divmod(pair_key, n), axis=1).astype(np.intp)
 
 
 def _friction_levels(config: AntipodalSamplerConfig, friction_coef: float | None) -> list[float]:
@@ -185,12 +228,10 @@ def antipodal_candidates(
         pixels, normals = pixels[pick], normals[pick]
     if len(pixels) < 2:
         return _empty_pj(opening)
-    from scipy.spatial import cKDTree
-
     focal = max(intr.fx, intr.fy)
     nearest = float(observation.depth[observation.object_mask].min())
     levels = _friction_levels(config, friction_coef)
-    pairs = cKDTree(pixels).query_pairs(opening * focal / nearest, output_type="ndarray")
+    pairs = pairs_within(pixels, opening * focal / nearest)
     if len(pairs):
         widest = math.atan(max(levels))
         n1, n2 = normals[pairs[:, 0]], normals[pairs[:, 1]]
