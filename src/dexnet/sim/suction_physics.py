@@ -68,9 +68,6 @@ class CupLip:
         self.element_of[self.geoms] = np.arange(n)
         # the polygon of n elements encloses n/2 r² sin(2π/n); scale its area to π r²
         self._area_scale = np.pi / (0.5 * n * np.sin(2.0 * np.pi / n))
-        # lip and cup body are parts of the cup (ids.resolve labels them "other")
-        world.ids.geom_owner[self.geoms] = CUP
-        world.ids.geom_owner[self.body_geom] = CUP
 
     # ----------------------------------------------------------------- state
     def reset(self) -> None:
