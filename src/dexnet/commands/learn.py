@@ -12,7 +12,7 @@ import typer
 from rich.table import Table
 
 from dexnet.commands.common import console, friendly_errors
-from dexnet.errors import ConfigError
+from dexnet.errors import ConfigError, DexnetError
 
 __all__ = ["evaluate_command", "train_command"]
 
@@ -144,7 +144,24 @@ def train_command(
     evaluation = model.metadata.get("evaluation")
     if evaluation:
         console.print(_metrics_table(f"{arch.name}: held-out split", evaluation))
+    _write_onnx(out, model)
     console.print(f"model → {out}" + (f" (report: {out / 'report.md'})" if report else ""))
+
+
+def _write_onnx(out: Path, model) -> None:
+    """``out/model.onnx``, which the ranking and CEM policies score with (no torch start-up).
+
+    About 0.2-2 s; without the ``onnx`` package it is skipped with a note (planning then
+    loads the torch model).
+    """
+    from dexnet.learn.export import export_model_dir
+
+    try:
+        path = export_model_dir(out, model)
+    except DexnetError as error:
+        console.print(f"[yellow]no model.onnx[/]: {error}; planning will load the torch model")
+        return
+    console.print(f"ONNX for torch-free planning → {path}")
 
 
 @friendly_errors

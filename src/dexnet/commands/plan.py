@@ -204,7 +204,9 @@ def _plan(depth, intrinsics, segmask, camera_pose, policy, model, quality, top_k
     intr = _intrinsics(intrinsics, focal, np.shape(image))
     pose = _camera_pose(camera_pose) if camera_pose is not None else None
     observation = P.Observation.create(image, intr, mask, pose, depth_scale=depth_scale)
-    models = _models(model)
+    # paths, loaded by the registry: per-grasp policies score with a fresh model.onnx on
+    # onnxruntime and never import torch (about 2.5 s of start-up)
+    models = list(model or [])
     options = {"top_k": top_k, "confidence_threshold": threshold, "seed": seed}
     if quality is not None:
         options["quality"] = quality

@@ -16,7 +16,9 @@ Configuration keywords: ``top_k``, ``confidence_threshold``, ``seed``, ``min_dis
 (:class:`PolicyConfig`); ``sampler``, ``cem``, ``fc``, ``heuristic`` (a config or a dict
 of its fields); ``gripper`` (a gripper object); ``quality`` (a heuristic name or a
 :class:`GraspQualityFunction`); ``kind`` (random policy). Names are looked up, never opened
-as files; a model given as a string or path is loaded with ``dexnet.learn.load_model``.
+as files; a model given as a string or path is loaded with ``dexnet.learn.load_model``, or,
+for the per-grasp policies, from its fresh ``model.onnx`` with onnxruntime
+(:func:`dexnet.policy.onnx_gqcnn.load_onnx_model`), which needs no torch.
 """
 
 from __future__ import annotations
@@ -81,8 +83,21 @@ def _default_models(key: str, options: dict):
     return default_model_path(gripper)
 
 
-def _as_model(model):
+def _as_model(model, dense: bool = False):
+    """A model object from a model given as a path (others are returned as they are).
+
+    Per-grasp policies score with the directory's fresh ``model.onnx`` through onnxruntime
+    when they can (:mod:`dexnet.policy.onnx_gqcnn`: no torch import, about 2.5 s less
+    start-up); the fully-convolutional policy (``dense``) and every other case load the
+    torch model.
+    """
     if isinstance(model, str | PathLike):
+        if not dense:
+            from dexnet.policy.onnx_gqcnn import load_onnx_model
+
+            onnx_model = load_onnx_model(model)
+            if onnx_model is not None:
+                return onnx_model
         try:
             from dexnet.learn import load_model
         except ImportError as error:  # pragma: no cover - depends on the learn layer
@@ -339,7 +354,7 @@ def load(name: str, model=None, **config: Any) -> Policy:
     if model is None and options.get("quality") is None:
         model = _default_models(key, options)
     if key != "composite":
-        model = None if model is None else _as_model(model)
+        model = None if model is None else _as_model(model, dense=key == "fully-convolutional")
     policy = _POLICIES[key][0](model, options, policy_config)
     if policy.name in ("policy", "ranking", "cem", "random", "fully-convolutional", "composite"):
         policy.name = key
