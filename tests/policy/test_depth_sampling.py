@@ -229,3 +229,13 @@ def test_pairs_within_on_depth_edges(box_scene):
     for radius in (3.0, 39.0, 120.0):
         np.testing.assert_array_equal(pairs_within(pixels, radius), _kd_tree_pairs(pixels, radius))
     assert pairs_within(pixels[:1], 10.0).shape == (0, 2)
+
+
+def test_median_is_numpys_median():
+    from dexnet.policy.sampling import _median
+
+    rng = np.random.default_rng(0)
+    for n in [*range(1, 40), 999, 1000]:
+        values = np.round(rng.uniform(0.3, 1.2, n), 3 if n % 2 else 6)
+        assert _median(values) == float(np.median(values))
+    assert math.isnan(_median(np.array([0.5, np.nan, 0.7])))

@@ -31,3 +31,15 @@ def test_fit_is_deterministic():
     a = fit_gmm(x, 3, np.random.default_rng(7))
     b = fit_gmm(x, 3, np.random.default_rng(7))
     np.testing.assert_array_equal(a.means, b.means)
+
+
+def test_distinct_rows_counts_like_numpy_unique():
+    from dexnet.policy.gmm import distinct_rows
+
+    rng = np.random.default_rng(0)
+    for n in range(0, 30):
+        x = rng.integers(0, 3, (n, 3)).astype(float)  # many repeated rows
+        x[: n // 4, 0] = -0.0 if n % 2 else 0.0
+        assert distinct_rows(x) == len(np.unique(x, axis=0))
+        y = rng.normal(size=(n, 5))
+        assert distinct_rows(y) == len(np.unique(y, axis=0))

@@ -206,7 +206,8 @@ def test_a_cem_plan_on_the_shipped_model_does_not_import_torch(box_scene, tmp_pa
         action = policy.plan(observation)
         assert type(policy.quality.model).__name__ == "OnnxGQCNN", policy.quality.model
         assert 0.0 <= action.q <= 1.0
-        heavy = sorted(m for m in ("torch", "scipy.spatial", "onnx") if m in sys.modules)
+        heavy = ("torch", "onnx", "scipy.spatial", "numpy.ma")  # start-up costs
+        heavy = sorted(m for m in heavy if m in sys.modules)
         print("heavy:", heavy)
         """
     )

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["GaussianMixture", "fit_gmm"]
+__all__ = ["GaussianMixture", "distinct_rows", "fit_gmm"]
 
 
 @dataclass(frozen=True)
@@ -51,6 +51,19 @@ class GaussianMixture:
         return np.log(self.weights)[None] - 0.5 * (maha + log_det[None] + d * np.log(2 * np.pi))
 
 
+def distinct_rows(x: NDArray) -> int:
+    """Number of distinct rows of a finite (n, D) array: ``len(np.unique(x, axis=0))``.
+
+    np.unique imports numpy.ma on its first call (about 40 ms of a plan's start-up); sorting
+    the rows and comparing neighbours gives the same count.
+    """
+    x = np.asarray(x)
+    if len(x) < 2:
+        return len(x)
+    rows = x[np.lexsort(x.T[::-1])]
+    return 1 + int(np.any(rows[1:] != rows[:-1], axis=1).sum())
+
+
 def fit_gmm(
     x: NDArray,
     num_components: int,
@@ -78,7 +91,7 @@ def fit_gmm(
     """
     x = np.asarray(x, dtype=np.float64)
     n, d = x.shape
-    k = max(1, min(num_components, len(np.unique(x, axis=0))))
+    k = max(1, min(num_components, distinct_rows(x)))
     means = [x[rng.integers(n)]]
     for _ in range(1, k):
         gap = np.min(np.sum((x[:, None] - np.array(means)[None]) ** 2, axis=-1), axis=1)

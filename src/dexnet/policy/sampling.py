@@ -66,6 +66,23 @@ MAX_EDGE_PIXELS = 6000
 TIP_HALF_SIZE = 0.005
 
 
+def _median(values: NDArray) -> float:
+    """``float(np.median(values))`` of a non-empty 1-D array, without importing numpy.ma.
+
+    np.median's NaN check imports numpy.ma on its first call (about 40 ms of a plan); the
+    partition and the mean of the two middle values are np.median's own, so the value is the
+    same bit for bit.
+    """
+    values = np.asarray(values, dtype=np.float64).reshape(-1)
+    if not np.isfinite(values).all():
+        return float(np.median(values))
+    half = len(values) // 2
+    if len(values) % 2:
+        return float(np.partition(values, half)[half])
+    low, high = np.partition(values, [half - 1, half])[half - 1 : half + 1]
+    return float((low + high) / 2)
+
+
 def _smooth(depth: NDArray[np.float32], sigma: float) -> NDArray[np.float32]:
     if sigma <= 0:
         return depth
@@ -304,7 +321,7 @@ def depth_limits(
     intr = observation.intrinsics
     if len(centers) == 0:
         return np.zeros(0)
-    half_tip = max(1, round(TIP_HALF_SIZE * max(intr.fx, intr.fy) / float(np.median(z0))))
+    half_tip = max(1, round(TIP_HALF_SIZE * max(intr.fx, intr.fy) / _median(z0)))
     tip_surface = _min_filter(observation.depth, half_tip)
     reach = (0.5 * opening_pixels(angles, z0, opening, intr) + half_tip)[:, None]
     direction = np.stack([np.cos(angles), np.sin(angles)], axis=-1)
@@ -402,7 +419,7 @@ def plane_fit_normals(
     if len(u) == 0:
         return np.zeros((0, 3))
     center_depth = depth[v, u].astype(np.float64)
-    r_px = radius * intr.fx / float(np.median(center_depth))
+    r_px = radius * intr.fx / _median(center_depth)
     r_px = int(np.clip(np.ceil(r_px), *PLANE_FIT_PIXELS))
     du, dv = np.meshgrid(np.arange(-r_px, r_px + 1), np.arange(-r_px, r_px + 1))
     disc = du**2 + dv**2 <= r_px**2
