@@ -4,7 +4,9 @@ Targets (issue 8, 2 cores, shipped models): ranking ≤ 150 ms, CEM ≤ 300 ms, 
 plan. With ``--model PATH`` (and ``--fc-model PATH`` for a fully-convolutional model) the
 GQ-CNN scores the grasps; without, the geometric jaw-clearance HEURISTIC stands in (it reads
 the same thumbnails, so sampling, thumbnail extraction and CEM bookkeeping are timed, but
-network inference is not) and every line says so.
+network inference is not) and every line says so. Ranking and CEM score with the model
+directory's model.onnx on onnxruntime when it is fresh, as the policies do (``--torch``: with
+the torch model); the fully-convolutional policy always runs on torch.
 
     python benchmarks/plan.py                       # heuristic stand-in
     python benchmarks/plan.py --model models/fc-gqcnn-4.0-pj-32-wide-sub \
@@ -83,6 +85,20 @@ def policies(model, fc_model):
     return [("ranking", ranking, label), ("cem", cem, label), ("fully-convolutional", fc, fc_label)]
 
 
+def load_per_grasp(path: Path, use_torch: bool = False):
+    """The ranking/CEM model as the policies load it: model.onnx if fresh, else torch."""
+    from dexnet.policy.onnx_gqcnn import load_onnx_model
+
+    model = None if use_torch else load_onnx_model(path)
+    runtime = "onnxruntime"
+    if model is None:
+        from dexnet.learn import load_model
+
+        model, runtime = load_model(path), "torch"
+    model.label = f"model {path.name} ({runtime})"
+    return model
+
+
 def untrained(name: str):
     """A dexnet.learn GQCNN of architecture ``name`` with fresh weights (timing only)."""
     from dexnet.learn import GQCNN, ModelConfig, Normalization, get_architecture
@@ -124,13 +140,17 @@ def main() -> None:
     parser.add_argument("--untrained", help="architecture name: fresh-weight GQCNN (timing)")
     parser.add_argument("--untrained-fc", help="architecture name of an FC GQCNN (timing)")
     parser.add_argument("--repeat", type=int, default=20)
+    parser.add_argument(
+        "--torch", action="store_true", help="score ranking/CEM with torch, not model.onnx"
+    )
     args = parser.parse_args()
-    model = fc_model = None
-    if args.model or args.fc_model:
+    model = load_per_grasp(args.model, args.torch) if args.model else None
+    fc_model = None
+    if args.fc_model:
         from dexnet.learn import load_model
 
-        model = load_model(args.model) if args.model else None
-        fc_model = load_model(args.fc_model) if args.fc_model else None
+        fc_model = load_model(args.fc_model)
+        fc_model.label = f"model {args.fc_model.name} (torch)"
     model = untrained(args.untrained) if args.untrained else model
     fc_model = untrained(args.untrained_fc) if args.untrained_fc else fc_model
     scenes = [("synthetic 6 boxes", synthetic_scene())]

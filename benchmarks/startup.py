@@ -2,7 +2,8 @@
 
 Targets (issue 15, 2 cores): ``dexnet --version`` and ``dexnet --help`` ≤ 0.4 s,
 ``import dexnet`` ≤ 0.3 s, and ``dexnet plan`` (CEM with the shipped parallel-jaw GQ-CNN) on a
-real 640×480 Primesense depth image ≤ 2 s wall, start-up included. Every number is the median
+real 640×480 Primesense depth image ≤ 2 s wall, start-up included (the GQ-CNN runs on
+onnxruntime when the model's model.onnx is fresh; the last line says). Every number is the median
 wall time of ``--runs`` fresh subprocesses; the best run and the median CPU time (user + system
 of the subprocess) are printed too: on a shared machine the wall median carries other people's
 load, the CPU time much less.
@@ -104,6 +105,21 @@ def rendered_inputs(folder: Path) -> list[str]:
     ]  # fmt: skip
 
 
+def plan_runtime() -> str:
+    """Which runtime the CEM plan's GQ-CNN ran on: onnxruntime (fresh model.onnx) or torch."""
+    from dexnet.policy.defaults import default_model_path
+    from dexnet.policy.onnx_gqcnn import load_onnx_model
+
+    path = default_model_path("parallel_jaw")
+    if path is None:
+        return "no shipped model"
+    try:
+        fresh = load_onnx_model(path) is not None
+    except Exception as error:  # report, do not fail the benchmark
+        return f"torch ({error})"
+    return f"onnxruntime ({path.name}/model.onnx)" if fresh else "torch (no fresh model.onnx)"
+
+
 def line(name: str, times: tuple[list[float], list[float]], target: float, note: str = "") -> str:
     walls, cpus = times
     median = statistics.median(walls)
@@ -141,6 +157,7 @@ def main() -> None:
         command = [*dexnet, "plan", *inputs, "--policy", "cem"]
         times = wall_times(command, args.plan_runs, folder)
         print(line("dexnet plan --policy cem", times, TARGETS_S["plan"], label))
+        print(f"{'':28s} scored with {plan_runtime()}")
 
 
 if __name__ == "__main__":
