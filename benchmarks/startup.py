@@ -108,8 +108,11 @@ def rendered_inputs(folder: Path) -> list[str]:
 def plan_runtime() -> str:
     """Which runtime the CEM plan's GQ-CNN ran on: onnxruntime (fresh model.onnx) or torch."""
     from dexnet.policy.defaults import default_model_path
-    from dexnet.policy.onnx_gqcnn import load_onnx_model
 
+    try:
+        from dexnet.policy.onnx_gqcnn import load_onnx_model
+    except ImportError:  # a checkout from before the ONNX path (PYTHONPATH=...)
+        return "torch (this checkout has no ONNX path)"
     path = default_model_path("parallel_jaw")
     if path is None:
         return "no shipped model"

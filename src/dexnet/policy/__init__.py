@@ -8,7 +8,9 @@
 Every policy implements ``plan(observation) -> GraspAction`` (:class:`Policy`); the action
 holds the image grasp and ``T_camera_grasp`` (OpenCV camera frame, DESIGN.md section 3),
 q, the gripper name, timing and the top-k alternatives. Plotting lives in
-:mod:`dexnet.policy.figures`, file reading in :mod:`dexnet.policy.inputs`.
+:mod:`dexnet.policy.figures`, file reading in :mod:`dexnet.policy.inputs`. Per-grasp GQ-CNNs
+given as model directories are scored with onnxruntime when the directory holds a fresh
+model.onnx (:mod:`dexnet.policy.onnx_gqcnn`), so planning need not import torch.
 """
 
 from __future__ import annotations
@@ -41,6 +43,7 @@ from dexnet.policy.fully_conv import (
 )
 from dexnet.policy.gmm import GaussianMixture, fit_gmm
 from dexnet.policy.observation import Observation
+from dexnet.policy.onnx_gqcnn import OnnxGQCNN, load_onnx_model
 from dexnet.policy.quality import (
     GQCNNQuality,
     GraspQualityFunction,
@@ -83,6 +86,7 @@ __all__ = [
     "ModelContractError",
     "NoGraspFoundError",
     "Observation",
+    "OnnxGQCNN",
     "ParallelJawCandidates",
     "PlanarityCentroidQuality",
     "Policy",
@@ -99,6 +103,7 @@ __all__ = [
     "fit_gmm",
     "grasp_poses",
     "load",
+    "load_onnx_model",
     "opening_pixels",
     "policy_names",
     "quality_names",

@@ -145,7 +145,9 @@ def pairs_within(points: NDArray, radius: float) -> NDArray[np.intp]:
     The pairs of ``scipy.spatial.cKDTree.query_pairs`` (tests/policy check they are the
     same), in lexicographic order instead of the tree's traversal order, without importing
     scipy.spatial (0.45 s of a plan's start-up): points are bucketed into square cells of
-    side ``radius``, and only points of the same or neighbouring cells are compared.
+    side ``radius``, and only points of the same or neighbouring cells are compared. A call
+    costs about 2 ms on a single object's edges and 15 ms on a clutter image's (the tree's C
+    loop: 1 and 6 ms), far less than the import it saves.
     """
     points = np.asarray(points, dtype=np.float64)
     n = len(points)
