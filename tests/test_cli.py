@@ -515,3 +515,24 @@ def test_render_names_the_backend_it_chose_once_on_stderr(tmp_path):
     assert lines[0].split()[2] in ("egl", "osmesa", "raycast")
     assert "render backend" not in done.stdout  # results stay clean on stdout
     assert (tmp_path / "depth.npy").is_file()
+
+
+def test_console_script_answers_version_without_typer_and_passes_the_rest_on():
+    import subprocess
+    import sys
+
+    code = (
+        "import sys; sys.argv = ['dexnet', '--version']\n"
+        "from dexnet.entry import main; main()\n"
+        "assert 'typer' not in sys.modules and 'rich' not in sys.modules, 'typer or rich loaded'\n"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout == f"dexnet {dexnet.__version__}\n"
+    code = (
+        "import sys; sys.argv = ['dexnet', 'objects', 'list']\n"
+        "from dexnet.entry import main; main()"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    assert "builtin/box-00" in done.stdout.splitlines()
