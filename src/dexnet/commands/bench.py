@@ -220,3 +220,45 @@ def _replay(out: Path, config, names, text: str, model_pj, model_suction, frames
     elif result.matches is None:
         err_console.print("no recorded attempt with these settings to compare with")
     console.print(f"frames ({result.renderer or 'none'}): {result.directory}", highlight=False)
+
+
+@bench_app.command("metrics")
+@friendly_errors
+def metrics_command(
+    gripper: Annotated[
+        str, typer.Option(help="Gripper whose analytic metrics are judged: yumi or suction.")
+    ] = "suction",
+    grasps: Annotated[int, typer.Option(help="Grasps to execute in physics.")] = 150,
+    out: OutOption = Path("bench-metrics"),
+    seed: SeedOption = 0,
+    objects: ObjectsOption = None,
+    grasps_per_pose: Annotated[
+        int, typer.Option(help="Grasps per (object, stable pose) scene.")
+    ] = 10,
+) -> None:
+    """Which analytic metric predicts the physics trial (thesis 3.6.3, Table 7.4).
+
+    Random sampled grasps on held-out objects in known stable poses are scored by every
+    analytic metric of the gripper and executed in physics. Writes OUT/metrics.csv (AP,
+    accuracy at the natural and the best threshold, Spearman ρ, 95 % bootstrap intervals),
+    report.md, metric-vs-physics.png and grasps.jsonl; a rerun resumes.
+
+    Example: dexnet bench metrics --gripper suction --grasps 150 --out metrics-suction/
+    """
+    from dexnet.bench.metric_agreement import (
+        DEFAULT_OBJECTS,
+        MetricAgreementConfig,
+        format_agreement_table,
+        run_metric_agreement,
+    )
+
+    config = MetricAgreementConfig(
+        gripper=gripper, grasps=grasps, seed=seed, grasps_per_pose=grasps_per_pose,
+        objects=tuple(objects) if objects else DEFAULT_OBJECTS,
+    )  # fmt: skip
+    with _progress("grasps") as bar:
+        task = bar.add_task("grasps", total=grasps)
+        result = run_metric_agreement(
+            out, config, progress=lambda done, total: bar.update(task, completed=done)
+        )
+    _finish(out, result, format_agreement_table(result.table))
