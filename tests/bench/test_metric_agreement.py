@@ -130,6 +130,7 @@ def test_same_seed_same_records_and_a_rerun_resumes(tmp_path, small_config):
     second, _ = collect_records(tmp_path / "b", small_config)
     assert _results(first) == _results(second)
     assert {r["scene"] for r in first} == {0, 1}
+    assert all(0 <= r["com_offset"] < 0.05 for r in first)  # meters, inside the 8 cm bar
     again, reused = collect_records(tmp_path / "a", small_config)
     assert reused == 4 and again == first
     other, _ = collect_records(tmp_path / "c", small_config.model_copy(update={"seed": 1}))
@@ -148,4 +149,5 @@ def test_metrics_command_writes_the_table_report_and_figure(tmp_path, small_conf
     assert all(r["n"] == "2" for r in rows)
     report = (out / "report.md").read_text()
     assert "robust wrench resistance (RWR)" in report and "80 / 75 / 0.62" in report
+    assert "| COM offset (mm) | n | physics |" in report
     assert (out / "metric-vs-physics.png").stat().st_size > 0

@@ -30,6 +30,7 @@ Metrics (larger = better for every score; natural thresholds in :data:`METRIC_SP
 
 from __future__ import annotations
 
+import itertools
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -57,9 +58,14 @@ __all__ = [
 ]
 
 RECORDS_FILE = "grasps.jsonl"
-#: Held-out objects of two sources: the ten ``revolve`` built-ins and random_urdfs 800–814.
-DEFAULT_OBJECTS = tuple(f"builtin/revolve-{i:02d}" for i in range(10)) + tuple(
-    f"pybullet/random_urdfs/{i}" for i in range(800, 815)
+#: Held-out objects of every source: the ten ``revolve`` built-ins, random_urdfs 800–804 and
+#: the household models with flat faces (blocks, a prism, a mug).
+DEFAULT_OBJECTS = (
+    tuple(f"builtin/revolve-{i:02d}" for i in range(10))
+    + tuple(f"pybullet/random_urdfs/{i}" for i in range(800, 805))
+    + tuple(
+        f"pybullet/{name}" for name in ("jenga", "domino", "toy-cube", "toy-prism", "lego", "mug")
+    )
 )
 
 
@@ -347,13 +353,23 @@ def _draw(grasps: list, k: int, rng: np.random.Generator) -> list:
     return [grasps[i] for i in rng.choice(len(grasps), size=k, replace=False)]
 
 
-def _grasp_json(grasp) -> dict:
+def _grasp_json(grasp, center_of_mass: np.ndarray) -> dict:
+    """The grasp (object frame) and ``com_offset``: COM distance to its line, meters.
+
+    The line is the approach (suction: the gravity moment the seal must carry) or the jaw
+    axis (parallel jaw: the moment the finger contacts must carry).
+    """
     from dexnet.grasps import SuctionGrasp
 
     if isinstance(grasp, SuctionGrasp):
-        return {"point": np.round(grasp.point, 9).tolist(),
-                "approach": np.round(grasp.approach, 9).tolist()}  # fmt: skip
-    return {"T_obj_grasp": np.round(grasp.T_obj_grasp, 9).tolist(), "width": float(grasp.width)}
+        line, origin = grasp.approach, grasp.point
+        out = {"point": np.round(grasp.point, 9).tolist(),
+               "approach": np.round(grasp.approach, 9).tolist()}  # fmt: skip
+    else:
+        line, origin = grasp.axis, grasp.center
+        out = {"T_obj_grasp": np.round(grasp.T_obj_grasp, 9).tolist(), "width": float(grasp.width)}
+    offset = np.cross(np.asarray(center_of_mass) - origin, line / np.linalg.norm(line))
+    return {**out, "com_offset": float(np.linalg.norm(offset))}
 
 
 def _scene_records(config, cache, s, fingerprint, done: dict) -> list[dict]:
@@ -385,7 +401,7 @@ def _scene_records(config, cache, s, fingerprint, done: dict) -> list[dict]:
             "physics_success": bool(outcome.success), "reason": outcome.reason,
             "outcome": outcome.outcome, "detail": outcome.detail,
             "trial_seconds": time.perf_counter() - t0, "metric_seconds": metric_time,
-            **_grasp_json(grasp),
+            **_grasp_json(grasp, obj.center_of_mass),
         })  # fmt: skip
     return records
 
@@ -669,6 +685,39 @@ def plot_agreement(path: Path, records: list[dict], specs: tuple[MetricSpec, ...
     plt.close(fig)
 
 
+#: Bins of the COM offset table, meters.
+OFFSET_EDGES = (0.0, 0.005, 0.010, 0.020, 0.040, np.inf)
+
+
+def format_offset_table(records: list[dict], specs: tuple[MetricSpec, ...]) -> str:
+    """Physics success and each metric's natural prediction by the grasp's COM offset.
+
+    The offset is the distance from the object's center of mass to the approach line
+    (suction) or the jaw axis (parallel jaw): the lever arm of gravity the grasp must carry.
+    Cells give the fraction of grasps predicted (or found, for physics) successful.
+    """
+    offsets = np.array([r["com_offset"] for r in records], dtype=np.float64)
+    labels = np.array([r["physics_success"] for r in records], dtype=np.float64)
+    head = "| COM offset (mm) | n | physics | " + " | ".join(s.label for s in specs) + " |"
+    lines = [head, "|" + "---|" * (3 + len(specs))]
+    for lo, hi in itertools.pairwise(OFFSET_EDGES):
+        m = (offsets >= lo) & (offsets < hi)
+        if not m.any():
+            continue
+        cells = []
+        for spec in specs:
+            t = _ss_threshold() if spec.name == "spring_stretch" else spec.threshold
+            scores = np.array([r[spec.name] for r in records], dtype=np.float64)[m]
+            cells.append(_pct(float(np.mean(scores >= t))))
+        span = f"{1000 * lo:.0f}–{1000 * hi:.0f}" if np.isfinite(hi) else f"≥ {1000 * lo:.0f}"
+        lines.append(
+            f"| {span} | {int(m.sum())} | {_pct(float(labels[m].mean()))} | "
+            + " | ".join(cells)
+            + " |"
+        )
+    return "\n".join(lines)
+
+
 def write_agreement_report(out: Path, result: AgreementResult, config) -> None:
     """``metrics.csv`` (the table), ``report.md`` and ``metric-vs-physics.png`` in ``out``."""
     import csv
@@ -705,9 +754,15 @@ def write_agreement_report(out: Path, result: AgreementResult, config) -> None:
         "",
         "Physics outcomes: " + ", ".join(f"{k} {v}" for k, v in reasons.most_common()),
         "",
-        f"Time: {result.seconds:.0f} s wall for this report "
-        f"({result.reused} records reused); {trial:.2f} s per physics trial, "
-        f"{metric:.2f} s of scene set-up and metrics per grasp.",
+        "Success (%) by the lever arm of gravity: physics, and each metric's prediction at its "
+        "natural threshold:",
+        "",
+        format_offset_table(records, config.specs()) if records else "(no grasps)",
+        "",
+        f"Time: {len(records) * (trial + metric):.0f} s of recorded compute "
+        f"({trial:.2f} s per physics trial, {metric:.2f} s of scene set-up and metrics per "
+        f"grasp; first-use collision decompositions not included); this report took "
+        f"{result.seconds:.0f} s with {result.reused} records reused.",
         "",
     ]
     if result.notes:
