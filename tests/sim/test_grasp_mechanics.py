@@ -68,3 +68,48 @@ def test_trial_mass_is_the_payload_unless_given(bar):
     masses = {k: world.model.body_mass[world.ids.objects[world._entry(k).index].body]
               for k in (default, heavy)}  # fmt: skip
     assert masses == pytest.approx({"default": 0.25, "heavy": 1.0})
+
+
+SPHERE_RADIUS = 0.02
+#: YuMi finger boxes reach 1 cm past the grasp point along the approach (grasp-frame z).
+FINGERTIP_PAST_GRASP = 0.01
+
+
+@pytest.mark.parametrize(
+    ("tilt_deg", "held", "why"),
+    [
+        (0.0, True, "pads span the equator: horizontal normals, 2 x 0.5 x 18.7 N >> 2.45 N"),
+        (11.5, True, "2 x 18.7 N x (0.5 cos 11.5° - sin 11.5°) = 10.9 N lift > 2.45 N weight"),
+        (30.0, False, "0.5 cos 30° - sin 30° < 0: the pad edges squeeze the sphere down"),
+    ],
+)
+def test_jaws_on_a_sphere_hold_at_the_equator_and_slip_off_it(tilt_deg, held, why):
+    # The pad's lower edge meets the sphere at height r sin θ above its center, where the
+    # surface normal tilts up by θ; past the friction-cone angle atan 0.5 = 26.6° it slips.
+    sphere = make_object(trimesh.creation.icosphere(4, SPHERE_RADIUS), key="sphere")
+    world = PhysicsWorld()
+    T = np.eye(4)
+    T[2, 3] = SPHERE_RADIUS
+    key = world.place_object(world.add_object(sphere), T)
+    assert world.settle().settled
+    center = world.pose(key)[:3, 3]
+    edge_height = SPHERE_RADIUS * np.sin(np.radians(tilt_deg)) if tilt_deg else -0.005
+    grasp_z = center[2] + edge_height + FINGERTIP_PAST_GRASP
+    outcome = execute_parallel_jaw(world, top_down(center[0], center[1], grasp_z), width=0.05)
+    assert outcome.success is held, (why, outcome)
+    if not held:
+        assert outcome.reason == "dropped", outcome
+
+
+def test_jaws_across_a_box_s_narrow_faces_lift_it():
+    box = make_object(trimesh.creation.box([0.04, 0.08, 0.05]), key="box")  # 250 g payload
+    world = PhysicsWorld()
+    T = np.linalg.inv(box.T_obj_file)  # as built: 4 cm along x (the closing axis), 5 cm tall
+    T[2, 3] += 0.025
+    key = world.place_object(world.add_object(box), T)
+    assert world.settle().settled
+    center = world.pose(key)[:3, 3]
+    # the palm sits 2 cm behind the grasp point: 8 mm above the center keeps it off the top
+    outcome = execute_parallel_jaw(world, top_down(center[0], center[1], center[2] + 0.008))
+    assert outcome.success, outcome
+    assert outcome.slip < 0.005
