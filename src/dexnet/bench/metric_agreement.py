@@ -620,6 +620,10 @@ def _pct(value) -> str:
     return "–" if value is None or not np.isfinite(value) else f"{100 * value:.0f}"
 
 
+def _threshold_text(threshold: float) -> str:
+    return "predict all failures" if threshold == np.inf else f"≥ {threshold:.4g}"
+
+
 def format_agreement_table(table: list[dict]) -> str:
     """Markdown table of :func:`agreement_table` rows (percent for AP and accuracy)."""
     lines = [
@@ -636,7 +640,7 @@ def format_agreement_table(table: list[dict]) -> str:
         lines.append(
             f"| {r['label']} | {_pct(r['ap'])} [{_pct(r['ap_low'])}, {_pct(r['ap_high'])}] "
             f"| {_pct(r['accuracy_natural'])} ({r['threshold_note']}) "
-            f"| {_pct(r['accuracy_best'])} (≥ {_num(r['best_threshold'], 4)}) "
+            f"| {_pct(r['accuracy_best'])} ({_threshold_text(r['best_threshold'])}) "
             f"| {_num(r['spearman'])} [{_num(r['spearman_low'])}, {_num(r['spearman_high'])}] "
             f"| {thesis} |"
         )
@@ -718,6 +722,26 @@ def format_offset_table(records: list[dict], specs: tuple[MetricSpec, ...]) -> s
     return "\n".join(lines)
 
 
+def format_seal_agreement(records: list[dict]) -> str:
+    """Suction: how well the analytic seal (spring stretch ≤ limit) predicts the physics seal.
+
+    The physics seal formed when the trial got past sealing (``held`` or ``seal_broke``).
+    """
+    sealed = np.array([r["reason"] in ("held", "seal_broke") for r in records])
+    stretch = np.array([r["spring_stretch"] for r in records], dtype=np.float64)
+    predicted = stretch >= _ss_threshold()
+    held = np.array([r["physics_success"] for r in records], dtype=bool)
+    both = int(np.sum(predicted & sealed))
+    return (
+        f"Seal formation: the physics seal formed on {int(sealed.sum())} of {len(records)} "
+        f"grasps, the analytic spring seal predicts one on {int(predicted.sum())}; they agree "
+        f"on {_pct(float(np.mean(predicted == sealed)))} % (both sealed: {both}). AP of spring "
+        f"stretch for the physics seal: {_pct(average_precision(sealed, stretch))} % "
+        f"(Spearman {_num(spearman(sealed, stretch))}). Of the physics seals, "
+        f"{int(np.sum(sealed & ~held))} broke during lift, transport or shake."
+    )
+
+
 def write_agreement_report(out: Path, result: AgreementResult, config) -> None:
     """``metrics.csv`` (the table), ``report.md`` and ``metric-vs-physics.png`` in ``out``."""
     import csv
@@ -759,6 +783,10 @@ def write_agreement_report(out: Path, result: AgreementResult, config) -> None:
         "",
         format_offset_table(records, config.specs()) if records else "(no grasps)",
         "",
+    ]
+    if config.gripper == "suction" and records:
+        parts += [format_seal_agreement(records), ""]
+    parts += [
         f"Time: {len(records) * (trial + metric):.0f} s of recorded compute "
         f"({trial:.2f} s per physics trial, {metric:.2f} s of scene set-up and metrics per "
         f"grasp; first-use collision decompositions not included); this report took "
