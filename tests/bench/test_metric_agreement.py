@@ -151,3 +151,9 @@ def test_metrics_command_writes_the_table_report_and_figure(tmp_path, small_conf
     assert "robust wrench resistance (RWR)" in report and "80 / 75 / 0.62" in report
     assert "| COM offset (mm) | n | physics |" in report
     assert (out / "metric-vs-physics.png").stat().st_size > 0
+
+
+def test_metrics_command_names_the_grippers_for_an_unknown_one(tmp_path):
+    result = CliRunner().invoke(bench_app, ["metrics", "--gripper", "pr2", "--out", str(tmp_path)])
+    assert result.exit_code != 0
+    assert "suction, yumi" in result.output and "'pr2'" in result.output

@@ -247,11 +247,15 @@ def metrics_command(
     """
     from dexnet.bench.metric_agreement import (
         DEFAULT_OBJECTS,
+        METRIC_SPECS,
         MetricAgreementConfig,
         format_agreement_table,
         run_metric_agreement,
     )
+    from dexnet.errors import DexnetError
 
+    if gripper not in METRIC_SPECS:
+        raise DexnetError(f"--gripper must be one of {', '.join(METRIC_SPECS)}, got {gripper!r}")
     config = MetricAgreementConfig(
         gripper=gripper, grasps=grasps, seed=seed, grasps_per_pose=grasps_per_pose,
         objects=tuple(objects) if objects else DEFAULT_OBJECTS,
