@@ -6,7 +6,7 @@ closing and collision checks bring trimesh, Embree and FCL when they are used.
 
 from __future__ import annotations
 
-import importlib
+from dexnet.lazy import lazy_exports
 
 #: Public name -> the module that defines it, imported on first access.
 _EXPORTS = {
@@ -23,24 +23,7 @@ _EXPORTS = {
 }
 
 
-def __getattr__(name: str):
-    """Import the module defining ``name`` (or the submodule ``name``) when first used."""
-    module = _EXPORTS.get(name)
-    if module is not None:
-        value = getattr(importlib.import_module(module), name)
-        globals()[name] = value
-        return value
-    if not name.startswith("__"):
-        try:
-            return importlib.import_module(f"{__name__}.{name}")
-        except ModuleNotFoundError as error:
-            if error.name != f"{__name__}.{name}":
-                raise
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-
-
-def __dir__() -> list[str]:
-    return sorted(set(globals()) | set(_EXPORTS))
+__getattr__, __dir__ = lazy_exports(__name__, globals(), _EXPORTS)
 
 
 __all__ = [

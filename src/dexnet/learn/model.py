@@ -29,6 +29,7 @@ from numpy.typing import ArrayLike, NDArray
 from pydantic import BaseModel, ConfigDict, model_validator
 
 from dexnet.errors import DepthImageError, ModelError
+from dexnet.gqcnn_inputs import checked_thumbnails, pose_inputs
 from dexnet.learn.architectures import ArchitectureConfig
 from dexnet.learn.network import FullyConvolutionalGQCNN, GQCNNNetwork
 from dexnet.learn.normalization import Normalization
@@ -149,44 +150,13 @@ class GQCNN:
 
     # ----------------------------------------------------------------- per thumbnail
     def _poses(self, n: int, grasp_depths: ArrayLike, approach_angles) -> NDArray[np.float32]:
-        depths = np.asarray(grasp_depths, dtype=np.float32).reshape(-1)
-        if len(depths) != n:
-            raise ModelError(f"grasp_depths has {len(depths)} values for {n} images")
-        columns = [depths]
-        if self.config.gripper == "suction":
-            if approach_angles is None:
-                raise ModelError(f"{self.config.name} is a suction model: pass approach_angles")
-            angles = np.asarray(approach_angles, dtype=np.float32).reshape(-1)
-            if len(angles) != n:
-                raise ModelError(f"approach_angles has {len(angles)} values for {n} images")
-            columns.append(angles)
-        elif approach_angles is not None:
-            raise ModelError(
-                f"{self.config.name} is a parallel-jaw model: it takes no approach_angles"
-            )
-        poses = np.stack(columns, axis=1)
-        if not np.isfinite(poses).all():
-            raise ModelError("grasp_depths / approach_angles contain NaN or infinite values")
-        return self.config.normalization.poses(poses)
+        c = self.config
+        poses = pose_inputs(n, grasp_depths, approach_angles, c.gripper, c.name)
+        return c.normalization.poses(poses)
 
     def _checked_images(self, depth_images: ArrayLike) -> NDArray[np.float32]:
         """Raw ``(N, S, S)`` float32 thumbnails, meters, after shape and finiteness checks."""
-        images = np.asarray(depth_images, dtype=np.float32)
-        size = self.config.input_size
-        if images.ndim == 4 and images.shape[-1] == 1:
-            images = images[..., 0]
-        if images.ndim != 3 or images.shape[1:] != (size, size):
-            raise DepthImageError(
-                f"{self.config.name} takes depth_images of shape (N, {size}, {size}, 1) or "
-                f"(N, {size}, {size}), got {images.shape}"
-            )
-        if not np.isfinite(images).all():
-            bad = int((~np.isfinite(images.reshape(len(images), -1)).all(axis=1)).sum())
-            raise DepthImageError(
-                f"depth_images: {bad} thumbnails contain NaN or infinite "
-                "values (inpaint missing depth first)"
-            )
-        return images
+        return checked_thumbnails(depth_images, self.config.input_size, self.config.name)
 
     def predict(
         self,
