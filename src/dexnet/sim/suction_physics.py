@@ -29,12 +29,12 @@ from __future__ import annotations
 import numpy as np
 
 from dexnet.sim import tolerances as tol
-from dexnet.sim.contacts import owner_name, touching
-from dexnet.sim.hands import smooth_path, teleport
-from dexnet.sim.ids import CUP, HOUSING, STATIC, SUCTION_PARTS
+from dexnet.sim.contacts import owner_name
+from dexnet.sim.hands import smooth_path
+from dexnet.sim.ids import HOUSING
 from dexnet.sim.model import LIP_CONAFFINITY, LIP_CONTYPE
 from dexnet.sim.outcome import GraspOutcome
-from dexnet.sim.trials import Trial
+from dexnet.sim.trials import approach_with_cup
 from dexnet.sim.world import PhysicsWorld
 
 __all__ = ["CupLip", "execute_physics", "use_judge"]
@@ -192,45 +192,21 @@ def execute_physics(world: PhysicsWorld, T_world_cup: np.ndarray) -> GraspOutcom
     -------
     GraspOutcome
     """
-    cup, cfg = world.suction, world.config.trial
+    cfg = world.config.trial
     lip = use_judge(world, physics=True)
     n = len(lip.geoms)
     T = np.asarray(T_world_cup, dtype=np.float64)
-    point, v = T[:3, 3], T[:3, 2]
-    trial = Trial(world, world.ids.suction_hand, SUCTION_PARTS, cup.name, T[:3, :3])
-    pre = point - cup.approach_distance * v
-    T_pre = T.copy()
-    T_pre[:3, 3] = pre
-    teleport(world.data, world.ids.suction_hand, T_pre)
+    v = T[:3, 2]
     lip.reset()
     lip.set_friction(world.config.physics.friction_coef)
-    world._mujoco.mj_forward(world.model, world.data)
-    trial.position = pre
-    hit = trial.collision()
-    if hit:
-        return trial.finish(False, "collision", f"the pre-grasp pose overlaps the {hit}")
+    trial, index = approach_with_cup(world, T)
+    if isinstance(index, GraspOutcome):
+        return index
 
     def housing_hit():
         hit = trial.collision(parts=(HOUSING,))
         return ("collision", f"the approach hit the {hit} with the housing") if hit else None
 
-    def touch():
-        found = housing_hit()
-        if found:
-            return found
-        found = touching(world, [CUP])[CUP]
-        if found & set(STATIC):
-            return ("collision", f"the cup hit the {owner_name(world, min(found & set(STATIC)))}")
-        objects = sorted(o for o in found if o >= 0)
-        return ("touch", objects[0]) if objects else None
-
-    end = point + cfg.suction_overshoot * v
-    event = trial.follow(smooth_path(pre, end, cfg.approach_speed, world.timestep), touch)
-    if event is None:
-        return trial.finish(False, "no_contact", "the cup touched nothing")
-    if event[0] == "collision":
-        return trial.finish(False, "collision", event[1])
-    index = event[1]
     key = owner_name(world, index)
     lip.set_friction(world.friction_coef(key))
     press = trial.position + cfg.suction_press * v

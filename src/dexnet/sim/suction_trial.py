@@ -29,13 +29,12 @@ from dexnet.contacts.suction_ring import CONSTRAINT_NAMES, ring_constraints
 from dexnet.geometry import invert_transform, rotation_to_quaternion
 from dexnet.grasps import SuctionGrasp
 from dexnet.sim import tolerances as tol
-from dexnet.sim.contacts import owner_name, touching
+from dexnet.sim.contacts import owner_name
 from dexnet.sim.errors import SimulationError
-from dexnet.sim.hands import hand_pose, smooth_path, teleport
-from dexnet.sim.ids import CUP, HOUSING, STATIC, SUCTION_PARTS
+from dexnet.sim.hands import hand_pose
 from dexnet.sim.outcome import GraspOutcome
 from dexnet.sim.suction_physics import execute_physics, use_judge
-from dexnet.sim.trials import Trial
+from dexnet.sim.trials import approach_with_cup
 from dexnet.sim.world import PhysicsWorld
 
 __all__ = ["cup_frame", "execute_suction", "weld_wrench"]
@@ -88,37 +87,10 @@ def _execute_analytic(world: PhysicsWorld, T: np.ndarray) -> GraspOutcome:
     from dexnet.quality import suction_seal
 
     cup, cfg = world.suction, world.config.trial
-    point = T[:3, 3]
-    v = T[:3, 2]
-    trial = Trial(world, world.ids.suction_hand, SUCTION_PARTS, cup.name, T[:3, :3])
-    pre = point - cup.approach_distance * v
-    T_pre = T.copy()
-    T_pre[:3, 3] = pre
-    teleport(world.data, world.ids.suction_hand, T_pre)
-    world._mujoco.mj_forward(world.model, world.data)
-    trial.position = pre
-    hit = trial.collision()
-    if hit:
-        return trial.finish(False, "collision", f"the pre-grasp pose overlaps the {hit}")
-
-    def touch():
-        hit = trial.collision(parts=(HOUSING,))
-        if hit:
-            return ("collision", f"the approach hit the {hit} with the housing")
-        found = touching(world, [CUP])[CUP]
-        if found & set(STATIC):
-            name = owner_name(world, next(iter(found & set(STATIC))))
-            return ("collision", f"the cup hit the {name}")
-        objects = sorted(o for o in found if o >= 0)
-        return ("touch", objects[0]) if objects else None
-
-    end = point + cfg.suction_overshoot * v
-    event = trial.follow(smooth_path(pre, end, cfg.approach_speed, world.timestep), touch)
-    if event is None:
-        return trial.finish(False, "no_contact", "the cup touched nothing")
-    if event[0] == "collision":
-        return trial.finish(False, "collision", event[1])
-    index = event[1]
+    point, v = T[:3, 3], T[:3, 2]
+    trial, index = approach_with_cup(world, T)
+    if isinstance(index, GraspOutcome):
+        return index
     key = owner_name(world, index)
     T_obj_world = invert_transform(world.pose(key))
     grasp = SuctionGrasp(T_obj_world[:3, :3] @ point + T_obj_world[:3, 3], T_obj_world[:3, :3] @ v)

@@ -24,12 +24,12 @@ import numpy as np
 from dexnet.geometry import invert_transform
 from dexnet.sim import tolerances as tol
 from dexnet.sim.contacts import contacts, owner_name, touching
-from dexnet.sim.hands import drive, euler_zyx, hand_pose, shake_path, smooth_path
-from dexnet.sim.ids import BIN, STATIC, TABLE, HandIds
+from dexnet.sim.hands import drive, euler_zyx, hand_pose, shake_path, smooth_path, teleport
+from dexnet.sim.ids import BIN, CUP, HOUSING, STATIC, SUCTION_PARTS, TABLE, HandIds
 from dexnet.sim.outcome import GraspOutcome
 from dexnet.sim.world import PhysicsWorld
 
-__all__ = ["Trial", "observing"]
+__all__ = ["Trial", "approach_with_cup", "observing"]
 
 #: ``observer(world, event)`` of the trials run in this context (see the module docstring).
 _OBSERVER: ContextVar[Callable[[PhysicsWorld, str], None] | None] = ContextVar(
@@ -256,3 +256,57 @@ class Trial:
 
     def _in_world(self) -> list[int]:
         return [self.world._entry(k).index for k in self.world.keys]
+
+
+def approach_with_cup(
+    world: PhysicsWorld, T_world_cup: np.ndarray
+) -> tuple[Trial, int | GraspOutcome]:
+    """Move the suction hand from its pre-grasp pose along the approach until the cup touches.
+
+    Shared by both suction judges. The hand starts ``approach_distance`` back from the target
+    and stops at the first contact of the cup; the housing hitting anything, or the cup
+    hitting the table or bin, ends the trial as a collision.
+
+    Parameters
+    ----------
+    world : PhysicsWorld
+    T_world_cup : (4, 4) float
+        Cup frame at the target: origin on the target point, z along the approach, world.
+
+    Returns
+    -------
+    trial : Trial
+        The running trial, positioned where the cup touched.
+    result : int or GraspOutcome
+        Object index the cup touched, or the finished failed outcome.
+    """
+    cup, cfg = world.suction, world.config.trial
+    point, v = T_world_cup[:3, 3], T_world_cup[:3, 2]
+    trial = Trial(world, world.ids.suction_hand, SUCTION_PARTS, cup.name, T_world_cup[:3, :3])
+    pre = point - cup.approach_distance * v
+    T_pre = T_world_cup.copy()
+    T_pre[:3, 3] = pre
+    teleport(world.data, world.ids.suction_hand, T_pre)
+    world._mujoco.mj_forward(world.model, world.data)
+    trial.position = pre
+    hit = trial.collision()
+    if hit:
+        return trial, trial.finish(False, "collision", f"the pre-grasp pose overlaps the {hit}")
+
+    def touch():
+        hit = trial.collision(parts=(HOUSING,))
+        if hit:
+            return ("collision", f"the approach hit the {hit} with the housing")
+        found = touching(world, [CUP])[CUP]
+        if found & set(STATIC):
+            return ("collision", f"the cup hit the {owner_name(world, min(found & set(STATIC)))}")
+        objects = sorted(o for o in found if o >= 0)
+        return ("touch", objects[0]) if objects else None
+
+    end = point + cfg.suction_overshoot * v
+    event = trial.follow(smooth_path(pre, end, cfg.approach_speed, world.timestep), touch)
+    if event is None:
+        return trial, trial.finish(False, "no_contact", "the cup touched nothing")
+    if event[0] == "collision":
+        return trial, trial.finish(False, "collision", event[1])
+    return trial, event[1]
