@@ -129,12 +129,13 @@ class SuctionQualityConfig(_Model):
     object_sigma_rotation: float = Field(0.1, ge=0, description="Object σ_r, rad [7.7.3].")
     com_sigma: float = Field(0.0025, ge=0, description="Center-of-mass σ, m [7.7.3].")
     mass: float | None = Field(
-        None,
+        0.25,
         gt=0,
-        description="Mass whose weight the seal must resist, kg; None = the object's mass "
-        "(objects.mass, 1 kg [7.7.3]). The shipped suction data uses 0.25 kg, the payload of "
-        "the physics benchmark (docs/deviations.md), without changing the objects, so the "
-        "parallel-jaw labels of the same database are reused.",
+        description="Mass whose weight the seal must resist, kg: 0.25, the YuMi payload of the "
+        "physical trials and the physics benchmark's object mass, for which the cup's ring "
+        "limits are set (dexnet.grippers.suction.ring_limits; the thesis uses 1 kg [7.7.3], "
+        "more than the 0.9 kg cup holds). Objects keep their mass, so the parallel-jaw labels "
+        "of the same database are reused. None = the object's mass (objects.mass).",
     )
     label_threshold: float = Field(0.5, ge=0, le=1, description="Positive: RWR > τ [7.7.4].")
 

@@ -88,7 +88,8 @@ def test_small_sphere_no_seal_large_sphere_seal():
 @pytest.mark.parametrize("kappa", [0.005, 200.0])
 def test_off_center_on_a_long_bar_fails_the_torque_limit_when_heavy(kappa):
     bar = _obj(trimesh.creation.box([0.3, 0.03, 0.03]), "bar")
-    cup = SuctionGripper(material_limit=kappa)
+    # V of the thesis (250 N) so that the vacuum never binds and only κ does
+    cup = SuctionGripper(vacuum_force=250.0, material_limit=kappa)
     offset = 0.05
     # moment m g d about the tangent axis y must stay below π r κ / √2
     heaviest = np.pi * cup.radius * kappa / np.sqrt(2) / (G * offset)
@@ -177,7 +178,7 @@ def test_qp_residual_matches_cvxopt(rng):
 def test_robust_is_seeded_and_zero_noise_equals_nominal(box):
     grasps = [_top(), _top(x=0.03), _top(x=0.049)]
     quiet = SuctionQualityConfig(num_samples=4, **NO_NOISE)
-    cup = SuctionGripper(material_limit=200.0)
+    cup = SuctionGripper(vacuum_force=250.0, material_limit=200.0)
     result = robust_suction(box, cup, grasps, quiet, np.random.default_rng(0))
     nominal = []
     for g in grasps:
@@ -207,6 +208,24 @@ def test_mass_override_sets_the_weight_the_seal_resists():
     assert robust_suction(bar, CUP, grasp, heavy, np.random.default_rng(0)).mean[0] == 0.0
     with pytest.raises(ValidationError):
         SuctionQualityConfig(mass=0.0)
+
+
+def test_default_ring_limits_are_the_cups_hold_and_peel():
+    """V is ΔP·π r² at the cup's 50 kPa; κ puts the peel torque (V − m g) r / 2 of a 0.25 kg
+    payload on the ring's torque limit π r κ / √2, so the default cup holds that payload 5 mm
+    off its COM and drops it 15 mm off (the simulated lip peels at ~8 mm)."""
+    from dexnet.grippers.suction import HOLDING_PRESSURE, PAYLOAD_MASS, ring_limits
+
+    assert CUP.vacuum_force == pytest.approx(HOLDING_PRESSURE * np.pi * CUP.radius**2, abs=1e-3)
+    peel = (CUP.vacuum_force - PAYLOAD_MASS * G) * CUP.radius / 2
+    assert np.pi * CUP.radius * CUP.material_limit / np.sqrt(2) == pytest.approx(peel, rel=1e-3)
+    assert ring_limits(0.01, 60e3, 0.1)[0] == pytest.approx(60e3 * np.pi * 1e-4)
+    bar = _obj(trimesh.creation.box([0.3, 0.03, 0.03]), "bar")
+    quiet = dict(num_samples=1, mass=PAYLOAD_MASS, **NO_NOISE)
+    config = SuctionQualityConfig(**quiet)
+    near, far = [_top(x=0.005, z=0.015)], [_top(x=0.015, z=0.015)]
+    assert robust_suction(bar, CUP, near, config, np.random.default_rng(0)).mean[0] == 1.0
+    assert robust_suction(bar, CUP, far, config, np.random.default_rng(0)).mean[0] == 0.0
 
 
 def test_planarity_centroid_prefers_flat_patches_near_the_centroid(box):

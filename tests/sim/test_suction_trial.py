@@ -68,18 +68,24 @@ def test_suction_onto_the_table_is_a_collision(cube):
 def test_off_center_seal_breaks_at_the_material_torque_limit(cube):
     # 1 kg 1.5 cm off the COM: gravity alone loads 9.81 × 0.015 = 0.147 N·m; with the lift's
     # acceleration that exceeds π r κ / √2 = 0.167 N·m at κ = 10, not at κ = 50 (0.83 N·m)
-    weak, top = _cube_world(cube, mass=1.0)
+    # (V = 250 N, the thesis's, so that only κ binds)
+    weak, top = _cube_world(cube, SuctionGripper(vacuum_force=250.0, material_limit=10.0), 1.0)
     outcome = execute_suction(weak, top + [0.015, 0.0, 0.0], DOWN)
     assert outcome.reason == "seal_broke"
     assert "material" in outcome.detail
-    strong, top = _cube_world(cube, SuctionGripper(material_limit=50.0), mass=1.0)
+    strong, top = _cube_world(cube, SuctionGripper(vacuum_force=250.0, material_limit=50.0), 1.0)
     assert execute_suction(strong, top + [0.015, 0.0, 0.0], DOWN).success
 
 
-def test_off_center_seal_of_a_payload_mass_object_holds(cube):
-    # 0.25 kg (the default trial mass) 1.5 cm off: 0.037 N·m, a quarter of the limit
+@pytest.mark.parametrize(("offset", "held"), [(0.004, True), (0.015, False)])
+def test_payload_mass_object_off_center_with_the_default_cup(cube, offset, held):
+    # 0.25 kg (the default trial mass): the default ring limit is the cup's peel torque,
+    # 0.024 N·m (ring_limits); 4 mm off loads 0.011 N·m with the lift, 15 mm off 0.042 N·m
     world, top = _cube_world(cube)
-    assert execute_suction(world, top + [0.015, 0.0, 0.0], DOWN).success
+    outcome = execute_suction(world, top + [offset, 0.0, 0.0], DOWN)
+    assert outcome.success is held
+    if not held:
+        assert "material" in outcome.detail
 
 
 @pytest.mark.parametrize("offset", [0.0, 0.01])

@@ -8,9 +8,33 @@ checks. Lengths in meters, forces in newtons.
 
 from __future__ import annotations
 
+import math
+
 from pydantic import BaseModel, ConfigDict, Field
 
-__all__ = ["SuctionGripper"]
+__all__ = ["HOLDING_PRESSURE", "PAYLOAD_MASS", "SuctionGripper", "ring_limits"]
+
+#: Pressure difference across a sealed cup, Pa: the 15 mm cup's ~0.9 kg payload [7.5.2]
+#: (ΔP·π r² = 0.9 kg × 9.81 m/s² at r = 7.5 mm). The physics judge's cup uses it too.
+HOLDING_PRESSURE = 50e3
+#: The load the ring limits are set for, kg: the YuMi payload of the physical trials [5.3].
+PAYLOAD_MASS = 0.25
+_G = 9.81
+
+
+def ring_limits(radius: float, pressure: float = HOLDING_PRESSURE, payload: float = PAYLOAD_MASS):
+    """Vacuum force V (N) and elastic limit κ of a cup of ``radius`` m at ``pressure`` Pa.
+
+    V = ΔP·π r². κ makes the ring's torque limit π r κ / √2 per axis equal to the torque at
+    which a ring of linear springs pulled by V and loaded by ``payload`` peels,
+    (V − m g)·r / 2 (the physics judge's lip, ``dexnet.sim.suction_physics``), so
+    κ = (V − m g) / (√2 π): the cup's own limits instead of free constants (docs/deviations.md).
+    """
+    vacuum = pressure * math.pi * radius**2
+    return vacuum, (vacuum - payload * _G) / (math.sqrt(2.0) * math.pi)
+
+
+_V, _KAPPA = ring_limits(0.0075)
 
 
 class SuctionGripper(BaseModel):
@@ -27,17 +51,19 @@ class SuctionGripper(BaseModel):
     height: float = Field(0.01, gt=0, description="Cone height h of the spring model [7.2.1].")
     num_vertices: int = Field(8, ge=3, description="Ring vertices n [7.2.1, Fig. 7.3].")
     stretch_limit: float = Field(0.1, gt=0, description="Per-spring length change limit [7.6].")
-    vacuum_force: float = Field(250.0, gt=0, description="Vacuum force V, N [7.7.1].")
-    # Deviation from thesis 7.7.1 (κ = 0.005): with r in meters that bounds the elastic
-    # restoring torque at π r κ / √2 = 8.3e-5 N·m, so a 1 kg object fails whenever the approach
-    # misses its COM by more than ~10 µm (measured: 0 of 800 sampled grasps on 8 objects have
-    # RWR > 0.5), contradicting the model's premise (7.2.2) that the ring resists tangent
-    # torques. κ = 10 gives 0.17 N·m per axis, the order of a real 15 mm bellows cup, and 6 %
-    # positives on the same grasps (κ ≥ 50: 26 %, seal-limited). Pass 0.005 for the literal model.
+    # Deviation from thesis 7.7.1 (V = 250 N, κ = 0.005; docs/deviations.md): V is the cup's
+    # holding force at 50 kPa (the thesis's ~0.9 kg payload) and κ the torque at which that
+    # cup, loaded with the 0.25 kg payload, peels (:func:`ring_limits`). κ = 0.005 bounds the
+    # torque at 8.3e-5 N·m (no grasp 10 µm off the COM holds); the κ = 10 used before resisted
+    # 7× what the simulated lip holds, so the labels said "holds" where physics drops.
+    vacuum_force: float = Field(
+        round(_V, 3), gt=0, description="Vacuum force V, N: ΔP·π r² at 50 kPa [7.5.2, 7.7.1]."
+    )
     material_limit: float = Field(
-        10.0,
+        round(_KAPPA, 3),
         gt=0,
-        description="Elastic limit κ [7.7.1]: √2|τx|, √2|τy| ≤ π r κ, in N·m with r in m.",
+        description="Elastic limit κ [7.7.1]: √2|τx|, √2|τy| ≤ π r κ, N·m with r in m; the "
+        "peel torque of the cup at the 0.25 kg payload (ring_limits).",
     )
     samples_per_edge: int = Field(4, ge=1, description="Surface samples per perimeter spring.")
     interior_rings: int = Field(2, ge=0, description="Rings of samples inside the contact ring.")

@@ -12,6 +12,8 @@ from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
+from dexnet.grippers.suction import HOLDING_PRESSURE
+
 __all__ = [
     "BinConfig",
     "DecompositionConfig",
@@ -38,14 +40,15 @@ class SuctionCupPhysics(_Model):
     """
 
     vacuum_pressure: float = Field(
-        50e3,
+        HOLDING_PRESSURE,
         gt=0,
         description="Pressure difference ΔP across the sealed cup, Pa. The thesis gives the "
         "hardware, not the vacuum: a 15 mm single-bellows cup on a VacMotion VM5-NC with a "
         "payload of about 0.9 kg [7.5.2]. A holding force ΔP·π r² equal to that payload "
         "(0.9 kg × 9.81 = 8.8 N at r = 7.5 mm) needs 50 kPa, a relative vacuum of 50 % "
-        "(cup makers rate holding forces at 60 %). The analytic model's V = 250 N [7.7.1] "
-        "would need 1.4 MPa, 14 atmospheres, over that cup.",
+        "(cup makers rate holding forces at 60 %). The thesis's analytic V = 250 N [7.7.1] "
+        "would need 1.4 MPa, 14 atmospheres, over that cup; the analytic cup now takes its "
+        "V and κ from this pressure (dexnet.grippers.suction.ring_limits).",
     )
     lip_elements: int = Field(
         16,
