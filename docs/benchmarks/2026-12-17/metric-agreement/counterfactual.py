@@ -2,13 +2,18 @@
 
     python docs/benchmarks/2026-12-17/metric-agreement/counterfactual.py
 
-The run's WR and RWR use ``SuctionGripper()``: V = 250 N (thesis 7.7.1) and κ = 10 (our
-deviation from the thesis's 0.005), so the ring resists tangent torques up to
+The κ = 10 run (``suction-kappa10/``) scored WR and RWR with the defaults of the time,
+V = 250 N (thesis 7.7.1) and κ = 10 (our deviation from the thesis's 0.005), so the ring
+resists tangent torques up to
 π r κ / √2 = 0.17 N·m. The simulated lip peels at M = (ΔP·A - m g)·r/2 = (8.8 N - 2.45 N) ×
 7.5 mm / 2 = 0.024 N·m (``SuctionCupPhysics``), i.e. κ = 0.024 · √2 / (π r) = 1.44, and its
 holding force is ΔP·A = 8.8 N. Both values come from the physics parameters, not from fitting
 these grasps. Each scene is rebuilt exactly as in the run (same seed, settled pose) for the
-gravity direction; the default cup must reproduce the recorded WR, which is checked.
+gravity direction; the κ = 10 cup must reproduce the recorded WR, which is checked.
+
+Since commit 9830fd0 the default ``SuctionGripper()`` is the simulated cup
+(``dexnet.grippers.suction.ring_limits``: V = 8.836 N, κ = 1.437), so the κ = 10 cup is
+spelled out here (every cup gives both V and κ); the run with the new defaults is ``suction/``.
 """
 
 from __future__ import annotations
@@ -30,9 +35,9 @@ from dexnet.metrics import average_precision
 
 HERE = Path(__file__).parent
 CUPS = {
-    "V = 250 N, κ = 10 (the run)": SuctionGripper(),
-    "V = 8.8 N, κ = 10": SuctionGripper(vacuum_force=8.8),
-    "V = 250 N, κ = 1.44": SuctionGripper(material_limit=1.44),
+    "V = 250 N, κ = 10 (the run)": SuctionGripper(vacuum_force=250.0, material_limit=10.0),
+    "V = 8.8 N, κ = 10": SuctionGripper(vacuum_force=8.8, material_limit=10.0),
+    "V = 250 N, κ = 1.44": SuctionGripper(vacuum_force=250.0, material_limit=1.44),
     "V = 8.8 N, κ = 1.44 (the simulated cup)": SuctionGripper(
         vacuum_force=8.8, material_limit=1.44
     ),
@@ -43,7 +48,7 @@ METRICS = ("wrench_resistance", "robust_wrench_resistance")
 def main() -> None:
     """Print AP and Spearman ρ of WR and RWR for each cup on the recorded grasps."""
     config = MetricAgreementConfig(gripper="suction", grasps=400)
-    lines = (HERE / "suction" / "grasps.jsonl").read_text().splitlines()
+    lines = (HERE / "suction-kappa10" / "grasps.jsonl").read_text().splitlines()
     records = [r for r in map(json.loads, lines) if not r.get("empty")][: config.grasps]
     scores = {name: {m: [] for m in METRICS} for name in CUPS}
     cache: dict = {}
