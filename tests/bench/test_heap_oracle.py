@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from dexnet.bench.bin import BinBenchConfig, _heap, run_bin
-from dexnet.bench.heap_oracle import plan_heap_oracle, top_objects
+from dexnet.bench.heap_oracle import pinned_objects, plan_heap_oracle, top_objects
 from dexnet.geometry import invert_transform
 from dexnet.grippers import GripperCollisionChecker
 
@@ -71,3 +71,57 @@ def test_oracle_clears_a_small_heap(tmp_path, bench_objects):
     picks = sum(a["success"] for a in attempts)
     assert picks >= 0.5 * len(attempts)
     assert all(a["object"] == a["target"] for a in attempts if a["success"])
+
+
+def _world_with(boxes):
+    """A world (with the bin) holding boxes ``[(extents, center xyz)]``, settled."""
+    import trimesh
+
+    from dexnet.config import ObjectConfig
+    from dexnet.geometry import make_transform
+    from dexnet.objects import make_object
+    from dexnet.sim import PhysicsWorld
+
+    world = PhysicsWorld(bin=True)
+    keys = []
+    for i, (extents, center) in enumerate(boxes):
+        obj = make_object(trimesh.creation.box(extents), f"box{i}", ObjectConfig(frame="none"))
+        keys.append(world.add_object(obj))
+        world.place_object(keys[-1], make_transform(np.eye(3), center))
+    world.settle()
+    return world, keys
+
+
+def test_an_object_with_another_on_top_is_pinned_and_neighbours_are_not():
+    world, (plate, block, _beside) = _world_with([
+        ([0.12, 0.1, 0.02], [0.0, 0.0, 0.0101]),
+        ([0.04, 0.04, 0.03], [0.0, 0.0, 0.0352]),
+        ([0.04, 0.04, 0.03], [0.12, 0.0, 0.0151]),
+    ])  # fmt: skip
+    assert pinned_objects(world) == {plate}
+    world.remove_object(block)
+    world.settle()
+    assert pinned_objects(world) == set()
+
+
+def test_composite_supervisor_takes_suction_where_jaws_cannot_and_jaws_where_suction_cannot():
+    # a 9 × 9 × 2.5 cm tile lying flat: wider than the 5 cm jaws from above, flat for the cup
+    T_camera = np.eye(4)
+    T_camera[:3, :3] = np.diag([1.0, -1.0, -1.0])  # looking down
+    T_camera[2, 3] = 0.6
+    world, (tile,) = _world_with([([0.09, 0.09, 0.025], [0.0, 0.0, 0.0126])])
+    rng = np.random.default_rng(0)
+    assert plan_heap_oracle("parallel_jaw", world, T_camera, rng, num_samples=20).plan.declined
+    pick = plan_heap_oracle("composite", world, T_camera, rng, num_samples=20)
+    assert (pick.plan.kind, pick.key) == ("suction", tile) and pick.plan.q > 0.5
+    # a 12 mm wide, 2 cm tall rod: no seal for a 15 mm cup, an easy pinch for the jaws
+    world, (rod,) = _world_with([([0.1, 0.012, 0.02], [0.0, 0.0, 0.0101])])
+    assert plan_heap_oracle("suction", world, T_camera, rng, num_samples=20).plan.q == 0.0
+    pick = plan_heap_oracle("composite", world, T_camera, rng, num_samples=20)
+    assert (pick.plan.kind, pick.key) == ("parallel_jaw", rod) and pick.plan.q > 0
+
+
+def test_unknown_supervisor_kind_is_refused(heap):
+    world, camera = heap
+    with pytest.raises(ValueError, match="unknown supervisor kind"):
+        plan_heap_oracle("vacuum", world, camera.T_world_camera, np.random.default_rng(0))

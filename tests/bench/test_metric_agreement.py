@@ -90,7 +90,9 @@ def test_suction_metrics_separate_a_centred_seal_from_an_edge_in_physics():
     x = R.T @ np.array([1.0, 0.0, 0.0])  # a horizontal face normal, object frame
     x = box.mesh.face_normals[np.argmax(np.abs(box.mesh.face_normals @ x))]
     edge = top + x * float(np.max(box.mesh.vertices @ x) - top @ x)  # on the edge
-    grasps = [SuctionGrasp(top + d, down) for d in ([0, 0, 0], [0.003, -0.002, 0])] + [
+    # "centred": on the COM line and 1.8 mm off it (at 3.6 mm the robust metric of the cup,
+    # which peels 8 mm off under its perturbations, is 0.48: below the natural 0.5)
+    grasps = [SuctionGrasp(top + d, down) for d in ([0, 0, 0], [0.0015, -0.001, 0])] + [
         SuctionGrasp(edge, down), SuctionGrasp(edge + 0.01 * np.cross(x, down), down)
     ]  # fmt: skip
     snapshot = world.snapshot()

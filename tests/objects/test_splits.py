@@ -19,3 +19,27 @@ def test_household_set_is_the_named_pybullet_models_and_all_held_out():
     assert "pybullet/bunny" in household and "pybullet/mug" in household
     assert not any("random_urdfs" in k for k in household)
     assert set(household) <= set(heldout_keys("pybullet"))
+
+
+def test_mixed_heldout_draws_every_group_alike_and_is_seeded():
+    import numpy as np
+
+    from dexnet.objects.splits import heldout_groups, heldout_keys, sample_heldout, training_keys
+
+    groups = heldout_groups()
+    assert set(groups) == {"builtin", "random_urdfs", "household"}
+    assert heldout_keys("mixed") == [k for keys in groups.values() for k in keys]
+    training = set(training_keys("builtin")) | set(training_keys("pybullet"))
+    assert not training & set(heldout_keys("mixed"))
+    keys = sample_heldout("mixed", 300, np.random.default_rng(3))
+    assert keys == sample_heldout("mixed", 300, np.random.default_rng(3))
+    counts = {name: sum(k in members for k in keys) for name, members in groups.items()}
+    # uniform over 3 groups: 100 each, σ ≈ 8; by key the urdfs would take 90 %
+    assert all(70 <= n <= 130 for n in counts.values()), counts
+    few = sample_heldout("mixed", 20, np.random.default_rng(0))
+    small = [k for k in few if k in groups["builtin"]]
+    assert len(small) == len(set(small)) or len(small) > len(groups["builtin"])
+    # other sources: the same draw as before (rng.choice over the source's held-out keys)
+    rng = np.random.default_rng(1)
+    expected = [heldout_keys("builtin")[int(i)] for i in rng.choice(10, 4, replace=False)]
+    assert sample_heldout("builtin", 4, np.random.default_rng(1)) == expected

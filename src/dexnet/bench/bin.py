@@ -104,17 +104,21 @@ class BinResult:
 
 def _heap(config: BinBenchConfig, episode: int):
     from dexnet import objects, render
-    from dexnet.objects.splits import heldout_keys
+    from dexnet.objects.splits import sample_heldout
     from dexnet.sim import PhysicsWorld, drop_heap
 
-    keys = list(config.objects) if config.objects else heldout_keys(config.source)
-    if not keys:
-        raise DexnetError(f"no evaluation objects in source {config.source!r}")
     rng = derive_rng(config.seed, "bench-bin", episode)
-    chosen = rng.choice(len(keys), config.num_objects, replace=len(keys) < config.num_objects)
+    if config.objects:
+        keys = list(config.objects)
+        picks = rng.choice(len(keys), config.num_objects, replace=len(keys) < config.num_objects)
+        chosen = [keys[int(i)] for i in picks]
+    else:
+        chosen = sample_heldout(config.source, config.num_objects, rng)
+    if not chosen:
+        raise DexnetError(f"no evaluation objects in source {config.source!r}")
     world = PhysicsWorld(config=config.sim, bin=True)
     object_config = config.objects_config()
-    drop_heap([objects.load(keys[int(i)], object_config) for i in chosen], rng, world=world)
+    drop_heap([objects.load(key, object_config) for key in chosen], rng, world=world)
     camera = render.sample_cameras(rng, 1, config.camera)[0]
     return world, camera, world.snapshot()
 

@@ -1,12 +1,27 @@
-"""Full-state oracle for a heap in a bin: the best robust grasp on the objects on top.
+"""Full-state supervisor for a heap in a bin: the best robust grasp on the objects on top.
 
 Like :func:`dexnet.bench.oracle.plan_oracle` (whose candidate functions it filters further)
-it sees the true meshes and poses. It takes the ``max_objects`` objects whose highest point
-is highest (the ones on top), samples grasps on each, keeps those whose gripper clears
-everything in the bin (approximately: the parallel-jaw collision boxes, or the suction
-housing, checked against the grasped object, every other object's mesh at its pose, the bin
-walls and the table plane), scores the survivors with the robust metric of the analytic
-judge, and picks the best over all objects.
+it sees the true meshes and poses (thesis 5.2, 8.3). It takes the ``max_objects`` objects
+whose highest point is highest (the ones on top), samples grasps on each for one gripper or
+for both (``kind="composite"``), keeps those whose gripper clears everything in the bin
+(approximately: the parallel-jaw collision boxes, or the suction housing, checked against the
+grasped object, every other object's mesh at its pose, the bin walls and the table plane),
+and scores the survivors with the robust metric of the analytic judge. A candidate is
+*positive* when the training labels would call it a success (parallel jaw: mean robust
+Ferrari-Canny above ``FC_THRESHOLD``; suction: robust wrench resistance above
+``RWR_THRESHOLD``), and its q estimates P(success) (the fraction of perturbed samples above
+the threshold; robust wrench resistance for suction).
+
+The supervisor ranks candidates by (positive and on an unpinned object, positive, p, q),
+where p is q calibrated to physics per gripper (:mod:`dexnet.bench.calibration`, fitted on
+heaps of training objects; the two q are not on one scale): an object something rests on
+(:func:`pinned_objects`) is taken only when no unpinned object has a positive grasp (lifting
+it drags its load along, or the load knocks it off), and the composite supervisor picks the
+gripper by p among positives, as the Dex-Net 4.0 policy picks the gripper by predicted
+quality [8.3.4]. For one gripper p is monotone in q and changes nothing. The plan's q is the
+uncalibrated q, so that the calibration can be refitted from benchmark records. Suction
+evaluates ``SUCTION_SAMPLE_FACTOR`` times as many candidates as the jaws: its robust metric
+is cheap, and random points on curved objects rarely seal.
 """
 
 from __future__ import annotations
@@ -16,11 +31,26 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from dexnet.bench.judge import BenchPlan
+from dexnet.bench.judge import FC_THRESHOLD, RWR_THRESHOLD, BenchPlan
 from dexnet.bench.oracle import jaw_candidates, suction_candidates
 from dexnet.geometry import invert_transform
 
-__all__ = ["HeapPick", "plan_heap_oracle", "top_objects"]
+__all__ = [
+    "KINDS",
+    "SUCTION_SAMPLE_FACTOR",
+    "HeapPick",
+    "pinned_objects",
+    "plan_heap_oracle",
+    "top_objects",
+]
+
+
+#: The supervisor's grippers: one, or both with the gripper chosen by q.
+KINDS = ("parallel_jaw", "suction", "composite")
+#: Suction candidates per object, as a multiple of the jaw's ``num_samples``.
+SUCTION_SAMPLE_FACTOR = 4
+#: A contact whose normal is within ~60° of vertical carries weight (cos 60°).
+_VERTICAL = 0.5
 
 
 @dataclass(frozen=True)
@@ -40,6 +70,29 @@ def top_objects(world, max_objects: int) -> list[str]:
         heights.append(float((vertices @ T[:3, :3].T + T[:3, 3])[:, 2].max()))
     order = np.argsort(-np.asarray(heights), kind="stable")
     return [world.keys[int(i)] for i in order[:max_objects]]
+
+
+def pinned_objects(world) -> set[str]:
+    """Keys of objects another object rests on (touches from above), in the world as it is.
+
+    A contact between two objects whose normal is within 60° of vertical puts the upper one
+    on the lower one; the lower one is pinned. MuJoCo's contact normal points from the first
+    geom to the second.
+    """
+    data = world.data
+    owner = world.ids.geom_owner
+    pinned: set[str] = set()
+    for i in range(data.ncon):
+        contact = data.contact[i]
+        a, b = (int(owner[g]) for g in contact.geom)
+        if a < 0 or b < 0 or a == b:
+            continue
+        nz = float(contact.frame[2])
+        if abs(nz) < _VERTICAL:
+            continue
+        lower = a if nz > 0 else b  # the normal points up from geom 1: geom 1 is below
+        pinned.add(world.added_keys[lower])
+    return pinned & set(world.keys)
 
 
 class _Obstacles:
@@ -119,43 +172,79 @@ def plan_heap_oracle(
     rng: np.random.Generator,
     num_samples: int = 50,
     max_objects: int = 3,
+    calibration=None,
 ) -> HeapPick:
     """Plan with full state in a heap (see the module docstring).
 
     Parameters
     ----------
     kind : str
-        ``"parallel_jaw"`` or ``"suction"``.
+        ``"parallel_jaw"``, ``"suction"`` or ``"composite"`` (both, chosen by q).
     world : dexnet.sim.PhysicsWorld
         The settled heap (objects in the world, the bin).
     T_world_camera : (4, 4) float
         Camera pose (world = table frame, z up).
     rng : numpy.random.Generator
     num_samples : int
-        Grasp axes (suction: points) sampled per object.
+        Grasp axes sampled per object (suction: ``SUCTION_SAMPLE_FACTOR`` × as many points).
     max_objects : int
         How many objects from the top of the heap are considered.
+    calibration : dexnet.bench.calibration.Calibration, optional
+        q → P(success) per gripper (default: the shipped one).
 
     Returns
     -------
     HeapPick
         ``plan.pose`` is ``T_camera_grasp``; declined when no collision-free grasp exists.
     """
+    if kind not in KINDS:
+        raise ValueError(f"unknown supervisor kind {kind!r}; expected one of {KINDS}")
     start = time.perf_counter()
     obstacles = _Obstacles(world, world.parallel_jaw, world.suction)
-    candidates = _suction_candidates if kind == "suction" else _jaw_candidates
-    best = None
+    kinds = ("parallel_jaw", "suction") if kind == "composite" else (kind,)
+    pinned = pinned_objects(world)
+    if calibration is None:
+        from dexnet.bench.calibration import load_calibration
+
+        calibration = load_calibration()
+    best = None  # (rank, q, gripper, T_world_grasp, width, key)
     for key in top_objects(world, max_objects):
-        for item in candidates(world.object(key), world.pose(key), obstacles, key, rng,
-                               num_samples):  # fmt: skip
-            if best is None or item[0] > best[0][0]:
-                best = (item, key)
+        for gripper in kinds:
+            found = _best_candidate(gripper, world.object(key), world.pose(key), obstacles, key,
+                                    rng, num_samples)  # fmt: skip
+            if found is None:
+                continue
+            positive, q, T_world_grasp, width = found
+            p = calibration.probability(gripper, q)
+            rank = (positive and key not in pinned, positive, p, q)
+            if best is None or rank > best[0]:
+                best = (rank, q, gripper, T_world_grasp, width, key)
     if best is None:
-        plan = BenchPlan(kind, None, None, declined=True)
+        plan = BenchPlan(kinds[0], None, None, declined=True)
         return HeapPick(_timed(plan, start), None)
-    (_, q, T_world_grasp, width), key = best
+    _, q, gripper, T_world_grasp, width, key = best
     pose = invert_transform(T_world_camera) @ T_world_grasp
-    return HeapPick(_timed(BenchPlan(kind, pose, q, width), start), key)
+    return HeapPick(_timed(BenchPlan(gripper, pose, q, width), start), key)
+
+
+def _best_candidate(gripper, obj, T_world_obj, obstacles, key, rng, num_samples):
+    """``(positive, q, T_world_grasp, width)`` of one gripper's best candidate, or None.
+
+    Parallel jaw: the best by mean robust Ferrari-Canny, positive above ``FC_THRESHOLD``, q
+    its fraction of perturbed samples above it; suction: the best robust wrench resistance
+    (= q), positive above ``RWR_THRESHOLD``.
+    """
+    if gripper == "suction":
+        found = _suction_candidates(obj, T_world_obj, obstacles, key, rng,
+                                    SUCTION_SAMPLE_FACTOR * num_samples)  # fmt: skip
+        threshold = RWR_THRESHOLD
+    else:
+        found = _jaw_candidates(obj, T_world_obj, obstacles, key, rng, num_samples)
+        threshold = FC_THRESHOLD
+    if not found:
+        return None
+    metric, q, T_world_grasp, width = max(found, key=lambda c: c[0])
+    return metric > threshold, q, T_world_grasp, width
 
 
 def _timed(plan: BenchPlan, start: float) -> BenchPlan:

@@ -13,7 +13,7 @@ import time
 
 import numpy as np
 
-from dexnet.bench.judge import FC_THRESHOLD, BenchPlan
+from dexnet.bench.judge import FC_THRESHOLD, RWR_THRESHOLD, BenchPlan
 
 __all__ = ["jaw_candidates", "plan_oracle", "suction_candidates"]
 
@@ -107,13 +107,19 @@ def plan_oracle(
     parallel_jaw,
     suction,
     num_samples: int = 50,
+    calibration=None,
 ) -> BenchPlan:
     """Plan with full state (see the module docstring).
 
     Parameters
     ----------
     kind : str
-        ``"parallel_jaw"`` or ``"suction"``.
+        ``"parallel_jaw"``, ``"suction"`` or ``"composite"``: the better of the two best
+        grasps, a positive one (the judge's label: mean robust Ferrari-Canny above
+        ``FC_THRESHOLD``, robust wrench resistance above ``RWR_THRESHOLD``) before the other,
+        then by q calibrated to physics per gripper (q estimates P(success) under the
+        analytic model: the fraction of perturbed samples above the threshold, and robust
+        wrench resistance).
     obj : GraspableObject
     T_world_obj, T_world_camera : (4, 4) float
         True object pose on the table and the camera pose (world = table frame).
@@ -122,24 +128,45 @@ def plan_oracle(
     suction : SuctionGripper
     num_samples : int
         Grasp axes (suction: points) sampled on the mesh.
+    calibration : dexnet.bench.calibration.Calibration, optional
+        q → P(success) per gripper, which the composite oracle compares (default: the
+        shipped one; :mod:`dexnet.bench.calibration`).
 
     Returns
     -------
     BenchPlan
-        ``pose`` is ``T_camera_grasp``; declined when no collision-free grasp exists.
+        ``pose`` is ``T_camera_grasp``; declined when no collision-free grasp exists. Its q
+        is the uncalibrated q.
     """
     from dexnet.geometry import invert_transform
 
+    if kind not in ("parallel_jaw", "suction", "composite"):
+        raise ValueError(f"unknown oracle kind {kind!r}")
     start = time.perf_counter()
-    if kind == "suction":
-        candidates = suction_candidates(obj, T_world_obj, suction, rng, num_samples)
-    else:
-        candidates = jaw_candidates(obj, T_world_obj, parallel_jaw, rng, num_samples)
-    if not candidates:
-        return _no_grasp(kind, start)
-    _, q, T_obj_grasp, width = candidates[int(np.argmax([c[0] for c in candidates]))]
+    if calibration is None and kind == "composite":
+        from dexnet.bench.calibration import load_calibration
+
+        calibration = load_calibration()
+    best = None  # ((positive, p, q), gripper, T_obj_grasp, width)
+    for gripper in ("parallel_jaw", "suction") if kind == "composite" else (kind,):
+        if gripper == "suction":
+            candidates = suction_candidates(obj, T_world_obj, suction, rng, num_samples)
+            threshold = RWR_THRESHOLD
+        else:
+            candidates = jaw_candidates(obj, T_world_obj, parallel_jaw, rng, num_samples)
+            threshold = FC_THRESHOLD
+        if not candidates:
+            continue
+        metric, q, T_obj_grasp, width = candidates[int(np.argmax([c[0] for c in candidates]))]
+        p = calibration.probability(gripper, q) if calibration is not None else q
+        rank = (metric > threshold, p, q)
+        if best is None or rank > best[0]:
+            best = (rank, gripper, T_obj_grasp, width)
+    if best is None:
+        return _no_grasp("parallel_jaw" if kind == "composite" else kind, start)
+    (_, _, q), gripper, T_obj_grasp, width = best
     pose = invert_transform(T_world_camera) @ T_world_obj @ T_obj_grasp
-    return BenchPlan(kind, pose, q, width, False, time.perf_counter() - start)
+    return BenchPlan(gripper, pose, q, width, False, time.perf_counter() - start)
 
 
 def _suction_frame(point: np.ndarray, approach: np.ndarray) -> np.ndarray:

@@ -17,7 +17,12 @@ gqcnn-suction-ranking sample, rank by the suction GQ-CNN                ``model_
 composite-gqcnn       best of the two CEM policies [8.3.4]              both models
 oracle                best robust antipodal grasp on the true mesh      --
 oracle-suction        best robust suction grasp on the true mesh        --
+oracle-composite      the better of the two oracles by q [8.3.4]        --
 ===================== ================================================= ==============
+
+In a heap the oracles are the full-state supervisor of
+:func:`dexnet.bench.heap_oracle.plan_heap_oracle` (objects on top, collision filtering
+against the whole heap, unpinned objects first).
 
 A GQ-CNN policy uses the model given (``model_pj`` / ``model_suction``, the ``--model-*``
 flags) or else the shipped default model (:mod:`dexnet.policy.defaults`; ``gqcnn-pj-fc``:
@@ -54,7 +59,12 @@ BENCH_POLICIES: dict[str, tuple[str, dict, tuple[str, ...]]] = {
     "composite-gqcnn": ("composite", {}, ("pj", "suction")),
     "oracle": ("oracle", {"kind": "parallel_jaw"}, ()),
     "oracle-suction": ("oracle", {"kind": "suction"}, ()),
+    "oracle-composite": ("oracle", {"kind": "composite"}, ()),
 }
+
+#: Version of the oracles' planning, part of their record identity: bump it when their
+#: choices change (2: the heap supervisor prefers unpinned objects; composite oracle).
+ORACLE_VERSION = 2
 
 
 @dataclass
@@ -68,7 +78,7 @@ class BenchPolicy:
     policy : dexnet.policy.Policy or None
         The image policy; None for an oracle.
     oracle_kind : str or None
-        ``"parallel_jaw"`` or ``"suction"`` for an oracle.
+        ``"parallel_jaw"``, ``"suction"`` or ``"composite"`` for an oracle.
     identity : str
         What distinguishes its results (name and model paths): part of the fingerprint.
     """
@@ -82,14 +92,18 @@ class BenchPolicy:
     def kind(self) -> str:
         """The gripper kind it plans for first (``"parallel_jaw"`` or ``"suction"``)."""
         if self.oracle_kind is not None:
-            return self.oracle_kind
+            return "parallel_jaw" if self.oracle_kind == "composite" else self.oracle_kind
         return next(iter(self.policy.gripper_names), "parallel_jaw")
 
     @property
     def gripper(self) -> str:
         """What it grasps with, for reports: "parallel jaw", "suction" or "composite" (both)."""
         if self.oracle_kind is not None:
-            kinds = {self.oracle_kind}
+            kinds = (
+                {"parallel_jaw", "suction"}
+                if self.oracle_kind == "composite"
+                else {self.oracle_kind}
+            )
         else:
             kinds = set(self.policy.gripper_names)
         if len(kinds) > 1:
@@ -155,6 +169,9 @@ def resolve_policies(
                 identities[m] = _model_identity(models[m])
         identity = name + "".join(f"|{m}={identities[m]}" for m in needs)
         if registry == "oracle":
+            identity += f"|oracle=v{ORACLE_VERSION}"
+            if options["kind"] == "composite":
+                identity += f"|calibration={_calibration_digest()}"
             out.append(BenchPolicy(name, None, options["kind"], identity))
             continue
         try:
@@ -164,6 +181,13 @@ def resolve_policies(
             continue
         out.append(BenchPolicy(name, policy, None, f"{identity}|settings={_settings(policy)}"))
     return out, notes
+
+
+def _calibration_digest() -> str:
+    """Digest of the shipped supervisor calibration, which the composite oracle's picks use."""
+    from dexnet.bench.calibration import DEFAULT_CALIBRATION
+
+    return hashlib.sha256(DEFAULT_CALIBRATION.read_bytes()).hexdigest()[:12]
 
 
 def _settings(policy) -> str:

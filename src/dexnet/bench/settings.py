@@ -79,5 +79,22 @@ class BenchSettings(BaseModel):
     def fingerprint(self, identity: str) -> str:
         """Hash of the settings that decide the records of one policy (``identity``)."""
         data = self.model_dump(mode="json", exclude={self.count_field})
-        text = json.dumps({"v": RECORD_VERSION, "config": data, "policy": identity}, sort_keys=True)
+        text = json.dumps(
+            {"v": RECORD_VERSION, "config": data, "policy": identity, "grippers": _grippers()},
+            sort_keys=True,
+        )
         return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+def _grippers() -> dict:
+    """The grippers every benchmark world and analytic judge uses (their defaults).
+
+    Part of every fingerprint, so that records made with other gripper parameters (e.g. the
+    suction cup's V and κ) are not reused.
+    """
+    from dexnet.grippers import ParallelJawGripper, SuctionGripper
+
+    return {
+        "parallel_jaw": ParallelJawGripper.yumi().model_dump(mode="json"),
+        "suction": SuctionGripper().model_dump(mode="json"),
+    }

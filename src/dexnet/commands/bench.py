@@ -49,8 +49,9 @@ ObjectsOption = Annotated[
 SourceOption = Annotated[
     str,
     typer.Option(
-        help="Held-out split of an object source (builtin, pybullet), or household: the named "
-        "pybullet_data models (duck, mug, bunny, toys, ...)."
+        help="Held-out split of an object source (builtin, pybullet), household: the named "
+        "pybullet_data models (duck, mug, bunny, toys, ...), or mixed: all of them, each "
+        "object drawn from revolve built-ins, random_urdfs 800-999 or household alike."
     ),
 ]
 BackendOption = Annotated[

@@ -8,18 +8,25 @@ else may be used for training.
 
 from __future__ import annotations
 
+import numpy as np
+
 from dexnet.objects.sources.registry import list_keys
 
 __all__ = [
     "HELDOUT_BUILTIN_FAMILIES",
     "HOUSEHOLD",
+    "MIXED",
+    "heldout_groups",
     "heldout_keys",
     "household_keys",
+    "sample_heldout",
     "training_keys",
 ]
 
 #: Pseudo-source of :func:`heldout_keys`: the named household models of pybullet_data.
 HOUSEHOLD = "household"
+#: Pseudo-source: the held-out objects of every source (:func:`heldout_groups`).
+MIXED = "mixed"
 
 #: Built-in families never used for training.
 HELDOUT_BUILTIN_FAMILIES = ("revolve",)
@@ -44,10 +51,52 @@ def training_keys(source: str = "builtin") -> list[str]:
 
 
 def heldout_keys(source: str = "builtin") -> list[str]:
-    """Keys of ``source`` reserved for evaluation (``"household"``: :func:`household_keys`)."""
+    """Keys of ``source`` reserved for evaluation.
+
+    ``"household"``: :func:`household_keys`; ``"mixed"``: every group of
+    :func:`heldout_groups`, concatenated.
+    """
     if source == HOUSEHOLD:
         return household_keys()
+    if source == MIXED:
+        return [k for keys in heldout_groups().values() for k in keys]
     return [k for k in list_keys(source) if _is_heldout(k)]
+
+
+def heldout_groups() -> dict[str, list[str]]:
+    """The held-out objects by kind.
+
+    The built-in ``revolve`` family (bottles, vases, bowls), random_urdfs 800–999 and the
+    household models.
+    """
+    pybullet = heldout_keys("pybullet")
+    return {
+        "builtin": heldout_keys("builtin"),
+        "random_urdfs": [k for k in pybullet if k.startswith("pybullet/random_urdfs/")],
+        HOUSEHOLD: household_keys(),
+    }
+
+
+def sample_heldout(source: str, count: int, rng: np.random.Generator) -> list[str]:
+    """``count`` held-out keys of ``source``, uniformly (with repeats only when too few).
+
+    For ``"mixed"`` each object first draws its group uniformly (:func:`heldout_groups`),
+    so a heap holds bottles and bowls, random solids and household models alike rather
+    than the 200 random_urdfs almost only; keys are not repeated while a group has unused ones.
+    """
+    if source != MIXED:
+        keys = heldout_keys(source)
+        if not keys:
+            return []
+        chosen = rng.choice(len(keys), count, replace=len(keys) < count)
+        return [keys[int(i)] for i in chosen]
+    groups = [list(keys) for keys in heldout_groups().values() if keys]
+    out: list[str] = []
+    for _ in range(count):
+        group = groups[int(rng.integers(len(groups)))]
+        unused = [k for k in group if k not in out] or group
+        out.append(unused[int(rng.integers(len(unused)))])
+    return out
 
 
 def household_keys() -> list[str]:
