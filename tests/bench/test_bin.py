@@ -17,7 +17,7 @@ def _config(objects):
 
 def _stable(records):
     return [
-        {**r, "attempts": [{k: v for k, v in a.items() if k != "planning_time"}
+        {**r, "attempts": [{k: v for k, v in a.items() if k not in ("planning_time", "wall_time")}
                            for a in r["attempts"]]}
         for r in records
     ]  # fmt: skip
@@ -42,8 +42,9 @@ def test_bin_episode_and_resume(tmp_path, bench_objects):
         assert (tmp_path / name).is_file()
     header = (tmp_path / "results.csv").read_text().splitlines()[0]
     assert header == ("policy,episodes,attempts,picks,success_rate,ci_low,ci_high,cleared,"
-                      "picks_per_hour,planning_time_s")  # fmt: skip
+                      "picks_per_hour,planning_time_s,wall_time_s")  # fmt: skip
     for a in episode["attempts"]:
+        assert a["wall_time"] >= a["planning_time"] > 0
         assert a["outcome"] in OUTCOMES
         assert (a["outcome"] == "held") == a["success"]
     rows = list(csv.DictReader((tmp_path / "reasons.csv").open()))

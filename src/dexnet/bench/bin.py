@@ -53,7 +53,7 @@ MOTION_TIME_S = 7.2
 #: Columns of the bin benchmark's ``results.csv``.
 BIN_COLUMNS = (
     "policy", "episodes", "attempts", "picks", "success_rate", "ci_low", "ci_high",
-    "cleared", "picks_per_hour", "planning_time_s",
+    "cleared", "picks_per_hour", "planning_time_s", "wall_time_s",
 )  # fmt: skip
 
 
@@ -232,7 +232,10 @@ def _episode(world, camera, bp, config: BinBenchConfig, episode: int) -> dict:
     failures = 0
     while world.keys and len(attempts) < config.attempt_limit():
         rng = attempt_rng(config, episode, bp.name, len(attempts))
+        start = time.perf_counter()
         record = _attempt(world, camera, bp, rng, config)
+        # what the attempt cost this machine: render, plan, execute, settle, re-drop
+        record["wall_time"] = time.perf_counter() - start
         attempts.append(record)
         failures = 0 if record["success"] else failures + 1
         if failures >= config.max_consecutive_failures:
@@ -262,12 +265,14 @@ def summarize_bin(records: Sequence[dict], policies: Sequence[str], motion_time:
         low, high = wilson_interval(picks, n)
         planning = sum(a["planning_time"] for a in attempts)
         hours = (planning + motion_time * n) / 3600.0
+        walls = [a["wall_time"] for a in attempts if a.get("wall_time") is not None]
         rows.append({
             "policy": name, "episodes": len(eps), "attempts": n, "picks": picks,
             "success_rate": picks / n if n else float("nan"), "ci_low": low, "ci_high": high,
             "cleared": (objects - sum(r["remaining"] for r in eps)) / objects if objects else
             float("nan"), "picks_per_hour": picks / hours if hours > 0 else float("nan"),
             "planning_time_s": planning / n if n else float("nan"),
+            "wall_time_s": sum(walls) / len(walls) if walls else float("nan"),
         })  # fmt: skip
     return rows
 
@@ -342,15 +347,18 @@ def _write_bin_report(out: Path, result: BinResult, config: BinBenchConfig) -> N
         f"{config.num_objects} objects per heap, {config.episodes} episode(s), stop after "
         f"{config.max_consecutive_failures} consecutive failures or {config.attempt_limit()} "
         f"attempts; picks per hour charge {config.motion_time_s:g} s of motion per attempt "
-        "plus planning time.", "",
-        "| Policy | Attempts | Picks | Success | 95% CI | Cleared | Picks/h | Planning (s) |",
-        "|---|---|---|---|---|---|---|---|",
+        "plus planning time. Cost is this machine's wall time per attempt (render, plan, "
+        "simulate the grasp, settle the heap).", "",
+        "| Policy | Attempts | Picks | Success | 95% CI | Cleared | Picks/h | Planning (s) "
+        "| Cost (s/attempt) |",
+        "|---|---|---|---|---|---|---|---|---|",
     ]  # fmt: skip
     for r in result.summary:
         lines.append(
             f"| {r['policy']} | {r['attempts']} | {r['picks']} | {pct(r['success_rate'])} | "
             f"[{pct(r['ci_low'])}, {pct(r['ci_high'])}] | {pct(r['cleared'])} | "
-            f"{r['picks_per_hour']:.0f} | {r['planning_time_s']:.3f} |"
+            f"{r['picks_per_hour']:.0f} | {r['planning_time_s']:.3f} | "
+            f"{r['wall_time_s']:.1f} |"
         )
     rows = reason_rows(result.records, result.policies, nested=True)
     with (out / "reasons.csv").open("w", newline="") as f:
