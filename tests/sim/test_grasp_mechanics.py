@@ -113,3 +113,26 @@ def test_jaws_across_a_box_s_narrow_faces_lift_it():
     outcome = execute_parallel_jaw(world, top_down(center[0], center[1], center[2] + 0.008))
     assert outcome.success, outcome
     assert outcome.slip < 0.005
+
+
+def test_the_bin_protocol_judges_without_the_shake():
+    """``trial.jaw_shake=False`` (bin picking, thesis 5.3) skips exactly the shake phase."""
+    from dexnet.sim.config import SimConfig, TrialConfig
+
+    box = make_object(trimesh.creation.box([0.04, 0.08, 0.05]), key="box")
+    times = {}
+    for shake in (True, False):
+        world = PhysicsWorld(SimConfig(trial=TrialConfig(jaw_shake=shake)))
+        T = np.linalg.inv(box.T_obj_file)
+        T[2, 3] += 0.025
+        key = world.place_object(world.add_object(box), T)
+        assert world.settle().settled
+        center = world.pose(key)[:3, 3]
+        outcome = execute_parallel_jaw(world, top_down(center[0], center[1], center[2] + 0.008))
+        assert outcome.success, outcome
+        assert ("shake" in outcome.detail) is shake
+        times[shake] = outcome.sim_time
+    cfg = TrialConfig()
+    assert times[True] - times[False] == pytest.approx(
+        cfg.shake_cycles / cfg.shake_frequency, abs=0.02
+    )

@@ -17,9 +17,12 @@ Picks per hour charge each attempt its planning time plus a fixed ``motion_time_
 thesis's own sensing-and-motion time per attempt, 7.2 s (derived in the field's description
 from Table 5.2).
 
-The full-state oracles (``oracle``, ``oracle-suction``) plan on the true heap instead of the
-image (:func:`dexnet.bench.heap_oracle.plan_heap_oracle`: the best collision-free robust
-grasp on the objects on top) and are executed like any other plan.
+The full-state oracles (``oracle``, ``oracle-suction``, ``oracle-composite``) plan on the
+true heap instead of the image (:func:`dexnet.bench.heap_oracle.plan_heap_oracle`: the best
+collision-free robust grasp on the unpinned objects on top) and are executed like any other
+plan. An attempt succeeds when the object is lifted and transported, as the thesis's bin
+benchmark counts a grasp that moved the object to the receptacle [5.3]: jaws are not shaken
+(``BinBenchConfig.sim``), unlike the tabletop's Dex-Net 2.0 criterion [4.4].
 """
 
 from __future__ import annotations
@@ -42,6 +45,7 @@ from dexnet.bench.settings import BenchSettings
 from dexnet.data.seeding import derive_rng
 from dexnet.errors import DexnetError
 from dexnet.render.config import CameraSamplingConfig
+from dexnet.sim.config import SimConfig, TrialConfig
 
 __all__ = ["BIN_COLUMNS", "REASON_COLUMNS", "BinBenchConfig", "BinResult", "run_bin"]
 
@@ -80,6 +84,12 @@ class BinBenchConfig(BenchSettings):
         "sensing and motion are 7.2 s and planning comes on top. Dex-Net 4.0 [8.4.5] counts "
         "slower attempts on another setup (two grippers, a PhoXi scanner): 310 picks per hour "
         "at 95 % are 3600 × 0.95 / 310 = 11.0 s per attempt, planning included.",
+    )
+    sim: SimConfig = Field(
+        default_factory=lambda: SimConfig(trial=TrialConfig(jaw_shake=False)),
+        description="The physics world. A bin attempt succeeds when the object is lifted and "
+        "transported (to the receptacle) [5.3], for both grippers: no shake, which is the "
+        "tabletop's Dex-Net 2.0 criterion [4.4] (``trial.jaw_shake``).",
     )
     camera: CameraSamplingConfig = Field(default_factory=CameraSamplingConfig.dexnet_2_1)
     oracle_objects: int = Field(

@@ -322,6 +322,12 @@ class TrialConfig(_Model):
     )
     shake_frequency: float = Field(2.0, gt=0, description="Hz; 2 Hz × 2 cm peaks at 0.32 g.")
     shake_cycles: int = Field(2, ge=0, description="Full oscillations.")
+    jaw_shake: bool = Field(
+        True,
+        description="Shake parallel-jaw grasps after the transport: the Dex-Net 2.0 success "
+        "criterion, lift, transport and hold after shaking [4.4]. The bin-picking benchmark "
+        "counts an attempt that moved the object to the receptacle [5.3] and turns it off.",
+    )
     suction_shake: bool = Field(
         False,
         description="Shake suction grasps too. Dex-Net 3.0/4.0 count a suction grasp that lifts "

@@ -109,7 +109,8 @@ def execute_parallel_jaw(
         # would call it dropped
         return trial.steps - last_grip[0] <= tol.GRIP_LOST_STEPS
 
-    failure = trial.carry(per_step=track, held=held)
+    shake = world.config.trial.jaw_shake
+    failure = trial.carry(per_step=track, held=held, shake=shake)
     slip = float(np.linalg.norm(trial.relative_pose(target)[:3, 3] - T_hand_obj[:3, 3]))
     if failure:
         return trial.finish(False, "dropped", failure[1], target, slip)
@@ -119,7 +120,8 @@ def execute_parallel_jaw(
         return trial.finish(False, "multiple_objects", f"lifted {names}", target, slip)
     if target not in lifted or trial.touches_static(target):
         return trial.finish(False, "dropped", "not lifted clear of the table", target, slip)
-    return trial.finish(True, "held", "held after lift, transport and shake", target, slip)
+    done = "lift, transport and shake" if shake else "lift and transport"
+    return trial.finish(True, "held", f"held after {done}", target, slip)
 
 
 def _close(world: PhysicsWorld, trial: Trial, gripper) -> None:
