@@ -23,9 +23,11 @@ from pathlib import Path
 
 import numpy as np
 
+import dexnet.objects
 from dexnet.bench.bin import BinBenchConfig, run_bin
 from dexnet.bench.calibration import DEFAULT_CALIBRATION, fit_calibration
 from dexnet.data.seeding import derive_rng
+from dexnet.errors import InvalidMeshError
 from dexnet.objects.splits import training_keys
 
 
@@ -35,7 +37,19 @@ def training_pool(size: int, seed: int) -> list[str]:
     builtin = training_keys("builtin")
     urdfs = [k for k in training_keys("pybullet") if k.startswith("pybullet/random_urdfs/")]
     half = size // 2
-    pick = lambda keys, n: [keys[int(i)] for i in rng.choice(len(keys), n, replace=False)]  # noqa: E731
+
+    def pick(keys: list[str], n: int) -> list[str]:
+        chosen = []
+        for i in rng.permutation(len(keys)):
+            try:  # random_urdfs/168 is an empty mesh
+                dexnet.objects.load(keys[int(i)])
+            except InvalidMeshError:
+                continue
+            chosen.append(keys[int(i)])
+            if len(chosen) == n:
+                break
+        return chosen
+
     return sorted(pick(builtin, half) + pick(urdfs, size - half))
 
 
