@@ -1,4 +1,4 @@
-"""Collision shapes: hull for convex or tiny meshes, cached CoACD parts otherwise."""
+"""Collision shapes: hull for convex or tiny open meshes, cached CoACD parts otherwise."""
 
 from __future__ import annotations
 
@@ -19,9 +19,23 @@ def test_convex_mesh_uses_its_hull():
     assert len(shape.parts) == 1
 
 
-def test_tiny_mesh_uses_its_hull():
-    shape = collision_shape(trimesh.creation.box([0.05, 0.04, 0.03]))  # 12 faces
+def test_tiny_open_mesh_uses_its_hull_and_a_low_poly_box_is_convex():
+    box = trimesh.creation.box([0.05, 0.04, 0.03])  # 12 faces
+    assert "convex" in collision_shape(box).reason
+    open_box = trimesh.Trimesh(box.vertices, box.faces[:10])  # one side missing
+    shape = collision_shape(open_box)
     assert shape.method == "hull" and "tiny" in shape.reason
+
+
+def test_low_poly_concave_mesh_is_decomposed_not_filled(tmp_path):
+    """A 20-face L extrusion: its hull would fill the notch (the jaws hit it in physics)."""
+    mesh = dexnet.objects.load("builtin/extrusion-01").mesh
+    assert len(mesh.faces) < DecompositionConfig().min_faces and mesh.is_watertight
+    assert mesh.volume < 0.8 * mesh.convex_hull.volume
+    shape = collision_shape(mesh, DecompositionConfig(cache_dir=tmp_path))
+    assert shape.method == "coacd" and len(shape.parts) >= 2
+    volume = sum(trimesh.convex.convex_hull(p).volume for p in shape.parts)
+    assert volume < 0.9 * mesh.convex_hull.volume
 
 
 def test_concave_mesh_is_decomposed_once_and_then_read_from_the_cache(tmp_path):

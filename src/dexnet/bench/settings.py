@@ -25,7 +25,7 @@ __all__ = ["BENCH_NOISE_SIGMA", "BenchSettings", "bench_noise"]
 #: Default additive depth noise σ of the benchmarks, meters.
 BENCH_NOISE_SIGMA = 0.001
 #: Version of the record format; part of every fingerprint.
-RECORD_VERSION = 2
+RECORD_VERSION = 3  # 3: watertight low-poly non-convex meshes are decomposed (issue 16)
 
 
 def bench_noise(sigma: float = BENCH_NOISE_SIGMA, multiplicative: bool = False) -> NoiseConfig:

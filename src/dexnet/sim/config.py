@@ -206,7 +206,10 @@ class DecompositionConfig(_Model):
         "least this.",
     )
     min_faces: int = Field(
-        24, ge=4, description="'auto' uses the hull for meshes with fewer faces (tiny meshes)."
+        24,
+        ge=4,
+        description="'auto' uses the hull for open (not watertight) meshes with fewer faces; "
+        "a watertight mesh is judged by its volume ratio whatever its size.",
     )
     threshold: float = Field(
         0.02,

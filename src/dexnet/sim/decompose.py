@@ -4,7 +4,7 @@ Physics engines collide convex pieces, so a non-convex object becomes a set of c
 CoACD (approximate convex decomposition by collision-aware concavity) takes seconds per mesh,
 so results are cached on disk under a key that hashes the mesh arrays and every setting
 that changes the result. With ``method="auto"`` the convex hull is used instead when the mesh
-is (nearly) convex or tiny, and :attr:`CollisionShape.reason` says so.
+is (nearly) convex by volume, or open and tiny, and :attr:`CollisionShape.reason` says so.
 """
 
 from __future__ import annotations
@@ -85,13 +85,15 @@ def collision_shape(mesh: trimesh.Trimesh, config: DecompositionConfig | None = 
     reason = None
     if config.method == "hull":
         reason = "convex hull requested (method='hull')"
-    elif len(mesh.faces) < config.min_faces:
-        reason = f"convex hull: tiny mesh ({len(mesh.faces)} < {config.min_faces} faces)"
     elif config.method == "auto" and mesh.is_watertight:
+        # a watertight mesh is judged by its volume, however few its faces: a 20-face L
+        # extrusion is not convex, and its hull would fill the notch the jaws reach into
         with np.errstate(invalid="ignore", divide="ignore"):
             ratio = float(mesh.volume / mesh.convex_hull.volume)
         if ratio >= config.convex_volume_ratio:
             reason = f"convex hull: mesh is convex (volume / hull volume = {ratio:.3f})"
+    elif len(mesh.faces) < config.min_faces:
+        reason = f"convex hull: tiny open mesh ({len(mesh.faces)} < {config.min_faces} faces)"
     if reason is not None:
         log.debug(reason)
         return CollisionShape((hull,), "hull", reason)
