@@ -7,9 +7,9 @@ physics that judges the pick, and they are not on one scale: in heaps of trainin
 grasps with q = 0.2 hold as often as q = 0.7, while suction grasps with q = 0.7 still peel.
 The composite supervisor, which picks the gripper by predicted success like Dex-Net 4.0's
 composite policy [8.3.4], therefore compares calibrated probabilities: an isotonic
-(monotone non-decreasing) fit of the physics outcomes on q per gripper (scipy's
-``isotonic_regression``), made from the supervisor's own attempts on heaps of *training*
-objects (never the held-out test objects), stored with the package
+(monotone non-decreasing) fit of Laplace-smoothed physics success rates in q bins per
+gripper (scipy's ``isotonic_regression``), made from the supervisor's own attempts on heaps
+of *training* objects (never the held-out test objects), stored with the package
 (``oracle_calibration.json``) and rebuilt by ``python benchmarks/oracle_calibration.py``.
 """
 
@@ -35,8 +35,8 @@ class Calibration:
     Attributes
     ----------
     curves : dict of str to (q (k,), p (k,)) float64 arrays
-        Per gripper: the distinct q of the fitting attempts, ascending, and the isotonic
-        success rate at each.
+        Per gripper: the lower edges of the occupied q bins, ascending, and the fitted
+        success rate of each bin.
     counts : dict of str to int
         Attempts each curve was fitted on.
     source : str
@@ -50,8 +50,8 @@ class Calibration:
     def probability(self, gripper: str, q: float) -> float:
         """Calibrated P(success) of a ``gripper`` grasp with supervisor quality ``q``.
 
-        Between fitted q the value of the nearest fitted q at or below is taken (a step, as
-        the isotonic fit is); below the first, the first; a gripper without a curve keeps q.
+        The value of the bin at or below q (a step function); below the first occupied bin,
+        the first; a gripper without a curve keeps q.
         """
         if gripper not in self.curves:
             return float(q)
@@ -71,8 +71,15 @@ class Calibration:
         }
 
 
-def fit_calibration(attempts: Iterable[tuple[str, float, bool]], source: str = "") -> Calibration:
-    """Isotonic fit of success on q per gripper.
+def fit_calibration(
+    attempts: Iterable[tuple[str, float, bool]], source: str = "", bin_width: float = 0.1
+) -> Calibration:
+    """Isotonic fit of success on q per gripper, over Laplace-smoothed q bins.
+
+    Attempts are binned by q (``bin_width`` wide; q = 1 joins the last bin); each bin's rate
+    is (successes + 1) / (attempts + 2), a uniform prior, so that a bin of two lucky attempts
+    does not claim certainty; the rates are then made non-decreasing by an isotonic fit
+    weighted by the bins' attempts (scipy's ``isotonic_regression``).
 
     Parameters
     ----------
@@ -80,13 +87,19 @@ def fit_calibration(attempts: Iterable[tuple[str, float, bool]], source: str = "
         Executed supervisor attempts (declined ones have no q and must be left out).
     source : str
         Provenance text stored with the result.
+    bin_width : float
+        Width of the q bins, in (0, 1].
 
     Returns
     -------
     Calibration
+        Curves whose q are the lower edges of the occupied bins.
     """
     from scipy.optimize import isotonic_regression
 
+    if not 0 < bin_width <= 1:
+        raise ValueError(f"bin_width must be in (0, 1], got {bin_width}")
+    bins = int(np.ceil(1.0 / bin_width - 1e-9))
     by_gripper: dict[str, list[tuple[float, float]]] = {}
     for gripper, q, success in attempts:
         if q is None or not np.isfinite(q):
@@ -94,11 +107,13 @@ def fit_calibration(attempts: Iterable[tuple[str, float, bool]], source: str = "
         by_gripper.setdefault(gripper, []).append((float(q), float(bool(success))))
     curves, counts = {}, {}
     for gripper, pairs in sorted(by_gripper.items()):
-        data = np.array(sorted(pairs))
-        qs, inverse, weights = np.unique(data[:, 0], return_inverse=True, return_counts=True)
-        means = np.bincount(inverse, weights=data[:, 1]) / weights
-        fitted = isotonic_regression(means, weights=weights.astype(np.float64)).x
-        curves[gripper] = (qs, np.asarray(fitted, dtype=np.float64))
+        data = np.array(pairs)
+        index = np.clip(np.floor(data[:, 0] / bin_width + 1e-9).astype(int), 0, bins - 1)
+        used, inverse = np.unique(index, return_inverse=True)
+        n = np.bincount(inverse).astype(np.float64)
+        wins = np.bincount(inverse, weights=data[:, 1])
+        fitted = isotonic_regression((wins + 1.0) / (n + 2.0), weights=n).x
+        curves[gripper] = (used * bin_width, np.asarray(fitted, dtype=np.float64))
         counts[gripper] = len(pairs)
     return Calibration(curves, counts, source)
 
