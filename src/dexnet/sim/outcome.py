@@ -30,7 +30,7 @@ BODY_KINDS = ("object", "bin", "table")
 
 #: The fixed vocabulary of attempt outcomes, in report order, with one-line descriptions.
 OUTCOMES = {
-    "held": "success: lifted, transported (and for jaws shaken) and still held",
+    "held": "success: lifted, transported (tabletop jaws: and shaken) and still held",
     "declined": "the policy declined or found no grasp; nothing was executed",
     "collision_object": "the approach hit an object in the heap (neighbour or the target)",
     "collision_bin": "the approach hit the bin walls",
