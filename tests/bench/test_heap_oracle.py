@@ -125,3 +125,22 @@ def test_unknown_supervisor_kind_is_refused(heap):
     world, camera = heap
     with pytest.raises(ValueError, match="unknown supervisor kind"):
         plan_heap_oracle("vacuum", world, camera.T_world_camera, np.random.default_rng(0))
+
+
+def test_supervisor_searches_down_the_heap_when_the_top_objects_have_no_good_grasp():
+    T_camera = np.eye(4)
+    T_camera[:3, :3] = np.diag([1.0, -1.0, -1.0])
+    T_camera[2, 3] = 0.6
+    # the tile is higher (2.5 cm) but too wide for the jaws; the 2 cm rod beside it is easy
+    world, (tile, rod) = _world_with([
+        ([0.09, 0.09, 0.025], [-0.07, 0.0, 0.0126]),
+        ([0.1, 0.012, 0.02], [0.07, 0.0, 0.0101]),
+    ])  # fmt: skip
+    assert top_objects(world, 2) == [tile, rod]
+    rng = np.random.default_rng(0)
+    only_top = plan_heap_oracle("parallel_jaw", world, T_camera, rng, num_samples=20,
+                                max_objects=1, search_objects=1)  # fmt: skip
+    assert only_top.plan.declined
+    deeper = plan_heap_oracle("parallel_jaw", world, T_camera, rng, num_samples=20,
+                              max_objects=1, search_objects=2)  # fmt: skip
+    assert deeper.key == rod and not deeper.plan.declined

@@ -12,6 +12,10 @@ Ferrari-Canny above ``FC_THRESHOLD``; suction: robust wrench resistance above
 ``RWR_THRESHOLD``), and its q estimates P(success) (the fraction of perturbed samples above
 the threshold; robust wrench resistance for suction).
 
+When none of the top objects has a positive grasp and is unpinned, the supervisor goes on
+down the heap one object at a time (up to ``search_objects``) rather than settle for a weak
+grasp.
+
 The supervisor ranks candidates by (positive and on an unpinned object, positive, p, q),
 where p is q calibrated to physics per gripper (:mod:`dexnet.bench.calibration`, fitted on
 heaps of training objects; the two q are not on one scale): an object something rests on
@@ -173,6 +177,7 @@ def plan_heap_oracle(
     num_samples: int = 50,
     max_objects: int = 3,
     calibration=None,
+    search_objects: int = 10,
 ) -> HeapPick:
     """Plan with full state in a heap (see the module docstring).
 
@@ -191,6 +196,9 @@ def plan_heap_oracle(
         How many objects from the top of the heap are considered.
     calibration : dexnet.bench.calibration.Calibration, optional
         q → P(success) per gripper (default: the shipped one).
+    search_objects : int
+        When none of the ``max_objects`` top objects has a positive grasp and is unpinned,
+        the next objects down the heap are tried one by one, up to this many in all.
 
     Returns
     -------
@@ -208,7 +216,10 @@ def plan_heap_oracle(
 
         calibration = load_calibration()
     best = None  # (rank, q, gripper, T_world_grasp, width, key)
-    for key in top_objects(world, max_objects):
+    order = top_objects(world, max(max_objects, search_objects))
+    for n, key in enumerate(order):
+        if n >= max_objects and best is not None and best[0][0]:
+            break  # a positive grasp on an unpinned object among those tried
         for gripper in kinds:
             found = _best_candidate(gripper, world.object(key), world.pose(key), obstacles, key,
                                     rng, num_samples)  # fmt: skip
