@@ -101,16 +101,21 @@ def test_jaws_on_a_sphere_hold_at_the_equator_and_slip_off_it(tilt_deg, held, wh
         assert outcome.reason == "dropped", outcome
 
 
-def test_jaws_across_a_box_s_narrow_faces_lift_it():
-    box = make_object(trimesh.creation.box([0.04, 0.08, 0.05]), key="box")  # 250 g payload
-    world = PhysicsWorld()
+def _grasp_box_across_its_narrow_faces(config=None):
+    """Jaws closing on a 4 × 8 × 5 cm box (the 250 g payload) across its 4 cm; the outcome."""
+    box = make_object(trimesh.creation.box([0.04, 0.08, 0.05]), key="box")
+    world = PhysicsWorld(config)
     T = np.linalg.inv(box.T_obj_file)  # as built: 4 cm along x (the closing axis), 5 cm tall
     T[2, 3] += 0.025
     key = world.place_object(world.add_object(box), T)
     assert world.settle().settled
     center = world.pose(key)[:3, 3]
     # the palm sits 2 cm behind the grasp point: 8 mm above the center keeps it off the top
-    outcome = execute_parallel_jaw(world, top_down(center[0], center[1], center[2] + 0.008))
+    return execute_parallel_jaw(world, top_down(center[0], center[1], center[2] + 0.008))
+
+
+def test_jaws_across_a_box_s_narrow_faces_lift_it():
+    outcome = _grasp_box_across_its_narrow_faces()
     assert outcome.success, outcome
     assert outcome.slip < 0.005
 
@@ -119,16 +124,9 @@ def test_the_bin_protocol_judges_without_the_shake():
     """``trial.jaw_shake=False`` (bin picking, thesis 5.3) skips exactly the shake phase."""
     from dexnet.sim.config import SimConfig, TrialConfig
 
-    box = make_object(trimesh.creation.box([0.04, 0.08, 0.05]), key="box")
     times = {}
     for shake in (True, False):
-        world = PhysicsWorld(SimConfig(trial=TrialConfig(jaw_shake=shake)))
-        T = np.linalg.inv(box.T_obj_file)
-        T[2, 3] += 0.025
-        key = world.place_object(world.add_object(box), T)
-        assert world.settle().settled
-        center = world.pose(key)[:3, 3]
-        outcome = execute_parallel_jaw(world, top_down(center[0], center[1], center[2] + 0.008))
+        outcome = _grasp_box_across_its_narrow_faces(SimConfig(trial=TrialConfig(jaw_shake=shake)))
         assert outcome.success, outcome
         assert ("shake" in outcome.detail) is shake
         times[shake] = outcome.sim_time

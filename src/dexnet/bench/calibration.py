@@ -15,6 +15,7 @@ of *training* objects (never the held-out test objects), stored with the package
 
 from __future__ import annotations
 
+import functools
 import json
 from collections.abc import Iterable
 from dataclasses import dataclass, field
@@ -22,7 +23,13 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["DEFAULT_CALIBRATION", "Calibration", "fit_calibration", "load_calibration"]
+__all__ = [
+    "DEFAULT_CALIBRATION",
+    "Calibration",
+    "default_calibration",
+    "fit_calibration",
+    "load_calibration",
+]
 
 #: The shipped calibration (see the module docstring).
 DEFAULT_CALIBRATION = Path(__file__).with_name("oracle_calibration.json")
@@ -133,3 +140,9 @@ def load_calibration(path: str | Path | None = None) -> Calibration:
         if len(x) == 0 or len(x) != len(p) or np.any(np.diff(x) <= 0) or np.any(np.diff(p) < 0):
             raise ValueError(f"calibration {path}: the {g} curve is not a monotone step function")
     return Calibration(curves, dict(data.get("counts", {})), str(data.get("source", "")))
+
+
+@functools.cache
+def default_calibration() -> Calibration:
+    """The shipped calibration, read once per process (the supervisors plan every attempt)."""
+    return load_calibration(DEFAULT_CALIBRATION)

@@ -35,8 +35,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from dexnet.bench.judge import FC_THRESHOLD, RWR_THRESHOLD, BenchPlan
-from dexnet.bench.oracle import jaw_candidates, suction_candidates
+from dexnet.bench.judge import BenchPlan
+from dexnet.bench.oracle import best_candidate, jaw_candidates, suction_candidates
 from dexnet.geometry import invert_transform
 
 __all__ = [
@@ -212,9 +212,9 @@ def plan_heap_oracle(
     kinds = ("parallel_jaw", "suction") if kind == "composite" else (kind,)
     pinned = pinned_objects(world)
     if calibration is None:
-        from dexnet.bench.calibration import load_calibration
+        from dexnet.bench.calibration import default_calibration
 
-        calibration = load_calibration()
+        calibration = default_calibration()
     best = None  # (rank, q, gripper, T_world_grasp, width, key)
     order = top_objects(world, max(max_objects, search_objects))
     for n, key in enumerate(order):
@@ -239,23 +239,13 @@ def plan_heap_oracle(
 
 
 def _best_candidate(gripper, obj, T_world_obj, obstacles, key, rng, num_samples):
-    """``(positive, q, T_world_grasp, width)`` of one gripper's best candidate, or None.
-
-    Parallel jaw: the best by mean robust Ferrari-Canny, positive above ``FC_THRESHOLD``, q
-    its fraction of perturbed samples above it; suction: the best robust wrench resistance
-    (= q), positive above ``RWR_THRESHOLD``.
-    """
+    """:func:`~dexnet.bench.oracle.best_candidate` of the candidates that clear the heap."""
     if gripper == "suction":
         found = _suction_candidates(obj, T_world_obj, obstacles, key, rng,
                                     SUCTION_SAMPLE_FACTOR * num_samples)  # fmt: skip
-        threshold = RWR_THRESHOLD
     else:
         found = _jaw_candidates(obj, T_world_obj, obstacles, key, rng, num_samples)
-        threshold = FC_THRESHOLD
-    if not found:
-        return None
-    metric, q, T_world_grasp, width = max(found, key=lambda c: c[0])
-    return metric > threshold, q, T_world_grasp, width
+    return best_candidate(found, gripper)
 
 
 def _timed(plan: BenchPlan, start: float) -> BenchPlan:

@@ -15,7 +15,16 @@ import numpy as np
 
 from dexnet.bench.judge import FC_THRESHOLD, RWR_THRESHOLD, BenchPlan
 
-__all__ = ["jaw_candidates", "plan_oracle", "suction_candidates"]
+__all__ = [
+    "POSITIVE_THRESHOLD",
+    "best_candidate",
+    "jaw_candidates",
+    "plan_oracle",
+    "suction_candidates",
+]
+
+#: Metric above which the training labels call a grasp of each gripper a success.
+POSITIVE_THRESHOLD = {"parallel_jaw": FC_THRESHOLD, "suction": RWR_THRESHOLD}
 
 
 def _no_grasp(kind: str, start: float) -> BenchPlan:
@@ -98,6 +107,18 @@ def suction_candidates(obj, T_world_obj, suction, rng, num_samples, blocked=None
     ]
 
 
+def best_candidate(candidates: list[tuple], gripper: str):
+    """``(positive, q, T_grasp, width)`` of the best of one gripper's candidates, or None.
+
+    Best by the candidates' metric (mean robust Ferrari-Canny, or robust wrench
+    resistance); positive when that metric exceeds the gripper's :data:`POSITIVE_THRESHOLD`.
+    """
+    if not candidates:
+        return None
+    metric, q, T_grasp, width = candidates[int(np.argmax([c[0] for c in candidates]))]
+    return metric > POSITIVE_THRESHOLD[gripper], q, T_grasp, width
+
+
 def plan_oracle(
     kind: str,
     obj,
@@ -144,22 +165,21 @@ def plan_oracle(
         raise ValueError(f"unknown oracle kind {kind!r}")
     start = time.perf_counter()
     if calibration is None and kind == "composite":
-        from dexnet.bench.calibration import load_calibration
+        from dexnet.bench.calibration import default_calibration
 
-        calibration = load_calibration()
+        calibration = default_calibration()
     best = None  # ((positive, p, q), gripper, T_obj_grasp, width)
     for gripper in ("parallel_jaw", "suction") if kind == "composite" else (kind,):
         if gripper == "suction":
             candidates = suction_candidates(obj, T_world_obj, suction, rng, num_samples)
-            threshold = RWR_THRESHOLD
         else:
             candidates = jaw_candidates(obj, T_world_obj, parallel_jaw, rng, num_samples)
-            threshold = FC_THRESHOLD
-        if not candidates:
+        found = best_candidate(candidates, gripper)
+        if found is None:
             continue
-        metric, q, T_obj_grasp, width = candidates[int(np.argmax([c[0] for c in candidates]))]
+        positive, q, T_obj_grasp, width = found
         p = calibration.probability(gripper, q) if calibration is not None else q
-        rank = (metric > threshold, p, q)
+        rank = (positive, p, q)
         if best is None or rank > best[0]:
             best = (rank, gripper, T_obj_grasp, width)
     if best is None:
