@@ -66,7 +66,18 @@ class ObjectConfig(_Model):
         description='Apply the rescale rule only to objects larger than rescale_to ("fit '
         'within the gripper width" [4.2.2]); smaller ones keep their size.',
     )
-    mass: float = Field(DEFAULT_MASS, gt=0, description="Kilograms; 1.0 as in [4.2.2, 7.7.3].")
+    mass: float = Field(
+        DEFAULT_MASS,
+        gt=0,
+        description="Kilograms; 1.0 as in [4.2.2, 7.7.3]. With density set: the most an "
+        "object weighs.",
+    )
+    density: float | None = Field(
+        None,
+        gt=0,
+        description="kg/m³. When set, an object weighs density × its volume (its convex "
+        "hull's when open), at most `mass`; None: every object weighs `mass` [4.2.2].",
+    )
     allow_open: bool = Field(
         True,
         description="Accept meshes that are not closed, with convex-hull mass properties; "

@@ -74,18 +74,22 @@ def test_oracle_clears_a_small_heap(tmp_path, bench_objects):
 
 
 def _world_with(boxes):
-    """A world (with the bin) holding boxes ``[(extents, center xyz)]``, settled."""
+    """A world (with the bin) holding boxes ``[(extents, center xyz)]``, settled.
+
+    The boxes weigh what the benchmarks' objects would (their volume at the bench density).
+    """
     import trimesh
 
-    from dexnet.config import ObjectConfig
+    from dexnet.bench.settings import bench_objects, bench_sim
     from dexnet.geometry import make_transform
     from dexnet.objects import make_object
     from dexnet.sim import PhysicsWorld
 
-    world = PhysicsWorld(bin=True)
+    world = PhysicsWorld(bench_sim(), bin=True)
+    config = bench_objects().model_copy(update={"frame": "none", "rescale": "none"})
     keys = []
     for i, (extents, center) in enumerate(boxes):
-        obj = make_object(trimesh.creation.box(extents), f"box{i}", ObjectConfig(frame="none"))
+        obj = make_object(trimesh.creation.box(extents), f"box{i}", config)
         keys.append(world.add_object(obj))
         world.place_object(keys[-1], make_transform(np.eye(3), center))
     world.settle()

@@ -52,9 +52,10 @@ def test_report_structure(first_run, bench_objects):
     for name in POLICIES:
         assert f"| {name} | parallel jaw | 3 |" in report
     config = _config(bench_objects)
-    mass = config.sim.physics.object_mass
-    assert config.object_config.mass != mass  # the report shows the mass objects are judged at
-    assert f"'mass': {mass}" in report
+    # the report shows the mass rule objects are judged at: volume × density, capped
+    loaded = config.objects_config()
+    assert loaded.density is not None and config.sim.physics.object_mass is None
+    assert f"'density': {loaded.density}" in report and f"'mass': {loaded.mass}" in report
     for row in result.summary:
         assert 0.0 <= row["physics_success_rate"] <= 1.0
         assert row["ci_low"] <= row["physics_success_rate"] <= row["ci_high"]
@@ -164,14 +165,19 @@ def test_gqcnn_policies_default_to_the_shipped_models(tmp_path, bench_objects):
 
 def test_physics_settings_enter_the_fingerprint_and_set_the_judged_mass():
     from dexnet.bench.bin import BinBenchConfig
+    from dexnet.bench.settings import BENCH_DENSITY
     from dexnet.bench.tabletop import TabletopConfig
+    from dexnet.grippers.suction import PAYLOAD_MASS
     from dexnet.sim.config import SimConfig
 
     heavy = SimConfig(physics={"object_mass": 1.0})
     for cls in (TabletopConfig, BinBenchConfig):
         base = cls()
-        assert base.objects_config().mass == base.sim.physics.object_mass == 0.25
-        assert cls(sim=heavy).objects_config().mass == 1.0
+        assert base.sim.physics.object_mass is None  # objects keep their own mass
+        loaded = base.objects_config()
+        assert (loaded.density, loaded.mass) == (BENCH_DENSITY, PAYLOAD_MASS)
+        forced = cls(sim=heavy).objects_config()
+        assert (forced.density, forced.mass) == (None, 1.0)
         assert cls(sim=heavy).fingerprint("p") != base.fingerprint("p")
         count = {cls.count_field: 7}
         assert cls(**count).fingerprint("p") == base.fingerprint("p")  # more trials extend

@@ -114,6 +114,29 @@ def test_mass_properties_of_a_box_are_exact():
     np.testing.assert_allclose(np.diag(props.inertia), expected, rtol=1e-10)
 
 
+def test_density_gives_mass_by_volume_after_rescaling_capped_at_mass():
+    # a 4 × 3 × 2 cm box of water weighs 24 g; rescaled to a 1 cm min extent, 1/8 of it
+    box = trimesh.creation.box([0.04, 0.03, 0.02])
+    light = make_object(box, "box", ObjectConfig(density=1000.0, mass=0.25))
+    assert light.mass == pytest.approx(0.024, rel=1e-9)
+    small = ObjectConfig(density=1000.0, mass=0.25, rescale="min_extent", rescale_to=0.01)
+    assert make_object(box, "box", small).mass == pytest.approx(0.003, rel=1e-9)
+    # inertia scales with the mass: I = m/12 (b² + c²) about the long axis
+    assert light.mass_properties.inertia[0, 0] == pytest.approx(0.024 / 12 * (0.03**2 + 0.02**2))
+    capped = make_object(box, "box", ObjectConfig(density=20000.0, mass=0.25))
+    assert capped.mass == 0.25  # 0.48 kg by volume, capped
+    assert make_object(box, "box", ObjectConfig(mass=0.25)).mass == 0.25  # no density: fixed
+
+
+def test_density_of_an_open_mesh_uses_its_hull_volume():
+    box = trimesh.creation.box([0.04, 0.03, 0.02])
+    open_box = trimesh.Trimesh(box.vertices, box.faces[:-2], process=False)  # one face gone
+    config = ObjectConfig(density=1000.0, mass=0.25, repair=False)  # repair would close it
+    obj = make_object(open_box, "open", config)
+    assert obj.mass_properties.approximate
+    assert obj.mass == pytest.approx(0.024, rel=1e-9)
+
+
 def test_rescale_only_shrinks_keeps_small_objects(asymmetric_mesh):
     config = ObjectConfig(rescale="min_extent", rescale_to=0.01, rescale_only_shrinks=True)
     shrunk = make_object(asymmetric_mesh, "m", config)

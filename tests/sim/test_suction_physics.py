@@ -11,6 +11,7 @@ import pytest
 import trimesh
 
 import dexnet
+from dexnet.config import ObjectConfig
 from dexnet.objects import make_object
 from dexnet.sim import PhysicsWorld, SimConfig, execute_suction
 from dexnet.sim.suction_physics import use_judge
@@ -161,3 +162,26 @@ def test_more_than_the_vacuum_can_hold_is_not_lifted(box):
     world, top = _world(box, _lying(0.05), mass=1.2)
     outcome = execute_suction(world, top, DOWN)
     assert (outcome.success, outcome.reason) == (False, "seal_broke"), outcome
+
+
+@pytest.mark.parametrize("vacuum_on_approach", [False, True])
+def test_a_running_vacuum_holds_a_light_block_the_press_would_push_away(vacuum_on_approach):
+    # a 30 g, 4 × 4 × 6 cm block approached sideways, square onto its side face: the press
+    # (2 mm past touch) slides it along the table before the lip can close, unless the
+    # vacuum already runs and grips it the step the lip closes all around
+    box = trimesh.creation.box([0.04, 0.04, 0.06])
+    block = make_object(box, key="block", config=ObjectConfig(frame="none"))  # 6 cm tall
+    config = CONFIG.model_copy(
+        update={"trial": CONFIG.trial.model_copy(
+            update={"suction_vacuum_on_approach": vacuum_on_approach}
+        )}
+    )  # fmt: skip
+    world, _ = _world(block, _lying(0.06), mass=0.03, config=config)
+    center = world.pose("block")[:3, 3]
+    side = center + np.array([-0.02, 0.0, 0.01])
+    outcome = execute_suction(world, side, np.array([1.0, 0.0, 0.0]))
+    if vacuum_on_approach:
+        assert (outcome.success, outcome.reason) == (True, "held"), outcome
+    else:
+        assert (outcome.success, outcome.reason) == (False, "no_seal"), outcome
+        assert "0 of 16" in outcome.detail  # pushed clear of the lip

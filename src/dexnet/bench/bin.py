@@ -41,7 +41,7 @@ from dexnet.bench.metrics import wilson_interval
 from dexnet.bench.policies import resolve_policies
 from dexnet.bench.records import RecordLog
 from dexnet.bench.report import outcome_table, plot_cumulative, reason_rows
-from dexnet.bench.settings import BenchSettings
+from dexnet.bench.settings import BenchSettings, bench_sim
 from dexnet.data.seeding import derive_rng
 from dexnet.errors import DexnetError
 from dexnet.render.config import CameraSamplingConfig
@@ -86,7 +86,7 @@ class BinBenchConfig(BenchSettings):
         "at 95 % are 3600 × 0.95 / 310 = 11.0 s per attempt, planning included.",
     )
     sim: SimConfig = Field(
-        default_factory=lambda: SimConfig(trial=TrialConfig(jaw_shake=False)),
+        default_factory=lambda: bench_sim(trial=TrialConfig(jaw_shake=False)),
         description="The physics world. A bin attempt succeeds when the object is lifted and "
         "transported (to the receptacle) [5.3], for both grippers: no shake, which is the "
         "tabletop's Dex-Net 2.0 criterion [4.4] (``trial.jaw_shake``).",

@@ -131,7 +131,12 @@ def judge_analytic(
     down = T_world_obj[:3, :3].T @ np.array([0.0, 0.0, -1.0])
     if plan.kind == "suction":
         grasp = SuctionGrasp(T[:3, 3], T[:3, 2] / np.linalg.norm(T[:3, 2]))
-        value = float(quality.robust_suction(obj, suction, [grasp], rng=rng, down=down).mean[0])
+        from dexnet.bench.settings import BENCH_SUCTION_QUALITY
+
+        result = quality.robust_suction(
+            obj, suction, [grasp], BENCH_SUCTION_QUALITY, rng=rng, down=down
+        )
+        value = float(result.mean[0])
         robust = value > RWR_THRESHOLD
         if not quality.suction_seal(obj, suction, grasp).sealed:
             return AnalyticVerdict(False, robust, value, "no_seal")

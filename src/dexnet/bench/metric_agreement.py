@@ -45,6 +45,7 @@ from dexnet.bench.records import RecordLog
 from dexnet.bench.settings import BenchSettings
 from dexnet.data.seeding import derive_rng
 from dexnet.metrics import average_precision
+from dexnet.sim.config import SimConfig
 
 __all__ = [
     "DEFAULT_OBJECTS",
@@ -159,6 +160,13 @@ class MetricAgreementConfig(BenchSettings):
     count_field: ClassVar[str] = "grasps"
 
     gripper: Literal["yumi", "suction"] = Field("suction", description="Gripper judged.")
+    sim: SimConfig = Field(
+        default_factory=SimConfig,
+        description="The physics world. Every object weighs the 0.25 kg payload "
+        "(physics.object_mass), the mass the cup's ring limits are set for and the suction "
+        "metrics' default (SuctionQualityConfig.mass): the study ranks grasps where the "
+        "cup's limits bind, not the benchmarks' lighter objects.",
+    )
     grasps: int = Field(150, ge=0, description="Grasps to execute (the run's size).")
     objects: tuple[str, ...] | None = Field(
         DEFAULT_OBJECTS, description="Object keys (default: held-out built-ins and urdfs)."

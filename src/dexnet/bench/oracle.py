@@ -99,7 +99,9 @@ def suction_candidates(obj, T_world_obj, suction, rng, num_samples, blocked=None
     if not grasps:
         return []
     down = T_world_obj[:3, :3].T @ np.array([0.0, 0.0, -1.0])
-    result = quality.robust_suction(obj, suction, grasps, rng=rng, down=down)
+    from dexnet.bench.settings import BENCH_SUCTION_QUALITY
+
+    result = quality.robust_suction(obj, suction, grasps, BENCH_SUCTION_QUALITY, rng=rng, down=down)
     # RWR is already P(seal and resist) [7.7.3]
     return [
         (float(result.mean[i]), float(result.mean[i]), _suction_frame(g.point, g.approach), None)

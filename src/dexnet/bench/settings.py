@@ -1,10 +1,12 @@
 """Settings every benchmark shares: objects, sensor, physics, the oracle; and their fingerprint.
 
-One mass for both judges: objects are loaded with the physics trial's mass
-(``sim.physics.object_mass``, 0.25 kg: the YuMi payload of the physical trials, see
-docs/deviations.md), so the analytic suction judge (robust wrench resistance, which depends on
-the mass) and the physics trial judge the same object. Robust Ferrari-Canny does not depend
-on the mass.
+One mass for both judges. A test object weighs what its volume would at
+:data:`BENCH_DENSITY` (1000 kg/m³), at most :data:`~dexnet.grippers.suction.PAYLOAD_MASS`
+(0.25 kg, the YuMi payload: every object of the physical trials weighed less [4.4.1, 5.3]);
+the physics world (``sim.physics.object_mass`` None) and the analytic suction judge
+(:data:`BENCH_SUCTION_QUALITY`, the object's own mass) weigh the same object. Setting
+``sim.physics.object_mass`` gives every object that mass instead. Robust Ferrari-Canny does
+not depend on the mass. See docs/deviations.md, "Object masses in the benchmarks".
 """
 
 from __future__ import annotations
@@ -15,17 +17,44 @@ from typing import ClassVar
 
 from pydantic import BaseModel, ConfigDict, Field
 
-from dexnet.config import ObjectConfig
+from dexnet.config import ObjectConfig, SuctionQualityConfig
 from dexnet.data.config import GenerationConfig
+from dexnet.grippers.suction import PAYLOAD_MASS
 from dexnet.render.config import NoiseConfig
-from dexnet.sim.config import SimConfig
+from dexnet.sim.config import PhysicsConfig, SimConfig
 
-__all__ = ["BENCH_NOISE_SIGMA", "BenchSettings", "bench_noise"]
+__all__ = [
+    "BENCH_DENSITY",
+    "BENCH_NOISE_SIGMA",
+    "BENCH_SUCTION_QUALITY",
+    "BenchSettings",
+    "bench_noise",
+    "bench_objects",
+    "bench_sim",
+]
 
 #: Default additive depth noise σ of the benchmarks, meters.
 BENCH_NOISE_SIGMA = 0.001
 #: Version of the record format; part of every fingerprint.
 RECORD_VERSION = 3  # 3: watertight low-poly non-convex meshes are decomposed (issue 16)
+#: Density of a benchmark object, kg/m³: water's, the heavy end of household items (solid
+#: plastics 900-1400, but bottles, boxes and toys are mostly hollow). Objects fitted to the
+#: 4 cm training size weigh 10-170 g by it (held-out median 40 g), under the payload.
+BENCH_DENSITY = 1000.0
+#: The analytic suction judge of the benchmarks: the seal resists the object's own weight.
+BENCH_SUCTION_QUALITY = SuctionQualityConfig(mass=None)
+
+
+def bench_objects() -> ObjectConfig:
+    """The training data's normalization, with masses from :data:`BENCH_DENSITY`, capped."""
+    return GenerationConfig().objects.model_copy(
+        update={"density": BENCH_DENSITY, "mass": PAYLOAD_MASS}
+    )
+
+
+def bench_sim(**fields) -> SimConfig:
+    """A :class:`SimConfig` whose objects keep their own mass (``object_mass`` None)."""
+    return SimConfig(physics=PhysicsConfig(object_mass=None), **fields)
 
 
 def bench_noise(sigma: float = BENCH_NOISE_SIGMA, multiplicative: bool = False) -> NoiseConfig:
@@ -58,22 +87,26 @@ class BenchSettings(BaseModel):
         description="Renderer: auto (EGL, OSMesa, then ray casting), egl, osmesa, opengl, raycast.",
     )
     object_config: ObjectConfig = Field(
-        default_factory=lambda: GenerationConfig().objects,
+        default_factory=bench_objects,
         description="How test objects are normalized: the same rule as the training data "
         "(smallest extent fitted inside the gripper, larger objects only), so held-out objects "
-        "are graspable by the gripper the models were trained for. Its mass is replaced by "
-        "the physics trial's (see the module docstring).",
+        "are graspable by the gripper the models were trained for; masses by volume at "
+        "BENCH_DENSITY, at most the 0.25 kg payload (see the module docstring).",
     )
-    sim: SimConfig = Field(default_factory=SimConfig, description="The physics world.")
+    sim: SimConfig = Field(
+        default_factory=bench_sim,
+        description="The physics world; objects keep the mass object_config gives them "
+        "unless sim.physics.object_mass is set.",
+    )
     oracle_samples: int = Field(50, ge=1, description="Grasps the oracle samples per object.")
 
     def objects_config(self) -> ObjectConfig:
-        """How objects are loaded: ``object_config`` with the physics trial's mass."""
+        """How objects are loaded: ``object_config``, or every object at the physics mass."""
         mass = self.sim.physics.object_mass
         return (
             self.object_config
             if mass is None
-            else self.object_config.model_copy(update={"mass": mass})
+            else self.object_config.model_copy(update={"mass": mass, "density": None})
         )
 
     def fingerprint(self, identity: str) -> str:

@@ -152,6 +152,9 @@ def make_object(
         T_obj_file[:3, :3] = rotation
         T_obj_file[:3, 3] = -rescale * com
     properties = mass_properties(work, config.mass, config.center_of_mass, name)
+    if config.density is not None:
+        mass = min(config.density * properties.volume, config.mass)
+        properties = mass_properties(work, mass, config.center_of_mass, name)
     return GraspableObject(
         key=key,
         mesh=work,

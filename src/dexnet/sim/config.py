@@ -359,6 +359,15 @@ class TrialConfig(_Model):
         description="Judge 'physics': after the lip first touches, the cup presses this much "
         "further along the approach before the vacuum is switched on, m.",
     )
+    suction_vacuum_on_approach: bool = Field(
+        True,
+        description="Judge 'physics': the vacuum generator runs before the cup touches, so "
+        "the vacuum pulls from the step the lip first closes all around during the press "
+        "(the seal is checked every step). False: the lip must still be closed when the "
+        "press ends, and the vacuum starts then. A cup pressing on a sloped face pushes a "
+        "light object sideways: a 30 g cylinder lying on its side rolls out from under a "
+        "2 mm press within 30 ms (measured), which a running vacuum would have stopped.",
+    )
     suction_evacuation_time: float = Field(
         0.05,
         ge=0,

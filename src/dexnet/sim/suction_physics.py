@@ -6,9 +6,11 @@ thesis 7.2.1, the suction-ring wrench limits of 7.2.2). The cup is simulated:
 - **Lip.** ``SuctionCupPhysics.lip_elements`` spheres on the cup's ring, each on a spring
   along the cup axis (:func:`dexnet.sim.model.add_suction`), conform to the surface as the
   cup presses on; the rigid cup body stops them after ``lip_travel``.
-- **Seal.** After the approach has pressed the lip ``TrialConfig.suction_press`` past first
+- **Seal.** While the approach presses the lip ``TrialConfig.suction_press`` past first
   touch, MuJoCo's contacts decide: the seal forms when every lip element is within
   ``seal_gap`` of one object (an edge, a rod or a neighbour leaves elements in the air).
+  The vacuum runs from the approach on (``suction_vacuum_on_approach``), so it pulls from
+  the step the lip first closes; the seal must still be closed when the press ends.
 - **Vacuum.** While sealed, the pressure difference ΔP acts on the object over the area
   inside the lip: a force ΔP·A along the lip ring's area vector (toward the cup), applied
   at the ring's centroid each step (``xfrc_applied``), and the opposite force on the hand.
@@ -212,12 +214,29 @@ def execute_physics(world: PhysicsWorld, T_world_cup: np.ndarray) -> GraspOutcom
     press = trial.position + cfg.suction_press * v
     path = smooth_path(trial.position, press, cfg.approach_speed, world.timestep)
     still = np.repeat(press[None], tol.SUCTION_SETTLE_STEPS, axis=0)
-    event = trial.follow(np.concatenate([path, still]), housing_hit)
+
+    def pressing():
+        hit = housing_hit()
+        if hit or not cfg.suction_vacuum_on_approach:
+            return hit
+        if lip.sealed(index).all():  # the lip is closed all around: the vacuum pulls
+            lip.apply_vacuum(index)
+        else:
+            lip.release(index)
+        return None
+
+    try:
+        event = trial.follow(np.concatenate([path, still]), pressing)
+    except BaseException:
+        lip.release(index)
+        raise
     if event:
+        lip.release(index)
         return trial.finish(False, "collision", event[1], index)
 
     sealed = lip.sealed(index)
     if not sealed.all():
+        lip.release(index)
         others = {owner_name(world, o): k for o, k in lip.touched_by().items() if o != index and k}
         also = "".join(f", {k} on the {name}" for name, k in others.items())
         detail = f"on {key}: {int(sealed.sum())} of {n} lip elements touch it{also}"
