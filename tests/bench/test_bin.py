@@ -4,7 +4,14 @@ from __future__ import annotations
 
 import csv
 
-from dexnet.bench.bin import BIN_COLUMNS, REASON_COLUMNS, BinBenchConfig, run_bin
+from dexnet.bench.bin import (
+    BIN_COLUMNS,
+    REASON_COLUMNS,
+    BinBenchConfig,
+    _failed_on_one_object,
+    attempt_object,
+    run_bin,
+)
 from dexnet.bench.records import load_records
 from dexnet.sim.outcome import OUTCOMES
 
@@ -28,7 +35,7 @@ def test_bin_episode_and_resume(tmp_path, bench_objects):
     assert result.policies == ["igq"]
     (episode,) = result.records
     assert 1 <= len(episode["attempts"]) <= 3
-    assert episode["stop"] in ("cleared", "failures", "attempt_limit")
+    assert episode["stop"] in ("cleared", "failures", "same_object", "attempt_limit")
     picks = sum(a["success"] for a in episode["attempts"])
     assert episode["remaining"] == 2 - picks
     (row,) = result.summary
@@ -56,3 +63,20 @@ def test_bin_episode_and_resume(tmp_path, bench_objects):
     assert len(load_records(tmp_path / "episodes.jsonl")) == 1
     fresh = run_bin(tmp_path / "fresh", _config(bench_objects), ["igq"])
     assert _stable(fresh.records) == _stable(result.records)
+
+
+def test_the_thesis_stop_rule_counts_failures_in_a_row_on_one_object():
+    def attempt(success, target=None, touched=None):
+        return {"success": success, "target": target, "touched": touched}
+
+    assert BinBenchConfig().max_failures_same_object == 5  # thesis 5.3
+    five = [attempt(False, "a")] * 5
+    assert _failed_on_one_object(five, 5)
+    assert not _failed_on_one_object(five[:4], 5)  # too few
+    assert not _failed_on_one_object([*five[:4], attempt(False, "b")], 5)  # another object
+    assert not _failed_on_one_object([*five[:4], attempt(True, "a")], 5)  # a pick
+    # image policies have no target: the first object the gripper touched counts
+    touched = [attempt(False, touched="a")] * 5
+    assert attempt_object(touched[0]) == "a" and _failed_on_one_object(touched, 5)
+    declined = [attempt(False)] * 5  # touched nothing: not one object
+    assert not _failed_on_one_object(declined, 5)

@@ -148,3 +148,24 @@ def test_supervisor_searches_down_the_heap_when_the_top_objects_have_no_good_gra
     deeper = plan_heap_oracle("parallel_jaw", world, T_camera, rng, num_samples=20,
                               max_objects=1, search_objects=2)  # fmt: skip
     assert deeper.key == rod and not deeper.plan.declined
+
+
+def test_a_neighbour_between_the_open_jaws_is_a_pinch_and_one_beside_them_is_not():
+    from dexnet.bench.heap_oracle import _Obstacles
+    from dexnet.geometry import make_transform
+
+    # 2 cm cubes 3 cm apart (centers) along x: the neighbour's near half is inside the
+    # 5 cm opening of jaws that close along x on the target
+    world, (target, _near) = _world_with([
+        ([0.02, 0.02, 0.02], [0.0, 0.0, 0.0101]),
+        ([0.02, 0.02, 0.02], [0.03, 0.0, 0.0101]),
+    ])  # fmt: skip
+    obstacles = _Obstacles(world, world.parallel_jaw, world.suction)
+    assert world.parallel_jaw.max_width == pytest.approx(0.05)
+    down = np.diag([1.0, -1.0, -1.0])  # grasp z (the approach) pointing down
+    quarter = np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])
+    center = world.pose(target)[:3, 3]
+    across_x = make_transform(down, center)  # closes along x: the neighbour is in the sweep
+    across_y = make_transform(down @ quarter, center)  # along y: the neighbour is beside
+    hit = obstacles.pinches_neighbour(np.array([across_x, across_y]), target)
+    assert hit.tolist() == [True, False]

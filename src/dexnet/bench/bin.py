@@ -5,7 +5,8 @@ Episode ``e`` drops ``num_objects`` held-out objects into the bin with physics
 settled heap (a world snapshot). An attempt renders the bin (noisy depth, mask = all
 objects), plans, and executes in physics; a held object is removed and the heap settles
 (escaped objects are re-dropped). The episode stops when the bin is empty, after
-``max_consecutive_failures`` failures in a row, or after ``max_attempts``.
+``max_failures_same_object`` failures in a row on one object (5, the thesis's rule [5.3]),
+after ``max_consecutive_failures`` failures in a row, or after ``max_attempts``.
 
 Every attempt records its outcome in the fixed vocabulary of
 :data:`dexnet.sim.outcome.OUTCOMES` (missed, collision with an object / the bin / the table,
@@ -70,6 +71,14 @@ class BinBenchConfig(BenchSettings):
     num_objects: int = Field(5, ge=1, description="Objects dropped into the bin.")
     max_attempts: int | None = Field(None, ge=1, description="Default 2 × num_objects + 10.")
     max_consecutive_failures: int = Field(10, ge=1, description="Stop after this many in a row.")
+    max_failures_same_object: int | None = Field(
+        5,
+        ge=1,
+        description="Stop after this many failed attempts in a row on one object, as the "
+        "thesis's bin episodes end after 5 consecutive failed grasps on the same object "
+        "[5.3]. The object is the planned target (the supervisors) or the first object the "
+        "gripper touched (image policies). None: only max_consecutive_failures.",
+    )
     motion_time_s: float = Field(
         MOTION_TIME_S,
         ge=0,
@@ -203,7 +212,7 @@ def execute_attempt(world, camera, planned: Planned, rng) -> dict:
               "gripper": plan.kind, "success": False, "reason": "declined",
               "detail": planned.error, "outcome": "declined", "trial_outcome": "declined",
               "phase": None, "collision_with": None, "collided": None, "escaped": [],
-              "object": None, "target": planned.target}  # fmt: skip
+              "object": None, "target": planned.target, "touched": None}  # fmt: skip
     if plan.declined or plan.pose is None:
         return record
     outcome = judge_physics(world, plan, camera.T_world_camera)
@@ -211,6 +220,8 @@ def execute_attempt(world, camera, planned: Planned, rng) -> dict:
                   outcome=outcome.outcome, trial_outcome=outcome.outcome, phase=outcome.phase,
                   collision_with=outcome.collision_with,
                   collided=outcome.collided_key)  # fmt: skip
+    if outcome.contacted_keys:
+        record["touched"] = outcome.contacted_keys[0]
     if outcome.success and outcome.object_key_contacted is not None:
         record["object"] = outcome.object_key_contacted
         world.remove_object(outcome.object_key_contacted)
@@ -236,10 +247,25 @@ def build_heap(config: BinBenchConfig, episode: int):
     return _heap(config, episode)
 
 
+def attempt_object(record: dict) -> str | None:
+    """The object an attempt was on: its planned target, else the first object touched."""
+    return record.get("target") or record.get("touched")
+
+
+def _failed_on_one_object(last: list[dict], count: int) -> bool:
+    """Whether ``last`` are ``count`` failed attempts on one and the same object."""
+    if len(last) < count or any(r["success"] for r in last):
+        return False
+    keys = {attempt_object(r) for r in last}
+    return len(keys) == 1 and None not in keys
+
+
 def _episode(world, camera, bp, config: BinBenchConfig, episode: int) -> dict:
     start_objects = len(world.keys)
     attempts: list[dict] = []
     failures = 0
+    same = config.max_failures_same_object
+    stop = "attempt_limit"
     while world.keys and len(attempts) < config.attempt_limit():
         rng = attempt_rng(config, episode, bp.name, len(attempts))
         start = time.perf_counter()
@@ -249,10 +275,13 @@ def _episode(world, camera, bp, config: BinBenchConfig, episode: int) -> dict:
         attempts.append(record)
         failures = 0 if record["success"] else failures + 1
         if failures >= config.max_consecutive_failures:
+            stop = "failures"
             break
-    stop = "cleared" if not world.keys else (
-        "failures" if failures >= config.max_consecutive_failures else "attempt_limit"
-    )  # fmt: skip
+        if same is not None and _failed_on_one_object(attempts[-same:], same):
+            stop = "same_object"
+            break
+    if not world.keys:
+        stop = "cleared"
     return {
         "fingerprint": config.fingerprint(bp.identity),
         "episode": episode,
@@ -352,13 +381,16 @@ def _write_bin_report(out: Path, result: BinResult, config: BinBenchConfig) -> N
                 {k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in row.items()}
             )
     pct = lambda v: "–" if v != v else f"{100 * v:.1f}%"  # noqa: E731
+    same = config.max_failures_same_object
+    same_rule = "" if same is None else f"{same} consecutive failures on one object, "
     lines = [
         "# Bin-picking benchmark", "",
         f"{config.num_objects} objects per heap, {config.episodes} episode(s), stop after "
-        f"{config.max_consecutive_failures} consecutive failures or {config.attempt_limit()} "
-        f"attempts; picks per hour charge {config.motion_time_s:g} s of motion per attempt "
-        "plus planning time. Cost is this machine's wall time per attempt (render, plan, "
-        "simulate the grasp, settle the heap).", "",
+        f"{same_rule}{config.max_consecutive_failures} consecutive failures or "
+        f"{config.attempt_limit()} attempts; picks per hour charge "
+        f"{config.motion_time_s:g} s of motion per attempt plus planning time. Cost is this "
+        "machine's wall time per attempt (render, plan, simulate the grasp, settle the heap).",
+        "",
         "| Policy | Attempts | Picks | Success | 95% CI | Cleared | Picks/h | Planning (s) "
         "| Cost (s/attempt) |",
         "|---|---|---|---|---|---|---|---|---|",

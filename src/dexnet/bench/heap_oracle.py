@@ -5,7 +5,8 @@ it sees the true meshes and poses (thesis 5.2, 8.3). It takes the ``max_objects`
 whose highest point is highest (the ones on top), samples grasps on each for one gripper or
 for both (``kind="composite"``), keeps those whose gripper clears everything in the bin
 (approximately: the parallel-jaw collision boxes, or the suction housing, checked against the
-grasped object, every other object's mesh at its pose, the bin walls and the table plane),
+grasped object, every other object's mesh at its pose, the bin walls and the table plane;
+and no other object inside the space the closing jaws sweep, which the jaws would pinch),
 and scores the survivors with the robust metric of the analytic judge. A candidate is
 *positive* when the training labels would call it a success (parallel jaw: mean robust
 Ferrari-Canny above ``FC_THRESHOLD``; suction: robust wrench resistance above
@@ -99,6 +100,12 @@ def pinned_objects(world) -> set[str]:
     return pinned & set(world.keys)
 
 
+#: Surface points per object for :meth:`_Obstacles.pinches_neighbour`.
+PINCH_SAMPLES = 2000
+#: Clearance beyond the finger width, each side, for the pinch test, m.
+PINCH_MARGIN = 0.002
+
+
 class _Obstacles:
     """Everything in the bin (meshes at their world poses, the bin walls), checkers cached."""
 
@@ -112,6 +119,7 @@ class _Obstacles:
             self.keys.append(None)
         self._jaw: dict[int, object] = {}
         self._cup: dict[int, object] = {}
+        self._samples: dict[str, np.ndarray] = {}
 
     def jaw_collides(self, T_world_grasp: np.ndarray, width: float, skip: str) -> np.ndarray:
         """(N,) bool: the swept jaw boxes at (N, 4, 4) world poses touch another obstacle."""
@@ -127,6 +135,41 @@ class _Obstacles:
             T_mesh_grasp = invert_transform(T_world_mesh) @ T_world_grasp[todo]
             hit[todo] = self._jaw[i].collides(T_mesh_grasp, width)
         return hit
+
+    def pinches_neighbour(self, T_world_grasp: np.ndarray, skip: str) -> np.ndarray:
+        """(N,) bool: another object reaches into the space the closing jaws sweep.
+
+        That space is the box between the open fingers (``max_width`` along the closing
+        axis x, the finger width plus :data:`PINCH_MARGIN` each side along y, the finger
+        length along z): a neighbour there is squeezed together with the target, or stops
+        a finger short of it. The open-gripper check of :meth:`jaw_collides` cannot see it.
+        Objects are tested by :data:`PINCH_SAMPLES` surface points (fixed seed).
+        """
+        g = self.parallel_jaw
+        (left, _right) = g.finger_boxes(g.max_width)
+        half = np.array([0.5 * g.max_width, 0.5 * g.finger_width + PINCH_MARGIN, 0.0])
+        z_low = left.center[2] - 0.5 * left.size[2]
+        z_high = left.center[2] + 0.5 * left.size[2]
+        T_grasp_world = np.linalg.inv(T_world_grasp)  # (N, 4, 4)
+        hit = np.zeros(len(T_world_grasp), dtype=bool)
+        for (mesh, T_world_mesh), key in zip(self.items, self.keys, strict=True):
+            if key is None or key == skip:
+                continue
+            points = self._points(key, mesh) @ T_world_mesh[:3, :3].T + T_world_mesh[:3, 3]
+            local = np.einsum("nij,mj->nmi", T_grasp_world[:, :3, :3], points)
+            local += T_grasp_world[:, None, :3, 3]
+            inside = (np.abs(local[..., 0]) < half[0]) & (np.abs(local[..., 1]) < half[1])
+            inside &= (local[..., 2] > z_low) & (local[..., 2] < z_high)
+            hit |= inside.any(axis=1)
+        return hit
+
+    def _points(self, key: str, mesh) -> np.ndarray:
+        if key not in self._samples:
+            import trimesh
+
+            points, _ = trimesh.sample.sample_surface(mesh, PINCH_SAMPLES, seed=0)
+            self._samples[key] = np.vstack([points, mesh.vertices])
+        return self._samples[key]
 
     def housing_collides(self, apexes: np.ndarray, approaches: np.ndarray, skip: str):
         """(N,) bool: the swept suction housing (world apexes, approaches) touches another."""
@@ -149,7 +192,11 @@ def _jaw_candidates(obj, T_world_obj, obstacles, key, rng, num_samples):
     """:func:`jaw_candidates` that also clear the rest of the heap, world-frame poses."""
 
     def blocked(frames):
-        return obstacles.jaw_collides(T_world_obj @ frames, obstacles.parallel_jaw.max_width, key)
+        T_world_grasp = T_world_obj @ frames
+        hit = obstacles.jaw_collides(T_world_grasp, obstacles.parallel_jaw.max_width, key)
+        if not hit.all():
+            hit[~hit] = obstacles.pinches_neighbour(T_world_grasp[~hit], key)
+        return hit
 
     found = jaw_candidates(obj, T_world_obj, obstacles.parallel_jaw, rng, num_samples, blocked)
     return [(m, q, T_world_obj @ T, w) for m, q, T, w in found]
