@@ -169,3 +169,24 @@ def test_a_neighbour_between_the_open_jaws_is_a_pinch_and_one_beside_them_is_not
     across_y = make_transform(down @ quarter, center)  # along y: the neighbour is beside
     hit = obstacles.pinches_neighbour(np.array([across_x, across_y]), target)
     assert hit.tolist() == [True, False]
+
+
+def test_a_neighbour_in_the_cups_path_blocks_suction_and_one_clear_of_it_does_not():
+    from dexnet.bench.heap_oracle import _Obstacles
+
+    # a 4 × 4 × 2 cm tile with a 2 cm cube beside it, 2.6 cm between centers along x
+    world, (tile, _cube) = _world_with([
+        ([0.04, 0.04, 0.02], [0.0, 0.0, 0.0101]),
+        ([0.02, 0.02, 0.02], [0.031, 0.0, 0.0101]),
+    ])  # fmt: skip
+    obstacles = _Obstacles(world, world.parallel_jaw, world.suction)
+    top = world.pose(tile)[:3, 3] + [0.0, 0.0, 0.01]
+    down = np.array([[0.0, 0.0, -1.0]] * 3)
+    # the cup's lip (7.5 mm ring + 2.2 mm) reaches 9.7 mm from its axis; the cube's near
+    # face is at x = 2.1 cm and level with the tile's top
+    targets = top + np.array([[0.015, 0.0, 0.0], [0.0, 0.0, 0.0], [-0.01, 0.0, 0.0]])
+    hit = obstacles.cup_touches_neighbour(targets, down, tile)
+    assert hit.tolist() == [True, False, False]
+    # the housing (1 cm radius, starting 1 cm above the target) misses the cube's top
+    apexes = targets - world.suction.height * down
+    assert not obstacles.housing_collides(apexes, down, tile).any()

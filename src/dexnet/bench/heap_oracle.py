@@ -6,7 +6,8 @@ whose highest point is highest (the ones on top), samples grasps on each for one
 for both (``kind="composite"``), keeps those whose gripper clears everything in the bin
 (approximately: the parallel-jaw collision boxes, or the suction housing, checked against the
 grasped object, every other object's mesh at its pose, the bin walls and the table plane;
-and no other object inside the space the closing jaws sweep, which the jaws would pinch),
+and no other object inside the space the closing jaws sweep, which the jaws would pinch, or
+in the cup's path, which the lip would meet first),
 and scores the survivors with the robust metric of the analytic judge. A candidate is
 *positive* when the training labels would call it a success (parallel jaw: mean robust
 Ferrari-Canny above ``FC_THRESHOLD``; suction: robust wrench resistance above
@@ -104,6 +105,10 @@ def pinned_objects(world) -> set[str]:
 PINCH_SAMPLES = 2000
 #: Clearance beyond the finger width, each side, for the pinch test, m.
 PINCH_MARGIN = 0.002
+#: The lip's reach beyond the ring radius (its 1.2 mm spheres, and 1 mm), m.
+CUP_MARGIN = 0.0022
+#: How far past the target point the cup's lip goes (the 2 mm press and 1 mm), m.
+CUP_REACH = 0.003
 
 
 class _Obstacles:
@@ -163,6 +168,31 @@ class _Obstacles:
             hit |= inside.any(axis=1)
         return hit
 
+    def cup_touches_neighbour(
+        self, points: np.ndarray, approaches: np.ndarray, skip: str
+    ) -> np.ndarray:
+        """(N,) bool: another object reaches into the space the cup's lip passes through.
+
+        That space is the cylinder of the lip's outer radius (ring radius plus
+        :data:`CUP_MARGIN`) on the approach line, from the cup apex (``height`` back from
+        the target point, where the housing check starts) to :data:`CUP_REACH` past the
+        target point (the press). The housing check cannot see it: a neighbour leaning over
+        the target there meets the lip first. ``points``, ``approaches``: (N, 3) world.
+        """
+        cup = self.suction
+        radius = cup.radius + CUP_MARGIN
+        hit = np.zeros(len(points), dtype=bool)
+        for (mesh, T_world_mesh), key in zip(self.items, self.keys, strict=True):
+            if key is None or key == skip:
+                continue
+            cloud = self._points(key, mesh) @ T_world_mesh[:3, :3].T + T_world_mesh[:3, 3]
+            offset = cloud[None, :, :] - points[:, None, :]  # (N, M, 3)
+            along = np.einsum("nmi,ni->nm", offset, approaches)
+            radial = np.linalg.norm(offset - along[..., None] * approaches[:, None, :], axis=2)
+            inside = (along > -cup.height) & (along < CUP_REACH) & (radial < radius)
+            hit |= inside.any(axis=1)
+        return hit
+
     def _points(self, key: str, mesh) -> np.ndarray:
         if key not in self._samples:
             import trimesh
@@ -209,8 +239,11 @@ def _suction_candidates(obj, T_world_obj, obstacles, key, rng, num_samples):
 
     def blocked(grasps):
         approaches = np.array([g.approach / np.linalg.norm(g.approach) for g in grasps]) @ R.T
-        apexes = np.array([g.point for g in grasps]) @ R.T + t - cup.height * approaches
-        return obstacles.housing_collides(apexes, approaches, key)
+        targets = np.array([g.point for g in grasps]) @ R.T + t
+        hit = obstacles.housing_collides(targets - cup.height * approaches, approaches, key)
+        if not hit.all():
+            hit[~hit] = obstacles.cup_touches_neighbour(targets[~hit], approaches[~hit], key)
+        return hit
 
     found = suction_candidates(obj, T_world_obj, cup, rng, num_samples, blocked)
     return [(m, q, T_world_obj @ T, w) for m, q, T, w in found]
