@@ -1,4 +1,5 @@
-# Training set of the shipped suction model (same objects and database as shipped-pj.yaml).
+# Training set of the shipped suction model: the objects of shipped-pj.yaml in their own
+# database, weighing their volume (at most the payload), labelled at their own masses.
 database:
   grippers:
   - yumi
@@ -882,6 +883,8 @@ objects:
   rescale: min_extent
   rescale_only_shrinks: true
   rescale_to: 0.04
+  density: 1000.0  # objects weigh their volume, as in the benchmarks (dexnet.bench.settings)
+  mass: 0.25  # at most the payload
 seed: 0
 suction_quality:
-  mass: 0.25  # the physics benchmark payload (sim.physics.object_mass), docs/deviations.md
+  mass: null  # the seal resists each object's own weight, docs/deviations.md
