@@ -124,7 +124,7 @@ class _Obstacles:
             self.keys.append(None)
         self._jaw: dict[int, object] = {}
         self._cup: dict[int, object] = {}
-        self._samples: dict[str, np.ndarray] = {}
+        self._clouds: dict[str, np.ndarray] = {}  # world points of each object
 
     def jaw_collides(self, T_world_grasp: np.ndarray, width: float, skip: str) -> np.ndarray:
         """(N,) bool: the swept jaw boxes at (N, 4, 4) world poses touch another obstacle."""
@@ -151,19 +151,16 @@ class _Obstacles:
         Objects are tested by :data:`PINCH_SAMPLES` surface points (fixed seed).
         """
         g = self.parallel_jaw
-        (left, _right) = g.finger_boxes(g.max_width)
-        half = np.array([0.5 * g.max_width, 0.5 * g.finger_width + PINCH_MARGIN, 0.0])
-        z_low = left.center[2] - 0.5 * left.size[2]
-        z_high = left.center[2] + 0.5 * left.size[2]
+        finger = g.finger_boxes(g.max_width)[0]
+        half_x, half_y = 0.5 * g.max_width, 0.5 * g.finger_width + PINCH_MARGIN
+        z_low = finger.center[2] - 0.5 * finger.size[2]
+        z_high = finger.center[2] + 0.5 * finger.size[2]
         T_grasp_world = np.linalg.inv(T_world_grasp)  # (N, 4, 4)
         hit = np.zeros(len(T_world_grasp), dtype=bool)
-        for (mesh, T_world_mesh), key in zip(self.items, self.keys, strict=True):
-            if key is None or key == skip:
-                continue
-            points = self._points(key, mesh) @ T_world_mesh[:3, :3].T + T_world_mesh[:3, 3]
-            local = np.einsum("nij,mj->nmi", T_grasp_world[:, :3, :3], points)
+        for cloud in self._neighbour_clouds(skip):
+            local = np.einsum("nij,mj->nmi", T_grasp_world[:, :3, :3], cloud)
             local += T_grasp_world[:, None, :3, 3]
-            inside = (np.abs(local[..., 0]) < half[0]) & (np.abs(local[..., 1]) < half[1])
+            inside = (np.abs(local[..., 0]) < half_x) & (np.abs(local[..., 1]) < half_y)
             inside &= (local[..., 2] > z_low) & (local[..., 2] < z_high)
             hit |= inside.any(axis=1)
         return hit
@@ -182,10 +179,7 @@ class _Obstacles:
         cup = self.suction
         radius = cup.radius + CUP_MARGIN
         hit = np.zeros(len(points), dtype=bool)
-        for (mesh, T_world_mesh), key in zip(self.items, self.keys, strict=True):
-            if key is None or key == skip:
-                continue
-            cloud = self._points(key, mesh) @ T_world_mesh[:3, :3].T + T_world_mesh[:3, 3]
+        for cloud in self._neighbour_clouds(skip):
             offset = cloud[None, :, :] - points[:, None, :]  # (N, M, 3)
             along = np.einsum("nmi,ni->nm", offset, approaches)
             radial = np.linalg.norm(offset - along[..., None] * approaches[:, None, :], axis=2)
@@ -193,13 +187,21 @@ class _Obstacles:
             hit |= inside.any(axis=1)
         return hit
 
-    def _points(self, key: str, mesh) -> np.ndarray:
-        if key not in self._samples:
-            import trimesh
+    def _neighbour_clouds(self, skip: str):
+        """(M, 3) world points of every object but ``skip``, computed once per object.
 
-            points, _ = trimesh.sample.sample_surface(mesh, PINCH_SAMPLES, seed=0)
-            self._samples[key] = np.vstack([points, mesh.vertices])
-        return self._samples[key]
+        :data:`PINCH_SAMPLES` surface samples (fixed seed) and the mesh vertices.
+        """
+        import trimesh
+
+        for (mesh, T_world_mesh), key in zip(self.items, self.keys, strict=True):
+            if key is None or key == skip:
+                continue
+            if key not in self._clouds:
+                points, _ = trimesh.sample.sample_surface(mesh, PINCH_SAMPLES, seed=0)
+                points = np.vstack([points, mesh.vertices])
+                self._clouds[key] = points @ T_world_mesh[:3, :3].T + T_world_mesh[:3, 3]
+            yield self._clouds[key]
 
     def housing_collides(self, apexes: np.ndarray, approaches: np.ndarray, skip: str):
         """(N,) bool: the swept suction housing (world apexes, approaches) touches another."""

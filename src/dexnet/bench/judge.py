@@ -16,6 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from dexnet.bench.settings import BENCH_SUCTION_QUALITY
 from dexnet.geometry import invert_transform
 
 __all__ = ["AnalyticVerdict", "BenchPlan", "judge_analytic", "judge_physics"]
@@ -131,8 +132,6 @@ def judge_analytic(
     down = T_world_obj[:3, :3].T @ np.array([0.0, 0.0, -1.0])
     if plan.kind == "suction":
         grasp = SuctionGrasp(T[:3, 3], T[:3, 2] / np.linalg.norm(T[:3, 2]))
-        from dexnet.bench.settings import BENCH_SUCTION_QUALITY
-
         result = quality.robust_suction(
             obj, suction, [grasp], BENCH_SUCTION_QUALITY, rng=rng, down=down
         )

@@ -14,6 +14,7 @@ import time
 import numpy as np
 
 from dexnet.bench.judge import FC_THRESHOLD, RWR_THRESHOLD, BenchPlan
+from dexnet.bench.settings import BENCH_SUCTION_QUALITY
 
 __all__ = [
     "POSITIVE_THRESHOLD",
@@ -99,8 +100,6 @@ def suction_candidates(obj, T_world_obj, suction, rng, num_samples, blocked=None
     if not grasps:
         return []
     down = T_world_obj[:3, :3].T @ np.array([0.0, 0.0, -1.0])
-    from dexnet.bench.settings import BENCH_SUCTION_QUALITY
-
     result = quality.robust_suction(obj, suction, grasps, BENCH_SUCTION_QUALITY, rng=rng, down=down)
     # RWR is already P(seal and resist) [7.7.3]
     return [

@@ -39,7 +39,7 @@ BENCH_NOISE_SIGMA = 0.001
 RECORD_VERSION = 3  # 3: watertight low-poly non-convex meshes are decomposed (issue 16)
 #: Density of a benchmark object, kg/m³: water's, the heavy end of household items (solid
 #: plastics 900-1400, but bottles, boxes and toys are mostly hollow). Objects fitted to the
-#: 4 cm training size weigh 10-170 g by it (held-out median 40 g), under the payload.
+#: 4 cm training size hold 10-210 cm³: held-out medians 18-41 g by source, under the payload.
 BENCH_DENSITY = 1000.0
 #: The analytic suction judge of the benchmarks: the seal resists the object's own weight.
 BENCH_SUCTION_QUALITY = SuctionQualityConfig(mass=None)
