@@ -43,3 +43,24 @@ def test_mixed_heldout_draws_every_group_alike_and_is_seeded():
     rng = np.random.default_rng(1)
     expected = [heldout_keys("builtin")[int(i)] for i in rng.choice(10, 4, replace=False)]
     assert sample_heldout("builtin", 4, np.random.default_rng(1)) == expected
+
+
+def test_basic_class_is_the_held_out_prisms_and_leaves_the_other_splits_unchanged():
+    import trimesh
+
+    from dexnet.objects.sources.registry import list_keys, read_raw
+
+    basic = heldout_keys("basic")
+    assert len(basic) == 25 and all(k.startswith("builtin/prism-") for k in basic)
+    assert not set(basic) & set(training_keys("builtin"))
+    # the builtin test family and the mixed heaps draw what they drew before prism existed
+    assert heldout_keys("builtin") == [f"builtin/revolve-{i:02d}" for i in range(10)]
+    assert not set(basic) & set(heldout_keys("mixed"))
+    assert set(training_keys("builtin")) | set(heldout_keys("builtin")) | set(basic) == set(
+        list_keys("builtin")
+    )
+    # prismatic solids: every one is convex (boxes, cylinders, regular n-gon prisms)
+    for key in basic:
+        mesh = read_raw(key).mesh
+        hull = trimesh.convex.convex_hull(mesh)
+        assert abs(hull.volume - mesh.volume) <= 1e-6 * mesh.volume, key

@@ -49,9 +49,11 @@ ObjectsOption = Annotated[
 SourceOption = Annotated[
     str,
     typer.Option(
-        help="Held-out split of an object source (builtin, pybullet), household: the named "
-        "pybullet_data models (duck, mug, bunny, toys, ...), or mixed: all of them, each "
-        "object drawn from revolve built-ins, random_urdfs 800-999 or household alike."
+        help="Held-out split of an object source (builtin: the revolve family, pybullet), "
+        "household: the named pybullet_data models (duck, mug, bunny, toys, ...), mixed: all "
+        "of them, each object drawn from revolve built-ins, random_urdfs 800-999 or household "
+        "alike, or basic: the held-out prism built-ins (boxes, cylinders, n-gon prisms), the "
+        "thesis's Basic test class."
     ),
 ]
 BackendOption = Annotated[

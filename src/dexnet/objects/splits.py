@@ -1,9 +1,15 @@
 """Fixed object splits: objects that train the shipped models and objects held out to test them.
 
 Evaluation objects must never be seen in training (thesis 4.4, 8.4: novel objects). Held out:
-the whole ``revolve`` built-in family (bottles, vases, bowls: household-like shapes), the last
-200 ``random_urdfs`` (800–999) and the named household models of pybullet_data. Everything
-else may be used for training.
+the whole ``revolve`` built-in family (bottles, vases, bowls: household-like shapes), the
+``prism`` family (the thesis's *Basic* class: boxes, cylinders, n-gon prisms), the last 200
+``random_urdfs`` (800–999) and the named household models of pybullet_data. Everything else
+may be used for training.
+
+Pseudo-sources of :func:`heldout_keys`: ``"basic"`` (the ``prism`` family), ``"household"``
+and ``"mixed"``. The held-out keys of ``"builtin"`` are the ``revolve`` family only, as they
+were before ``prism`` was added, so heaps and tabletop runs of ``builtin`` and ``mixed`` are
+drawn from the same objects as the records made before it.
 """
 
 from __future__ import annotations
@@ -13,6 +19,7 @@ import numpy as np
 from dexnet.objects.sources.registry import list_keys
 
 __all__ = [
+    "BASIC",
     "HELDOUT_BUILTIN_FAMILIES",
     "HOUSEHOLD",
     "MIXED",
@@ -27,9 +34,15 @@ __all__ = [
 HOUSEHOLD = "household"
 #: Pseudo-source: the held-out objects of every source (:func:`heldout_groups`).
 MIXED = "mixed"
+#: Pseudo-source: the held-out ``prism`` family, the thesis's Basic test class [7.5.1, 8.4.1].
+BASIC = "basic"
 
 #: Built-in families never used for training.
-HELDOUT_BUILTIN_FAMILIES = ("revolve",)
+HELDOUT_BUILTIN_FAMILIES = ("revolve", "prism")
+#: The held-out built-in family of ``heldout_keys("builtin")`` and of the ``mixed`` heaps.
+_BUILTIN_TEST_FAMILY = "revolve"
+#: The built-in family of the ``basic`` pseudo-source.
+_BASIC_FAMILY = "prism"
 #: random_urdfs indices from this one on are held out.
 HELDOUT_RANDOM_URDF_START = 800
 
@@ -54,13 +67,23 @@ def heldout_keys(source: str = "builtin") -> list[str]:
     """Keys of ``source`` reserved for evaluation.
 
     ``"household"``: :func:`household_keys`; ``"mixed"``: every group of
-    :func:`heldout_groups`, concatenated.
+    :func:`heldout_groups`, concatenated; ``"basic"``: the ``prism`` family; ``"builtin"``:
+    the ``revolve`` family (``prism`` is held out of training as well, but only ``"basic"``
+    draws it).
     """
     if source == HOUSEHOLD:
         return household_keys()
     if source == MIXED:
         return [k for keys in heldout_groups().values() for k in keys]
+    if source == BASIC:
+        return _family_keys(_BASIC_FAMILY)
+    if source == "builtin":
+        return _family_keys(_BUILTIN_TEST_FAMILY)
     return [k for k in list_keys(source) if _is_heldout(k)]
+
+
+def _family_keys(family: str) -> list[str]:
+    return [k for k in list_keys("builtin") if k.split("/")[1].split("-")[0] == family]
 
 
 def heldout_groups() -> dict[str, list[str]]:

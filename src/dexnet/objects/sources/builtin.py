@@ -8,10 +8,12 @@ extent in [0.03, 0.25] m, smallest extent at least 0.004 m and at most 4000 face
 not normalized (most are centered, revolutions and extrusions start at z = 0); the
 normalization layer centers and aligns them.
 
-Families (10 objects each):
+Families (10 objects each, ``prism`` 25):
 
 - ``box``: cubes, blocks, plates and bars.
 - ``cylinder``: cans, discs and rods (64-sided prisms).
+- ``prism``: the held-out *Basic* test class of the thesis (7.5.1, 8.4.1): boxes, cubes,
+  cans, pucks and regular n-gon prisms, centered; 25 objects like the thesis's set.
 - ``revolve``: bottles, vases, hollow bowls, cones/frusta, spools and capsules, from smooth
   profiles revolved with ``trimesh.creation.revolve`` (48 sections).
 - ``extrusion``: extruded stars, T and U shapes, gears with a bore, regular n-gons, hex nuts,
@@ -173,6 +175,43 @@ def _make_cylinder(rng: Generator, index: int) -> tuple[Mesh, str]:
         radius, height = _dims(rng, _CYLINDER_RANGES[kind])
     mesh = trimesh.creation.cylinder(radius, height, sections=CYLINDER_SECTIONS)
     return mesh, f"cylinder {kind} r={_m(radius)} m h={_m(height)} m"
+
+
+# --- prism: the held-out Basic test objects ------------------------------------------------
+
+#: prism kind -> (low, high) per dimension (meters): boxes (3 extents), cylinders (radius,
+#: height), n-gon prisms (circumradius, height). Household-sized, none thin: every kind has
+#: faces a 15 mm cup can seal on and a width the YuMi jaws can close over in some pose.
+_PRISM_RANGES = {
+    "box": ((0.05, 0.14), (0.03, 0.09), (0.02, 0.07)),
+    "cube": ((0.03, 0.07),),
+    "can": ((0.02, 0.045), (0.05, 0.15)),
+    "puck": ((0.025, 0.05), (0.02, 0.04)),
+    "n-gon prism": ((0.02, 0.045), (0.03, 0.12)),
+}
+
+
+def _make_prism(rng: Generator, index: int) -> tuple[Mesh, str]:
+    """Rectangular prisms, cubes, cylinders and regular n-gon prisms (3-8 sides), centered.
+
+    The thesis's *Basic* test class ("prismatic solids, e.g. rectangular prisms, cylinders",
+    7.5.1, 8.4.1): held out from training like ``revolve``, new instances of shapes the
+    ``box`` and ``cylinder`` families train on.
+    """
+    kind = tuple(_PRISM_RANGES)[index % len(_PRISM_RANGES)]
+    dims = _dims(rng, _PRISM_RANGES[kind])
+    if kind == "box":
+        return _box(dims), f"prism box {' x '.join(_m(d) for d in dims)} m"
+    if kind == "cube":
+        return _box(dims * 3), f"prism cube side {_m(dims[0])} m"
+    radius, height = dims
+    if kind == "n-gon prism":
+        sides = int(rng.integers(3, 9))
+        mesh = _extrude(sg.Polygon(_regular_polygon(sides, radius)), height)
+        mesh.apply_translation((0.0, 0.0, -height / 2))
+        return mesh, f"prism {sides}-gon r={_m(radius)} m h={_m(height)} m"
+    mesh = trimesh.creation.cylinder(radius, height, sections=CYLINDER_SECTIONS)
+    return mesh, f"prism {kind} cylinder r={_m(radius)} m h={_m(height)} m"
 
 
 # --- revolve: (radius, z) profiles from the axis at the bottom to the axis at the top ------
@@ -542,6 +581,7 @@ _FAMILIES: dict[str, tuple[FamilyFn, int]] = {
     "box": (_make_box, 10),
     "cylinder": (_make_cylinder, 10),
     "extrusion": (_make_extrusion, 10),
+    "prism": (_make_prism, 25),
     "revolve": (_make_revolve, 10),
     "thin": (_make_thin, 10),
     "union": (_make_union, 10),
