@@ -190,3 +190,42 @@ def test_a_neighbour_in_the_cups_path_blocks_suction_and_one_clear_of_it_does_no
     # the housing (1 cm radius, starting 1 cm above the target) misses the cube's top
     apexes = targets - world.suction.height * down
     assert not obstacles.housing_collides(apexes, down, tile).any()
+
+
+def test_jaw_check_meets_the_convex_parts_the_physics_collides_not_only_the_mesh():
+    import shapely.geometry as sg
+    import trimesh
+
+    from dexnet.bench.heap_oracle import _Obstacles, parts_mesh
+    from dexnet.bench.settings import bench_objects, bench_sim
+    from dexnet.geometry import make_transform
+    from dexnet.objects import make_object
+    from dexnet.sim import PhysicsWorld
+    from dexnet.sim.config import DecompositionConfig
+
+    # a U, 8 cm wide, 4 cm tall, 3 cm deep, notch 5 cm wide from 5 mm above the bottom;
+    # collided as its convex hull, which fills the notch
+    u = sg.Polygon([(-0.04, 0), (0.04, 0), (0.04, 0.04), (0.025, 0.04), (0.025, 0.005),
+                    (-0.025, 0.005), (-0.025, 0.04), (-0.04, 0.04)])  # fmt: skip
+    mesh = trimesh.creation.extrude_polygon(u, 0.03)
+    mesh.apply_transform(trimesh.transformations.rotation_matrix(np.pi / 2, [1, 0, 0]))
+    mesh.apply_translation(-mesh.bounds.mean(axis=0))
+    world = PhysicsWorld(bench_sim(decomposition=DecompositionConfig(method="hull")), bin=True)
+    config = bench_objects().model_copy(update={"frame": "none", "rescale": "none"})
+    key = world.add_object(make_object(mesh, "u", config))
+    world.place_object(key, make_transform(np.eye(3), [0.0, 0.0, 0.0201]))
+    world.settle()
+    T_world_obj = world.pose(key)
+    assert parts_mesh(world.collision_shape(key)).volume == pytest.approx(0.08 * 0.04 * 0.03)
+    # jaws from above on the left wall (x in [-4, -2.5] cm), 1 cm below its top: the right
+    # finger hangs in the notch, clear of the mesh and inside the hull
+    down = np.diag([1.0, -1.0, -1.0])
+    wall = make_transform(down, T_world_obj[:3, :3] @ [-0.0325, 0.0, 0.01] + T_world_obj[:3, 3])
+    above = make_transform(down, T_world_obj[:3, 3] + [0.0, 0.0, 0.12])
+    frames = np.array([wall, above])
+    in_mesh = GripperCollisionChecker(world.parallel_jaw, world.object(key).mesh)
+    T_obj_grasp = invert_transform(T_world_obj) @ frames
+    assert in_mesh.collides(T_obj_grasp, world.parallel_jaw.max_width).tolist() == [False, False]
+    obstacles = _Obstacles(world, world.parallel_jaw, world.suction)
+    hit = obstacles.jaw_collides(frames, world.parallel_jaw.max_width, key)
+    assert hit.tolist() == [True, False]

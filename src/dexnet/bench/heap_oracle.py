@@ -6,8 +6,9 @@ whose highest point is highest (the ones on top), samples grasps on each for one
 for both (``kind="composite"``), keeps those whose gripper clears everything in the bin
 (approximately: the parallel-jaw collision boxes, or the suction housing, checked against the
 grasped object, every other object's mesh at its pose, the bin walls and the table plane;
-and no other object inside the space the closing jaws sweep, which the jaws would pinch, or
-in the cup's path, which the lip would meet first),
+the jaws also against every object's convex parts, the shape the physics collides; and no
+other object inside the space the closing jaws sweep, which the jaws would pinch, or in the
+cup's path, which the lip would meet first),
 and scores the survivors with the robust metric of the analytic judge. A candidate is
 *positive* when the training labels would call it a success (parallel jaw: mean robust
 Ferrari-Canny above ``FC_THRESHOLD``; suction: robust wrench resistance above
@@ -33,6 +34,7 @@ is cheap, and random points on curved objects rarely seal.
 from __future__ import annotations
 
 import time
+import weakref
 from dataclasses import dataclass
 
 import numpy as np
@@ -45,6 +47,7 @@ __all__ = [
     "KINDS",
     "SUCTION_SAMPLE_FACTOR",
     "HeapPick",
+    "parts_mesh",
     "pinned_objects",
     "plan_heap_oracle",
     "top_objects",
@@ -111,6 +114,31 @@ CUP_MARGIN = 0.0022
 CUP_REACH = 0.003
 
 
+#: id(shape) -> (weak reference to the shape, its parts mesh); CollisionShape holds arrays,
+#: so it cannot key a WeakKeyDictionary.
+_PARTS_MESHES: dict[int, tuple[weakref.ref, object]] = {}
+
+
+def parts_mesh(shape):
+    """The convex parts of a :class:`~dexnet.sim.CollisionShape` as one triangle soup.
+
+    Returns a ``trimesh.Trimesh`` in the object frame, meters; each part is the hull of its
+    vertices, as the physics takes it. Cached per shape (a world keeps one shape per object
+    for its lifetime).
+    """
+    import trimesh
+
+    cached = _PARTS_MESHES.get(id(shape))
+    if cached is not None and cached[0]() is shape:
+        return cached[1]
+    hulls = [trimesh.convex.convex_hull(np.asarray(p, dtype=np.float64)) for p in shape.parts]
+    mesh = trimesh.util.concatenate(hulls)
+    for k in [k for k, (ref, _) in _PARTS_MESHES.items() if ref() is None]:
+        del _PARTS_MESHES[k]
+    _PARTS_MESHES[id(shape)] = (weakref.ref(shape), mesh)
+    return mesh
+
+
 class _Obstacles:
     """Everything in the bin (meshes at their world poses, the bin walls), checkers cached."""
 
@@ -118,6 +146,9 @@ class _Obstacles:
         self.parallel_jaw, self.suction = parallel_jaw, suction
         self.items = [(world.object(k).mesh, world.pose(k)) for k in world.keys]
         self.keys = list(world.keys)
+        # what the physics collides: each object's convex parts, one triangle soup
+        self.parts = {k: (parts_mesh(world.collision_shape(k)), world.pose(k)) for k in world.keys}
+        self._parts_jaw: dict[str, object] = {}
         walls = world.bin_mesh()
         if walls is not None:
             self.items.append((walls, np.eye(4)))
@@ -127,7 +158,13 @@ class _Obstacles:
         self._clouds: dict[str, np.ndarray] = {}  # world points of each object
 
     def jaw_collides(self, T_world_grasp: np.ndarray, width: float, skip: str) -> np.ndarray:
-        """(N,) bool: the swept jaw boxes at (N, 4, 4) world poses touch another obstacle."""
+        """(N,) bool: the swept jaw boxes at (N, 4, 4) world poses touch an obstacle.
+
+        Every other object's mesh and the bin walls, and every object's convex parts
+        (:func:`parts_mesh`), the target's (``skip``) included: the physics collides the
+        parts, which stand up to ~3 mm outside a non-convex mesh where their hulls bridge
+        a concavity (a finger lowered into a notch the mesh has and the parts do not).
+        """
         from dexnet.grippers import GripperCollisionChecker
 
         hit = np.zeros(len(T_world_grasp), dtype=bool)
@@ -139,6 +176,14 @@ class _Obstacles:
             todo = ~hit
             T_mesh_grasp = invert_transform(T_world_mesh) @ T_world_grasp[todo]
             hit[todo] = self._jaw[i].collides(T_mesh_grasp, width)
+        for key, (mesh, T_world_mesh) in self.parts.items():
+            if hit.all():
+                break
+            if key not in self._parts_jaw:
+                self._parts_jaw[key] = GripperCollisionChecker(self.parallel_jaw, mesh)
+            todo = ~hit
+            T_mesh_grasp = invert_transform(T_world_mesh) @ T_world_grasp[todo]
+            hit[todo] = self._parts_jaw[key].collides(T_mesh_grasp, width)
         return hit
 
     def pinches_neighbour(self, T_world_grasp: np.ndarray, skip: str) -> np.ndarray:
@@ -190,7 +235,8 @@ class _Obstacles:
     def _neighbour_clouds(self, skip: str):
         """(M, 3) world points of every object but ``skip``, computed once per object.
 
-        :data:`PINCH_SAMPLES` surface samples (fixed seed) and the mesh vertices.
+        :data:`PINCH_SAMPLES` surface samples (fixed seed), the mesh vertices and the
+        vertices of the convex parts the physics collides.
         """
         import trimesh
 
@@ -199,7 +245,7 @@ class _Obstacles:
                 continue
             if key not in self._clouds:
                 points, _ = trimesh.sample.sample_surface(mesh, PINCH_SAMPLES, seed=0)
-                points = np.vstack([points, mesh.vertices])
+                points = np.vstack([points, mesh.vertices, self.parts[key][0].vertices])
                 self._clouds[key] = points @ T_world_mesh[:3, :3].T + T_world_mesh[:3, 3]
             yield self._clouds[key]
 

@@ -65,8 +65,9 @@ BENCH_POLICIES: dict[str, tuple[str, dict, tuple[str, ...]]] = {
 #: Version of the oracles' planning, part of their record identity: bump it when their
 #: choices change (2: the heap supervisor prefers unpinned objects; composite oracle;
 #: 3: it searches further down the heap when the top objects have no positive grasp;
-#: 4: no other object inside the space the closing jaws sweep; 5: nor in the cup's path).
-ORACLE_VERSION = 5
+#: 4: no other object inside the space the closing jaws sweep; 5: nor in the cup's path;
+#: 6: the heap supervisor's jaw checks also meet every object's convex collision parts).
+ORACLE_VERSION = 6
 
 
 @dataclass
