@@ -60,3 +60,22 @@ def test_policy_settings_enter_the_identity():
     suction_member = composite.policy.policies[1]
     suction_member.sampler = SuctionSamplerConfig(normal_radius=0.01)
     assert _settings(composite.policy) != old
+
+
+def test_a_model_identity_does_not_depend_on_where_the_model_lies(tmp_path):
+    import shutil
+
+    from dexnet.bench.policies import _model_identity
+    from dexnet.policy.defaults import default_model_path
+
+    shipped = default_model_path("suction")
+    if shipped is None:
+        pytest.skip("the shipped models are not installed")
+    moved = tmp_path / "elsewhere" / shipped.name
+    shutil.copytree(shipped, moved)
+    assert _model_identity(moved) == _model_identity(shipped)
+    assert _model_identity(str(moved)).startswith(f"{shipped.name}@")
+    weights = next(moved.glob("*.safetensors"))
+    data = weights.read_bytes()
+    weights.write_bytes(data[:-1] + bytes([data[-1] ^ 1]))  # other weights, same place
+    assert _model_identity(moved) != _model_identity(shipped)

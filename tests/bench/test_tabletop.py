@@ -151,8 +151,8 @@ def test_gqcnn_policies_default_to_the_shipped_models(tmp_path, bench_objects):
     policies, notes = resolve_policies(names)
     assert [p.name for p in policies] == names and not notes
     by_name = {p.name: p for p in policies}
-    assert f"/{DEFAULT_MODELS['parallel_jaw']}@" in by_name["gqcnn-pj"].identity
-    assert f"/{DEFAULT_MODELS['dense']}@" in by_name["gqcnn-pj-fc"].identity
+    assert f"|pj={DEFAULT_MODELS['parallel_jaw']}@" in by_name["gqcnn-pj"].identity
+    assert f"|pj_dense={DEFAULT_MODELS['dense']}@" in by_name["gqcnn-pj-fc"].identity
     assert by_name["gqcnn-suction"].kind == "suction"
     # the heuristic composite stays heuristic although shipped models are installed
     members = [m.name for m in by_name["composite"].policy.policies]

@@ -240,7 +240,11 @@ def _load_model(model):
 
 
 def _model_identity(model) -> str:
-    """A path as given plus a digest of its files, else the model's class name."""
+    """The model directory's name plus a digest of its files, else the model's class name.
+
+    Not the full path: the same model in another checkout or on another machine resumes
+    the same records.
+    """
     if isinstance(model, str) or hasattr(model, "__fspath__"):
         path = Path(model)
         digest = hashlib.sha256()
@@ -248,5 +252,5 @@ def _model_identity(model) -> str:
         for file in files:
             if file.name in ("config.json", "normalization.json") or file.suffix == ".safetensors":
                 digest.update(file.name.encode() + file.read_bytes())
-        return f"{model}@{digest.hexdigest()[:12]}"
+        return f"{path.resolve().name}@{digest.hexdigest()[:12]}"
     return type(model).__name__
