@@ -118,9 +118,10 @@ def test_composite_supervisor_takes_suction_where_jaws_cannot_and_jaws_where_suc
     assert plan_heap_oracle("parallel_jaw", world, T_camera, rng, num_samples=20).plan.declined
     pick = plan_heap_oracle("composite", world, T_camera, rng, num_samples=20)
     assert (pick.plan.kind, pick.key) == ("suction", tile) and pick.plan.q > 0.5
-    # a 12 mm wide, 2 cm tall rod: no seal for a 15 mm cup, an easy pinch for the jaws
+    # a 12 mm wide, 2 cm tall rod: no point where the 15 mm lip reaches round, an easy
+    # pinch for the jaws
     world, (rod,) = _world_with([([0.1, 0.012, 0.02], [0.0, 0.0, 0.0101])])
-    assert plan_heap_oracle("suction", world, T_camera, rng, num_samples=20).plan.q == 0.0
+    assert plan_heap_oracle("suction", world, T_camera, rng, num_samples=20).plan.declined
     pick = plan_heap_oracle("composite", world, T_camera, rng, num_samples=20)
     assert (pick.plan.kind, pick.key) == ("parallel_jaw", rod) and pick.plan.q > 0
 
@@ -229,3 +230,24 @@ def test_jaw_check_meets_the_convex_parts_the_physics_collides_not_only_the_mesh
     obstacles = _Obstacles(world, world.parallel_jaw, world.suction)
     hit = obstacles.jaw_collides(frames, world.parallel_jaw.max_width, key)
     assert hit.tolist() == [True, False]
+
+
+def test_the_lip_must_reach_round_the_targets_parts_within_the_press():
+    from dexnet.bench.heap_oracle import _Obstacles
+    from dexnet.geometry import rotation_from_axis_angle
+
+    world, (tile,) = _world_with([([0.06, 0.06, 0.02], [0.0, 0.0, 0.0101])])
+    obstacles = _Obstacles(world, world.parallel_jaw, world.suction)
+    assert obstacles.press == pytest.approx(0.002) and world.suction.radius == pytest.approx(0.0075)
+    top = world.pose(tile)[:3, 3] + [0.0, 0.0, 0.01]
+    down = np.array([0.0, 0.0, -1.0])
+
+    def tilted(degrees):
+        return rotation_from_axis_angle([1.0, 0.0, 0.0], np.radians(degrees)) @ down
+
+    # the ring's 15 mm span meets a plane tilted by θ over 15 tan θ: 1.3 mm at 5°, 2.7 at 10°
+    points = np.array([top, top, top, top + [0.027, 0.0, 0.0]])
+    approaches = np.array([down, tilted(5.0), tilted(10.0), down])  # last: 3 mm from the edge
+    assert obstacles.lip_misses_parts(points, approaches, tile).tolist() == [
+        False, False, True, True,
+    ]  # fmt: skip

@@ -6,9 +6,10 @@ whose highest point is highest (the ones on top), samples grasps on each for one
 for both (``kind="composite"``), keeps those whose gripper clears everything in the bin
 (approximately: the parallel-jaw collision boxes, or the suction housing, checked against the
 grasped object, every other object's mesh at its pose, the bin walls and the table plane;
-the jaws also against every object's convex parts, the shape the physics collides; and no
-other object inside the space the closing jaws sweep, which the jaws would pinch, or in the
-cup's path, which the lip would meet first),
+the jaws and the housing also against every object's convex parts, the shape the physics
+collides; no other object inside the space the closing jaws sweep, which the jaws would
+pinch, or in the cup's path, which the lip would meet first; and a cup whose lip reaches
+round the target's parts within its press, where the physics seals),
 and scores the survivors with the robust metric of the analytic judge. A candidate is
 *positive* when the training labels would call it a success (parallel jaw: mean robust
 Ferrari-Canny above ``FC_THRESHOLD``; suction: robust wrench resistance above
@@ -149,6 +150,9 @@ class _Obstacles:
         # what the physics collides: each object's convex parts, one triangle soup
         self.parts = {k: (parts_mesh(world.collision_shape(k)), world.pose(k)) for k in world.keys}
         self._parts_jaw: dict[str, object] = {}
+        self._parts_cup: dict[str, object] = {}
+        self.press = world.config.trial.suction_press
+        self.lip_elements = world.config.physics.suction_cup.lip_elements
         walls = world.bin_mesh()
         if walls is not None:
             self.items.append((walls, np.eye(4)))
@@ -263,7 +267,53 @@ class _Obstacles:
             todo = ~hit
             points = apexes[todo] @ T[:3, :3].T + T[:3, 3]
             hit[todo] = self._cup[i].collides(points, approaches[todo] @ T[:3, :3].T)
+        for key, (mesh, T_world_mesh) in self.parts.items():  # what the physics collides
+            if hit.all():
+                break
+            if key not in self._parts_cup:
+                self._parts_cup[key] = SuctionCollisionChecker(self.suction, mesh)
+            T = invert_transform(T_world_mesh)
+            todo = ~hit
+            points = apexes[todo] @ T[:3, :3].T + T[:3, 3]
+            hit[todo] = self._parts_cup[key].collides(points, approaches[todo] @ T[:3, :3].T)
         return hit
+
+    def lip_misses_parts(self, points: np.ndarray, approaches: np.ndarray, key: str):
+        """(N,) bool: the cup's lip cannot reach round the target's convex parts.
+
+        The physics seals on the parts, not on the mesh the analytic seal model sees, and
+        where the parts bridge a curved or concave wall (thin-walled bowls: up to 3.5 mm)
+        they stand between the lip and the mesh. Each of the ``lip_elements`` points of
+        the ring (the cup radius about the target point, across the approach) is cast
+        along the approach onto the parts; the lip reaches round when every ray hits and
+        the hits lie within the press (``trial.suction_press``) of each other.
+        ``points``, ``approaches``: (N, 3) world, approaches unit.
+        """
+        mesh, T_world_mesh = self.parts[key]
+        T = invert_transform(T_world_mesh)
+        local_points = points @ T[:3, :3].T + T[:3, 3]
+        local_approaches = approaches @ T[:3, :3].T
+        m = self.lip_elements
+        angles = 2.0 * np.pi * np.arange(m) / m
+        x_axis, y_axis = np.array([[1.0, 0.0, 0.0]]), np.array([[0.0, 1.0, 0.0]])
+        helper = np.where(np.abs(local_approaches[:, :1]) < 0.9, x_axis, y_axis)
+        u = np.cross(local_approaches, helper)
+        u /= np.linalg.norm(u, axis=1, keepdims=True)
+        v = np.cross(local_approaches, u)
+        cos, sin = np.cos(angles)[None, :, None], np.sin(angles)[None, :, None]
+        ring = local_points[:, None, :] + self.suction.radius * (
+            cos * u[:, None, :] + sin * v[:, None, :]
+        )  # (N, m, 3)
+        back = self.suction.height
+        origins = (ring - back * local_approaches[:, None, :]).reshape(-1, 3)
+        directions = np.repeat(local_approaches, m, axis=0)
+        hits, index, _ = mesh.ray.intersects_location(origins, directions, multiple_hits=False)
+        reach = np.full(len(origins), np.nan)
+        reach[index] = np.einsum("ij,ij->i", hits - origins[index], directions[index])
+        reach = reach.reshape(-1, m)
+        found = np.isfinite(reach).all(axis=1)
+        spread = np.where(found, np.nanmax(reach, axis=1) - np.nanmin(reach, axis=1), np.inf)
+        return ~(spread <= self.press)
 
 
 def _jaw_candidates(obj, T_world_obj, obstacles, key, rng, num_samples):
@@ -291,6 +341,8 @@ def _suction_candidates(obj, T_world_obj, obstacles, key, rng, num_samples):
         hit = obstacles.housing_collides(targets - cup.height * approaches, approaches, key)
         if not hit.all():
             hit[~hit] = obstacles.cup_touches_neighbour(targets[~hit], approaches[~hit], key)
+        if not hit.all():
+            hit[~hit] = obstacles.lip_misses_parts(targets[~hit], approaches[~hit], key)
         return hit
 
     found = suction_candidates(obj, T_world_obj, cup, rng, num_samples, blocked)

@@ -66,8 +66,9 @@ BENCH_POLICIES: dict[str, tuple[str, dict, tuple[str, ...]]] = {
 #: choices change (2: the heap supervisor prefers unpinned objects; composite oracle;
 #: 3: it searches further down the heap when the top objects have no positive grasp;
 #: 4: no other object inside the space the closing jaws sweep; 5: nor in the cup's path;
-#: 6: the heap supervisor's jaw checks also meet every object's convex collision parts).
-ORACLE_VERSION = 6
+#: 6: the heap supervisor's jaw checks also meet every object's convex collision parts;
+#: 7: so do its cup housing checks, and the lip must reach round the target's parts).
+ORACLE_VERSION = 7
 
 
 @dataclass
