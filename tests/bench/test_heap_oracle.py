@@ -197,7 +197,7 @@ def test_jaw_check_meets_the_convex_parts_the_physics_collides_not_only_the_mesh
     import shapely.geometry as sg
     import trimesh
 
-    from dexnet.bench.heap_oracle import _Obstacles, parts_mesh
+    from dexnet.bench.heap_oracle import _Obstacles
     from dexnet.bench.settings import bench_objects, bench_sim
     from dexnet.geometry import make_transform
     from dexnet.objects import make_object
@@ -217,7 +217,7 @@ def test_jaw_check_meets_the_convex_parts_the_physics_collides_not_only_the_mesh
     world.place_object(key, make_transform(np.eye(3), [0.0, 0.0, 0.0201]))
     world.settle()
     T_world_obj = world.pose(key)
-    assert parts_mesh(world.collision_shape(key)).volume == pytest.approx(0.08 * 0.04 * 0.03)
+    assert world.collision_shape(key).mesh.volume == pytest.approx(0.08 * 0.04 * 0.03)
     # jaws from above on the left wall (x in [-4, -2.5] cm), 1 cm below its top: the right
     # finger hangs in the notch, clear of the mesh and inside the hull
     down = np.diag([1.0, -1.0, -1.0])

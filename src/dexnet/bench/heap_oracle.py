@@ -35,7 +35,6 @@ is cheap, and random points on curved objects rarely seal.
 from __future__ import annotations
 
 import time
-import weakref
 from dataclasses import dataclass
 
 import numpy as np
@@ -48,7 +47,6 @@ __all__ = [
     "KINDS",
     "SUCTION_SAMPLE_FACTOR",
     "HeapPick",
-    "parts_mesh",
     "pinned_objects",
     "plan_heap_oracle",
     "top_objects",
@@ -115,80 +113,61 @@ CUP_MARGIN = 0.0022
 CUP_REACH = 0.003
 
 
-#: id(shape) -> (weak reference to the shape, its parts mesh); CollisionShape holds arrays,
-#: so it cannot key a WeakKeyDictionary.
-_PARTS_MESHES: dict[int, tuple[weakref.ref, object]] = {}
-
-
-def parts_mesh(shape):
-    """The convex parts of a :class:`~dexnet.sim.CollisionShape` as one triangle soup.
-
-    Returns a ``trimesh.Trimesh`` in the object frame, meters; each part is the hull of its
-    vertices, as the physics takes it. Cached per shape (a world keeps one shape per object
-    for its lifetime).
-    """
-    import trimesh
-
-    cached = _PARTS_MESHES.get(id(shape))
-    if cached is not None and cached[0]() is shape:
-        return cached[1]
-    hulls = [trimesh.convex.convex_hull(np.asarray(p, dtype=np.float64)) for p in shape.parts]
-    mesh = trimesh.util.concatenate(hulls)
-    for k in [k for k, (ref, _) in _PARTS_MESHES.items() if ref() is None]:
-        del _PARTS_MESHES[k]
-    _PARTS_MESHES[id(shape)] = (weakref.ref(shape), mesh)
-    return mesh
-
-
 class _Obstacles:
     """Everything in the bin (meshes at their world poses, the bin walls), checkers cached."""
 
     def __init__(self, world, parallel_jaw, suction):
         self.parallel_jaw, self.suction = parallel_jaw, suction
-        self.items = [(world.object(k).mesh, world.pose(k)) for k in world.keys]
-        self.keys = list(world.keys)
-        # what the physics collides: each object's convex parts, one triangle soup
-        self.parts = {k: (parts_mesh(world.collision_shape(k)), world.pose(k)) for k in world.keys}
-        self._parts_jaw: dict[str, object] = {}
-        self._parts_cup: dict[str, object] = {}
-        self.press = world.config.trial.suction_press
-        self.lip_elements = world.config.physics.suction_cup.lip_elements
+        # (mesh, T_world_mesh, owner key or None for the bin walls, is the physics' parts):
+        # every object's mesh, the walls, and every object's convex parts as one triangle
+        # soup, which the physics collides and which stand up to ~3 mm outside a non-convex
+        # mesh where their hulls bridge a concavity
+        self.items = [(world.object(k).mesh, world.pose(k), k, False) for k in world.keys]
         walls = world.bin_mesh()
         if walls is not None:
-            self.items.append((walls, np.eye(4)))
-            self.keys.append(None)
+            self.items.append((walls, np.eye(4), None, False))
+        self.parts = {k: (world.collision_shape(k).mesh, world.pose(k)) for k in world.keys}
+        self.items += [(mesh, T, k, True) for k, (mesh, T) in self.parts.items()]
+        self.press = world.config.trial.suction_press
+        self.lip_elements = world.config.physics.suction_cup.lip_elements
         self._jaw: dict[int, object] = {}
         self._cup: dict[int, object] = {}
         self._clouds: dict[str, np.ndarray] = {}  # world points of each object
+
+    def _collides(self, n: int, skip: str, checkers: dict, make, query) -> np.ndarray:
+        """(n,) bool: ``query(checker, T_mesh_world, todo)`` hits any item.
+
+        The ``skip`` object's mesh is left out (its own checks are the sampler's), its
+        convex parts are not. ``make(mesh)`` builds an item's checker, cached by index.
+        """
+        hit = np.zeros(n, dtype=bool)
+        for i, (mesh, T_world_mesh, key, is_parts) in enumerate(self.items):
+            if hit.all():
+                break
+            if key == skip and not is_parts:
+                continue
+            if i not in checkers:
+                checkers[i] = make(mesh)
+            todo = ~hit
+            hit[todo] = query(checkers[i], invert_transform(T_world_mesh), todo)
+        return hit
 
     def jaw_collides(self, T_world_grasp: np.ndarray, width: float, skip: str) -> np.ndarray:
         """(N,) bool: the swept jaw boxes at (N, 4, 4) world poses touch an obstacle.
 
         Every other object's mesh and the bin walls, and every object's convex parts
-        (:func:`parts_mesh`), the target's (``skip``) included: the physics collides the
-        parts, which stand up to ~3 mm outside a non-convex mesh where their hulls bridge
-        a concavity (a finger lowered into a notch the mesh has and the parts do not).
+        (``CollisionShape.mesh``), the target's (``skip``) included: the physics collides the
+        parts (a finger lowered into a notch the mesh has and the parts do not).
         """
         from dexnet.grippers import GripperCollisionChecker
 
-        hit = np.zeros(len(T_world_grasp), dtype=bool)
-        for i, ((mesh, T_world_mesh), key) in enumerate(zip(self.items, self.keys, strict=True)):
-            if key == skip or hit.all():
-                continue
-            if i not in self._jaw:
-                self._jaw[i] = GripperCollisionChecker(self.parallel_jaw, mesh)
-            todo = ~hit
-            T_mesh_grasp = invert_transform(T_world_mesh) @ T_world_grasp[todo]
-            hit[todo] = self._jaw[i].collides(T_mesh_grasp, width)
-        for key, (mesh, T_world_mesh) in self.parts.items():
-            if hit.all():
-                break
-            if key not in self._parts_jaw:
-                self._parts_jaw[key] = GripperCollisionChecker(self.parallel_jaw, mesh)
-            todo = ~hit
-            T_mesh_grasp = invert_transform(T_world_mesh) @ T_world_grasp[todo]
-            hit[todo] = self._parts_jaw[key].collides(T_mesh_grasp, width)
-        return hit
+        def make(mesh):
+            return GripperCollisionChecker(self.parallel_jaw, mesh)
+
+        def query(checker, T_mesh_world, todo):
+            return checker.collides(T_mesh_world @ T_world_grasp[todo], width)
+
+        return self._collides(len(T_world_grasp), skip, self._jaw, make, query)
 
     def pinches_neighbour(self, T_world_grasp: np.ndarray, skip: str) -> np.ndarray:
         """(N,) bool: another object reaches into the space the closing jaws sweep.
@@ -244,8 +223,8 @@ class _Obstacles:
         """
         import trimesh
 
-        for (mesh, T_world_mesh), key in zip(self.items, self.keys, strict=True):
-            if key is None or key == skip:
+        for mesh, T_world_mesh, key, is_parts in self.items:
+            if key is None or key == skip or is_parts:
                 continue
             if key not in self._clouds:
                 points, _ = trimesh.sample.sample_surface(mesh, PINCH_SAMPLES, seed=0)
@@ -254,29 +233,20 @@ class _Obstacles:
             yield self._clouds[key]
 
     def housing_collides(self, apexes: np.ndarray, approaches: np.ndarray, skip: str):
-        """(N,) bool: the swept suction housing (world apexes, approaches) touches another."""
+        """(N,) bool: the swept suction housing (world apexes, approaches) touches an obstacle.
+
+        The same obstacles as :meth:`jaw_collides`: the target's parts included.
+        """
         from dexnet.grippers.suction_collision import SuctionCollisionChecker
 
-        hit = np.zeros(len(apexes), dtype=bool)
-        for i, ((mesh, T_world_mesh), key) in enumerate(zip(self.items, self.keys, strict=True)):
-            if key == skip or hit.all():
-                continue
-            if i not in self._cup:
-                self._cup[i] = SuctionCollisionChecker(self.suction, mesh)
-            T = invert_transform(T_world_mesh)
-            todo = ~hit
-            points = apexes[todo] @ T[:3, :3].T + T[:3, 3]
-            hit[todo] = self._cup[i].collides(points, approaches[todo] @ T[:3, :3].T)
-        for key, (mesh, T_world_mesh) in self.parts.items():  # what the physics collides
-            if hit.all():
-                break
-            if key not in self._parts_cup:
-                self._parts_cup[key] = SuctionCollisionChecker(self.suction, mesh)
-            T = invert_transform(T_world_mesh)
-            todo = ~hit
-            points = apexes[todo] @ T[:3, :3].T + T[:3, 3]
-            hit[todo] = self._parts_cup[key].collides(points, approaches[todo] @ T[:3, :3].T)
-        return hit
+        def make(mesh):
+            return SuctionCollisionChecker(self.suction, mesh)
+
+        def query(checker, T_mesh_world, todo):
+            R, t = T_mesh_world[:3, :3], T_mesh_world[:3, 3]
+            return checker.collides(apexes[todo] @ R.T + t, approaches[todo] @ R.T)
+
+        return self._collides(len(apexes), skip, self._cup, make, query)
 
     def lip_misses_parts(self, points: np.ndarray, approaches: np.ndarray, key: str):
         """(N,) bool: the cup's lip cannot reach round the target's convex parts.
@@ -295,6 +265,10 @@ class _Obstacles:
         local_approaches = approaches @ T[:3, :3].T
         m = self.lip_elements
         angles = 2.0 * np.pi * np.arange(m) / m
+        # the ring's basis and trimesh's ray query are those the version-7 records were made
+        # with; tangent_frames and MeshRayCaster would move some rings by round-off and, at a
+        # 2 mm line, change some choices (measured: 1 of 10 episodes): swap them with the
+        # next ORACLE_VERSION
         x_axis, y_axis = np.array([[1.0, 0.0, 0.0]]), np.array([[0.0, 1.0, 0.0]])
         helper = np.where(np.abs(local_approaches[:, :1]) < 0.9, x_axis, y_axis)
         u = np.cross(local_approaches, helper)
@@ -304,8 +278,7 @@ class _Obstacles:
         ring = local_points[:, None, :] + self.suction.radius * (
             cos * u[:, None, :] + sin * v[:, None, :]
         )  # (N, m, 3)
-        back = self.suction.height
-        origins = (ring - back * local_approaches[:, None, :]).reshape(-1, 3)
+        origins = (ring - self.suction.height * local_approaches[:, None, :]).reshape(-1, 3)
         directions = np.repeat(local_approaches, m, axis=0)
         hits, index, _ = mesh.ray.intersects_location(origins, directions, multiple_hits=False)
         reach = np.full(len(origins), np.nan)

@@ -18,6 +18,7 @@ import sys
 import tempfile
 import time
 from dataclasses import dataclass
+from functools import cached_property
 from pathlib import Path
 
 import numpy as np
@@ -53,6 +54,16 @@ class CollisionShape:
     method: str
     reason: str
     seconds: float = 0.0
+
+    @cached_property
+    def mesh(self) -> trimesh.Trimesh:
+        """The parts as one triangle soup: each the hull of its vertices, as the engine takes it.
+
+        Object frame, meters; overlapping parts are not merged. Built on first use.
+        """
+        return trimesh.util.concatenate(
+            [trimesh.convex.convex_hull(np.asarray(p, dtype=np.float64)) for p in self.parts]
+        )
 
 
 def default_cache_dir() -> Path:
