@@ -75,6 +75,16 @@ def test_unknown_policy_is_a_one_line_error(tmp_path):
     assert "unknown bench policy" in result.output
 
 
+def test_objects_are_comma_separated_like_policies(tmp_path):
+    """``--objects a,b`` is two objects: the error names the one unknown key alone."""
+    args = ["tabletop", "-p", "random", "--objects", "builtin/box-01,builtin/nope-99",
+            "--trials", "1", "--out", str(tmp_path), "--backend", "raycast"]  # fmt: skip
+    result = runner.invoke(bench_app, args)
+    assert result.exit_code == 1
+    assert "unknown object 'builtin/nope-99'" in result.output
+    assert "box-01,builtin" not in result.output
+
+
 def test_bin_command(tmp_path, bench_objects):
     args = ["bin", "--policies", "igq", "--num-objects", "2", "--max-attempts", "4",
             "--out", str(tmp_path), "--backend", "raycast"]  # fmt: skip

@@ -44,7 +44,11 @@ ModelSuction = Annotated[
 ]
 ObjectsOption = Annotated[
     list[str] | None,
-    typer.Option("--objects", help="Object keys or mesh paths (default: the held-out split)."),
+    typer.Option(
+        "--objects",
+        help="Object keys or mesh paths, repeated or comma-separated (default: the held-out "
+        "split).",
+    ),
 ]
 SourceOption = Annotated[
     str,
@@ -122,7 +126,7 @@ def tabletop_command(
 
     config = TabletopConfig(
         seed=seed, trials=trials, source=source, backend=backend,
-        objects=tuple(objects) if objects else None, noise=bench_noise(noise_sigma),
+        objects=tuple(_names(objects)) if objects else None, noise=bench_noise(noise_sigma),
     )  # fmt: skip
     with _progress("trials") as bar:
         task = bar.add_task("trials", total=trials)
@@ -186,7 +190,7 @@ def bin_command(
     config = BinBenchConfig(
         seed=seed, episodes=episodes, num_objects=num_objects, max_attempts=max_attempts,
         motion_time_s=motion_time, source=source, backend=backend,
-        objects=tuple(objects) if objects else None, noise=bench_noise(noise_sigma),
+        objects=tuple(_names(objects)) if objects else None, noise=bench_noise(noise_sigma),
     )  # fmt: skip
     if replay is not None:
         _replay(out, config, _names(policies), replay, model_pj, model_suction, frames)
@@ -261,7 +265,7 @@ def metrics_command(
         raise DexnetError(f"--gripper must be one of {', '.join(METRIC_SPECS)}, got {gripper!r}")
     config = MetricAgreementConfig(
         gripper=gripper, grasps=grasps, seed=seed, grasps_per_pose=grasps_per_pose,
-        objects=tuple(objects) if objects else DEFAULT_OBJECTS,
+        objects=tuple(_names(objects)) if objects else DEFAULT_OBJECTS,
     )  # fmt: skip
     with _progress("grasps") as bar:
         task = bar.add_task("grasps", total=grasps)
