@@ -1,0 +1,199 @@
+"""Grasp features for similarity (thesis 3.3.1, 3.4.1): grasp parameters and contact depthmaps.
+
+For a parallel-jaw grasp u = (p, v) on an object with center of mass z, closed on the mesh at
+contacts c₁, c₂:
+
+- φ₁ = (p, v, ‖ρ₁‖, ‖ρ₂‖): center (m), axis, and moment-arm norms ρᵢ = cᵢ − z (m), object
+  frame. v and −v are one grasp; we orient v so that its largest-magnitude component is
+  positive, and c₁ is the contact on the −v side, so the two contacts have a fixed order.
+- φ₂ = (∇d₁, ∇d₂): at each contact an m × m depthmap of the surface, orthogonally projected
+  along aᵢ = z − cᵢ (toward the center of mass) onto a square grid of side ``width`` centred
+  at cᵢ. The grid's in-plane axes are the directions of largest and smallest variation of
+  the depth (eigenvectors of the structure tensor of a first, finer map, weighted within the
+  window's inscribed circle; Fig. 3.2: "oriented by the directions of maximum variation in
+  the depthmap") and each axis's sign makes depth grow along it, so the map is invariant to
+  rotations about aᵢ (force closure depends only on cᵢ and its normal). The thesis orients by
+  the weighted covariance of the 3D points [149]; on a patch sampled on a grid that
+  covariance is isotropic in the plane but for the mean slope (a cylinder's top would not
+  orient at all), the structure tensor orients by curvature as well. The feature is the
+  map's x and y gradients (depth / m, dimensionless), as the thesis.
+
+Depth is measured along aᵢ from the contact (positive: farther from the viewer, into the
+object); a grid ray that misses the object takes the largest depth the window saw.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from dexnet.quality import close_grasps
+from dexnet.raycast import caster_for
+
+__all__ = ["GraspFeatures", "contact_depthmaps", "grasp_features"]
+
+#: Depthmap pixels per side (thesis: m × m, m not given).
+PATCH_SIZE = 11
+#: Depthmap side, m: the diameter of the finger pad (2 × the 0.01 m pad radius).
+PATCH_WIDTH = 0.02
+#: Pixels per side of the first, finer map that orients the window.
+_ORIENTATION_SIZE = 31
+#: Rays start this far in front of the contact (outside the local surface), m.
+_RAY_BACKOFF = 0.02
+
+
+@dataclass(frozen=True)
+class GraspFeatures:
+    """Features of K grasps on one object.
+
+    Attributes
+    ----------
+    params : (K, 8) float64
+        φ₁: center (3, m), oriented axis (3), ‖ρ₁‖, ‖ρ₂‖ (m), object frame.
+    gradients : (K, 2, 2, m, m) float64
+        φ₂: per contact (c₁, c₂), the x and y gradients of its m × m depthmap.
+    found : (K,) bool
+        Both jaws met the object at the nominal pose (otherwise the row is zeros).
+    """
+
+    params: np.ndarray
+    gradients: np.ndarray
+    found: np.ndarray
+
+    def __len__(self) -> int:
+        return len(self.params)
+
+
+def grasp_features(
+    obj, grasps, gripper, size: int = PATCH_SIZE, width: float = PATCH_WIDTH
+) -> GraspFeatures:
+    """φ₁ and φ₂ of parallel-jaw grasps on ``obj`` (see the module docstring).
+
+    Parameters
+    ----------
+    obj : GraspableObject
+    grasps : sequence of ParallelJawGrasp
+        Object frame.
+    gripper : ParallelJawGripper
+        Closes the jaws to find the contacts.
+    size : int
+        Depthmap pixels per side.
+    width : float
+        Depthmap side, m.
+    """
+    grasps = list(grasps)
+    K = len(grasps)
+    if K == 0:
+        return GraspFeatures(np.zeros((0, 8)), np.zeros((0, 2, 2, size, size)), np.zeros(0, bool))
+    centers = np.array([g.center for g in grasps], dtype=np.float64)
+    axes = np.array([g.axis for g in grasps], dtype=np.float64)
+    flip = axes[np.arange(K), np.abs(axes).argmax(axis=1)] < 0
+    axes[flip] *= -1
+    widths = np.array([g.width for g in grasps], dtype=np.float64)
+    closed = close_grasps(obj, gripper, centers, axes, widths)
+    found = np.asarray(closed.found, dtype=bool)
+    points = np.where(found[:, None, None], closed.points, 0.0)  # (K, 2, 3)
+    # close_grasps' first contact closes along +axis, i.e. sits on the -axis side
+    first_on_minus = np.einsum("kj,kj->k", points[:, 1] - points[:, 0], axes) >= 0
+    points = np.where(first_on_minus[:, None, None], points, points[:, ::-1])
+    com = np.asarray(obj.center_of_mass, dtype=np.float64)
+    arms = np.linalg.norm(points - com, axis=2)
+    params = np.concatenate([centers, axes, arms], axis=1)
+    params[~found] = 0.0
+    maps = contact_depthmaps(obj, points.reshape(-1, 3), size, width)
+    step = width / (size - 1)
+    gy, gx = np.gradient(maps, step, axis=(1, 2))
+    gradients = np.stack([gx, gy], axis=1).reshape(K, 2, 2, size, size)
+    gradients[~found] = 0.0
+    return GraspFeatures(params=params, gradients=gradients, found=found)
+
+
+def contact_depthmaps(
+    obj, contacts: np.ndarray, size: int = PATCH_SIZE, width: float = PATCH_WIDTH
+) -> np.ndarray:
+    """(B, m, m) float64 depthmaps (m) at surface points, rotation-invariant about aᵢ.
+
+    Parameters
+    ----------
+    obj : GraspableObject
+    contacts : (B, 3) float
+        Points on the surface, m, object frame.
+    size, width
+        Pixels per side and side length (m) of the window.
+    """
+    contacts = np.asarray(contacts, dtype=np.float64).reshape(-1, 3)
+    B = len(contacts)
+    toward = np.asarray(obj.center_of_mass, dtype=np.float64) - contacts
+    norm = np.linalg.norm(toward, axis=1, keepdims=True)
+    toward = np.where(norm > 1e-9, toward / np.maximum(norm, 1e-12), [0.0, 0.0, 1.0])
+    u, w = _perpendicular_pair(toward)
+    caster = caster_for(obj)
+    fine = np.linspace(-0.5 * width, 0.5 * width, _ORIENTATION_SIZE)
+    su, sw = np.meshgrid(fine, fine, indexing="xy")  # (m, m): rows follow w, columns u
+    depth = _cast(caster, contacts, toward, u, w, su, sw)
+    u, w = _principal_axes(contacts, toward, u, w, depth, su, sw, width)
+    grid = np.linspace(-0.5 * width, 0.5 * width, size)
+    su, sw = np.meshgrid(grid, grid, indexing="xy")
+    depth = _cast(caster, contacts, toward, u, w, su, sw)
+    return _fill_misses(depth).reshape(B, size, size)
+
+
+def _perpendicular_pair(a: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Two unit vectors (B, 3) completing each row of ``a`` to an orthonormal frame."""
+    helper = np.where(np.abs(a[:, :1]) < 0.9, [[1.0, 0.0, 0.0]], [[0.0, 1.0, 0.0]])
+    u = np.cross(a, helper)
+    u /= np.linalg.norm(u, axis=1, keepdims=True)
+    return u, np.cross(a, u)
+
+
+def _cast(caster, contacts, toward, u, w, su, sw):
+    """Depths (B, m²) along ``toward`` on the (u, w) grid, m; NaN for misses."""
+    B, n = len(contacts), su.size
+    offsets = su.reshape(1, n, 1) * u[:, None] + sw.reshape(1, n, 1) * w[:, None]
+    origins = contacts[:, None] + offsets - _RAY_BACKOFF * toward[:, None]
+    directions = np.broadcast_to(toward[:, None], (B, n, 3))
+    distance, _, _ = caster.first_hit(origins.reshape(-1, 3), directions.reshape(-1, 3))
+    distance = distance.reshape(B, n)
+    return np.where(np.isfinite(distance), distance - _RAY_BACKOFF, np.nan)
+
+
+def _principal_axes(contacts, toward, u, w, depth, su, sw, width):
+    """In-plane axes along the depthmap's largest variation, signed so depth grows along them.
+
+    The variation is the structure tensor Σ w ∇d ∇dᵀ of the first map (cast on the arbitrary
+    frame u, w), with weights falling linearly to 0 at the inscribed circle of the window, so
+    that the window the axes come from does not turn with the grid.
+    """
+    B, m = len(contacts), su.shape[0]
+    ok = np.isfinite(depth)
+    d = _fill_misses(depth).reshape(B, m, m)
+    step = width / (m - 1)
+    gw, gu = np.gradient(d, step, axis=(1, 2))  # rows follow w, columns u
+    radius = np.hypot(su, sw).reshape(1, -1)
+    weights = np.where(ok, np.clip(0.5 * width - radius, 0.0, None), 0.0)  # (B, m²)
+    gu, gw = gu.reshape(B, -1), gw.reshape(B, -1)
+    tensor = np.stack([
+        np.stack([(weights * gu * gu).sum(1), (weights * gu * gw).sum(1)], -1),
+        np.stack([(weights * gu * gw).sum(1), (weights * gw * gw).sum(1)], -1),
+    ], axis=1)  # fmt: skip
+    _, vectors = np.linalg.eigh(tensor)
+    major = vectors[:, 0, 1:2] * u + vectors[:, 1, 1:2] * w
+    minor = np.cross(toward, major)
+    centred = np.where(ok, d.reshape(B, -1), 0.0)
+    centred = centred - (weights * centred).sum(1, keepdims=True) / np.maximum(
+        weights.sum(1, keepdims=True), 1e-12
+    )
+    offsets = su.reshape(1, -1, 1) * u[:, None] + sw.reshape(1, -1, 1) * w[:, None]
+    for axis in (major, minor):
+        coordinate = np.einsum("bni,bi->bn", offsets, axis)
+        sign = np.where((weights * centred * coordinate).sum(axis=1) < 0, -1.0, 1.0)
+        axis *= sign[:, None]
+    return major, minor
+
+
+def _fill_misses(depth: np.ndarray) -> np.ndarray:
+    """Replace NaN (missed rays) by the largest depth of the same window (0 if all missed)."""
+    far = np.nanmax(np.where(np.isfinite(depth), depth, -np.inf), axis=1, keepdims=True)
+    far = np.where(np.isfinite(far), far, 0.0)
+    return np.where(np.isfinite(depth), depth, far)

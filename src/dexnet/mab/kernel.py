@@ -1,0 +1,87 @@
+"""The squared-exponential similarity kernel between grasp-object pairs (thesis 3.4.1).
+
+    k(P_p, P_q) = exp(−½ Σ_m (φ_m(P_p) − φ_m(P_q))ᵀ C_m⁻¹ (φ_m(P_p) − φ_m(P_q)))
+
+with diagonal inverse bandwidths C_m⁻¹ for the grasp parameters φ₁, the contact depthmap
+gradients φ₂ (a Gaussian mask over the pixels, as the thesis's "isotropic Gaussian mask with
+mean μ_d and σ_d") and the object embeddings φ₃. ``KernelBandwidths`` holds them; the thesis's
+chosen values (3.5) are in its defaults' descriptions, and ours are chosen on validation
+objects by :func:`dexnet.mab.fit.select_bandwidths`.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field
+from scipy.spatial.distance import cdist
+
+from dexnet.mab.features import GraspFeatures
+
+__all__ = ["KernelBandwidths", "grasp_kernel", "scaled_features"]
+
+
+class KernelBandwidths(BaseModel):
+    """Inverse bandwidths (diagonals of C_m⁻¹) of the three feature maps.
+
+    The thesis's selection (3.5): C_g⁻¹ = diag(0, 0, 3e-5, 3e-5) for (center, axis, ‖ρ₁‖,
+    ‖ρ₂‖), a Gaussian mask of peak 500 and σ 0.33 for the depthmap gradients, 1e6 · I for the
+    shape features, in the original code's units; ours are in meters and chosen by the CCBP
+    log-likelihood on validation objects.
+    """
+
+    model_config = ConfigDict(frozen=True, extra="forbid")
+
+    center: float = Field(0.0, ge=0, description="Grasp center, 1/m².")
+    axis: float = Field(0.0, ge=0, description="Grasp axis (unit vector components).")
+    moment_arm: float = Field(1e3, ge=0, description="Moment-arm norms ‖ρᵢ‖, 1/m².")
+    gradient_peak: float = Field(
+        1.0, ge=0, description="Depthmap-gradient mask at the window's center."
+    )
+    gradient_sigma: float = Field(
+        0.33, gt=0, description="Mask σ, as a fraction of the window's half side [3.5: 0.33]."
+    )
+    shape: float = Field(0.0, ge=0, description="Object embedding ψ (per component).")
+
+
+def _gradient_mask(size: int, peak: float, sigma: float) -> np.ndarray:
+    """(m, m) weights: peak · exp(−r² / 2σ²), r the pixel's distance from the center / half side."""
+    r = np.linspace(-1.0, 1.0, size)
+    rr = r[None, :] ** 2 + r[:, None] ** 2
+    return peak * np.exp(-0.5 * rr / sigma**2)
+
+
+def scaled_features(features: GraspFeatures, bandwidths: KernelBandwidths) -> np.ndarray:
+    """(K, D) float64: φ₁, φ₂ multiplied by √C⁻¹, so that the kernel is exp(−½ ‖a − b‖²)."""
+    b = bandwidths
+    weights = np.array([b.center] * 3 + [b.axis] * 3 + [b.moment_arm] * 2)
+    params = features.params * np.sqrt(weights)
+    size = features.gradients.shape[-1]
+    mask = np.sqrt(_gradient_mask(size, b.gradient_peak, b.gradient_sigma))
+    gradients = (features.gradients * mask).reshape(len(features), -1)
+    return np.concatenate([params, gradients], axis=1)
+
+
+def grasp_kernel(
+    a: GraspFeatures,
+    b: GraspFeatures,
+    bandwidths: KernelBandwidths,
+    shape_a: np.ndarray | None = None,
+    shape_b: np.ndarray | None = None,
+) -> np.ndarray:
+    """(Ka, Kb) float64 kernel between the grasps of two objects (or of one, a is b).
+
+    Parameters
+    ----------
+    a, b : GraspFeatures
+    bandwidths : KernelBandwidths
+    shape_a, shape_b : (d,) float, optional
+        The objects' embeddings ψ (φ₃); both or neither. Grasps on one object share ψ, so the
+        shape term is one factor exp(−½ c_s ‖ψ_a − ψ_b‖²) for the whole block.
+    """
+    if (shape_a is None) != (shape_b is None):
+        raise ValueError("give both objects' shape embeddings or neither")
+    d2 = cdist(scaled_features(a, bandwidths), scaled_features(b, bandwidths), "sqeuclidean")
+    if shape_a is not None:
+        gap = np.asarray(shape_a, dtype=np.float64) - np.asarray(shape_b, dtype=np.float64)
+        d2 = d2 + bandwidths.shape * float(gap @ gap)
+    return np.exp(-0.5 * d2)
