@@ -49,7 +49,7 @@ HELDOUT_RANDOM_URDF_START = 800
 
 def _is_heldout(key: str) -> bool:
     source, _, name = key.partition("/")
-    if source == "builtin":
+    if source in ("builtin", "procedural"):
         return name.split("-")[0] in HELDOUT_BUILTIN_FAMILIES
     if source == "pybullet":
         if name.startswith("random_urdfs/"):

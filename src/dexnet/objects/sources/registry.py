@@ -1,7 +1,8 @@
 """Find object sources by name and objects by key.
 
-Source names: ``builtin`` (procedural, no download), ``pybullet`` (pybullet_data), or a path to
-a folder of meshes. Keys are ``"<source>/<object>"``; a path to a single mesh file also works
+Source names: ``builtin`` (procedural, no download), ``procedural`` (12,000 more from the
+built-in generators, for prior databases), ``pybullet`` (pybullet_data), or a path to a folder
+of meshes. Keys are ``"<source>/<object>"``; a path to a single mesh file also works
 wherever a key does.
 """
 
@@ -15,7 +16,15 @@ from dexnet.objects.graspable import GraspableObject, make_object
 from dexnet.objects.loading import read_mesh
 from dexnet.objects.sources.base import ObjectSource, RawObject
 
-__all__ = ["BuiltinSource", "get_source", "list_keys", "load", "read_raw", "source_names"]
+__all__ = [
+    "BuiltinSource",
+    "ProceduralSource",
+    "get_source",
+    "list_keys",
+    "load",
+    "read_raw",
+    "source_names",
+]
 
 
 class BuiltinSource(ObjectSource):
@@ -37,13 +46,44 @@ class BuiltinSource(ObjectSource):
         return RawObject(key=key, mesh=make_builtin(name), origin=builtin_description(name))
 
 
+class ProceduralSource(ObjectSource):
+    """12,000 procedural objects (``procedural/<family>-<NNNNN>``) for large prior databases."""
+
+    name = "procedural"
+
+    def keys(self) -> list[str]:
+        """All procedural keys, sorted."""
+        from dexnet.objects.sources.procedural import procedural_names
+
+        return [f"{self.name}/{n}" for n in procedural_names()]
+
+    def __contains__(self, key: str) -> bool:
+        from dexnet.objects.sources.procedural import _parse
+
+        if not str(key).startswith(f"{self.name}/"):
+            return False
+        try:
+            _parse(str(key)[len(self.name) + 1 :])
+        except UnknownNameError:
+            return False
+        return True
+
+    def read(self, key: str) -> RawObject:
+        """Generate one procedural mesh."""
+        from dexnet.objects.sources.procedural import make_procedural
+
+        name = self._check_key(key)
+        mesh, description = make_procedural(name)
+        return RawObject(key=key, mesh=mesh, origin=description)
+
+
 def _pybullet() -> ObjectSource:
     from dexnet.objects.sources.pybullet import PybulletDataSource
 
     return PybulletDataSource()
 
 
-_SOURCES = {"builtin": BuiltinSource, "pybullet": _pybullet}
+_SOURCES = {"builtin": BuiltinSource, "procedural": ProceduralSource, "pybullet": _pybullet}
 _CACHE: dict[str, ObjectSource] = {}
 
 
