@@ -27,7 +27,7 @@ objects_app = typer.Typer(
 @friendly_errors
 def objects_list(
     source: Annotated[
-        str, typer.Option(help="'builtin', 'pybullet', or a folder of meshes.")
+        str, typer.Option(help="'builtin', 'procedural', 'pybullet', or a folder of meshes.")
     ] = "builtin",
 ) -> None:
     """List object keys, one per line.

@@ -51,18 +51,34 @@ class GraspFeatures:
     ----------
     params : (K, 8) float64
         φ₁: center (3, m), oriented axis (3), ‖ρ₁‖, ‖ρ₂‖ (m), object frame.
-    gradients : (K, 2, 2, m, m) float64
-        φ₂: per contact (c₁, c₂), the x and y gradients of its m × m depthmap.
+    depthmaps : (K, 2, m, m) float
+        Per contact (c₁, c₂), its m × m depthmap, m (rows follow the minor axis).
     found : (K,) bool
         Both jaws met the object at the nominal pose (otherwise the row is zeros).
+    width : float
+        Side of the depthmaps' window, m.
     """
 
     params: np.ndarray
-    gradients: np.ndarray
+    depthmaps: np.ndarray
     found: np.ndarray
+    width: float = PATCH_WIDTH
 
     def __len__(self) -> int:
         return len(self.params)
+
+    @property
+    def gradients(self) -> np.ndarray:
+        """(K, 2, 2, m, m) float64 φ₂: per contact, the x and y gradients of its depthmap."""
+        maps = np.asarray(self.depthmaps, dtype=np.float64)
+        step = self.width / (maps.shape[-1] - 1)
+        gy, gx = np.gradient(maps, step, axis=(2, 3))
+        return np.stack([gx, gy], axis=2)
+
+    def subset(self, index) -> GraspFeatures:
+        """The features of the grasps ``index`` (a mask or indices)."""
+        return GraspFeatures(self.params[index], self.depthmaps[index], self.found[index],
+                             self.width)  # fmt: skip
 
 
 def grasp_features(
@@ -85,7 +101,8 @@ def grasp_features(
     grasps = list(grasps)
     K = len(grasps)
     if K == 0:
-        return GraspFeatures(np.zeros((0, 8)), np.zeros((0, 2, 2, size, size)), np.zeros(0, bool))
+        return GraspFeatures(np.zeros((0, 8)), np.zeros((0, 2, size, size)), np.zeros(0, bool),
+                             width)  # fmt: skip
     centers = np.array([g.center for g in grasps], dtype=np.float64)
     axes = np.array([g.axis for g in grasps], dtype=np.float64)
     flip = axes[np.arange(K), np.abs(axes).argmax(axis=1)] < 0
@@ -101,12 +118,9 @@ def grasp_features(
     arms = np.linalg.norm(points - com, axis=2)
     params = np.concatenate([centers, axes, arms], axis=1)
     params[~found] = 0.0
-    maps = contact_depthmaps(obj, points.reshape(-1, 3), size, width)
-    step = width / (size - 1)
-    gy, gx = np.gradient(maps, step, axis=(1, 2))
-    gradients = np.stack([gx, gy], axis=1).reshape(K, 2, 2, size, size)
-    gradients[~found] = 0.0
-    return GraspFeatures(params=params, gradients=gradients, found=found)
+    maps = contact_depthmaps(obj, points.reshape(-1, 3), size, width).reshape(K, 2, size, size)
+    maps[~found] = 0.0
+    return GraspFeatures(params=params, depthmaps=maps, found=found, width=width)
 
 
 def contact_depthmaps(
