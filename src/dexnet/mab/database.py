@@ -27,6 +27,7 @@ from pathlib import Path
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
+from dexnet.config import ObjectConfig
 from dexnet.errors import ConfigError, DexnetError
 from dexnet.mab.features import PATCH_SIZE, PATCH_WIDTH, GraspFeatures, grasp_features
 
@@ -58,6 +59,11 @@ class PriorDatabaseConfig(BaseModel):
     sigma_friction: float = Field(0.1, ge=0, description="σ_γ [3.5].")
     friction_coef: float = Field(0.5, ge=0, description="Nominal γ [3.1].")
     seed: int = Field(0, description="Global seed (grasps and draws per object derive from it).")
+    objects: ObjectConfig = Field(
+        ObjectConfig(rescale="min_extent", rescale_to=0.04, rescale_only_shrinks=True),
+        description="Normalization: smallest extent fit within the jaws [3.2.1: within the "
+        "gripper width], as the training datasets (0.04 m of the YuMi's 0.05 m opening).",
+    )
 
     def uncertainty(self):
         """The perturbations as a :class:`~dexnet.config.RobustQualityConfig`."""
@@ -157,7 +163,7 @@ def label_object(key: str, config: PriorDatabaseConfig, gripper=None) -> Labelle
     from dexnet.sampling import antipodal_grasps
 
     gripper = gripper or ParallelJawGripper.yumi()
-    obj = dexnet.objects.load(key)
+    obj = dexnet.objects.load(key, config.objects)
     grasps = antipodal_grasps(obj, gripper, config.grasps_per_object,
                               rng=derive_rng(config.seed, "mab-grasps", key))  # fmt: skip
     if len(grasps) < config.min_grasps:
