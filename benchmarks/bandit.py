@@ -55,10 +55,14 @@ def main() -> None:
     K = len(grasps)
     config = uncertainty_config(num_samples=args.samples)
     draws = K * args.samples
-    hull = _seconds(lambda: robust("force_closure", obj, grasps, gripper, config,
-                                   np.random.default_rng(1)), 1)  # fmt: skip
-    line = _seconds(lambda: robust(antipodal_force_closure, obj, grasps, gripper, config,
-                                   np.random.default_rng(1)))  # fmt: skip
+    hull = _seconds(
+        lambda: robust("force_closure", obj, grasps, gripper, config, np.random.default_rng(1)), 1
+    )
+    line = _seconds(
+        lambda: robust(
+            antipodal_force_closure, obj, grasps, gripper, config, np.random.default_rng(1)
+        )
+    )
     print(f"{args.object}: {K} candidates, {draws} perturbed draws (jaws closed + force closure)")
     print(f"  hull force closure   {hull / draws * 1e6:8.1f} µs per draw")
     print(f"  line-test + band     {line / draws * 1e6:8.1f} µs per draw   ({hull / line:.1f}x)")
@@ -69,8 +73,9 @@ def main() -> None:
     def loop(rule, correlated):
         streams = [list(r) for r in rewards]
         bandit = CorrelatedBandit(BetaBelief.uniform(K), kernel if correlated else None)
-        return lambda: run_bandit(bandit, lambda a: streams[a].pop(), args.iterations,
-                                  np.random.default_rng(3), rule)  # fmt: skip
+        return lambda: run_bandit(
+            bandit, lambda a: streams[a].pop(), args.iterations, np.random.default_rng(3), rule
+        )
 
     print(f"bandit work per iteration, K = {K} (selection, update, 75 % lower bound):")
     methods = (
@@ -83,8 +88,9 @@ def main() -> None:
         print(f"  {name:34s} {seconds / args.iterations * 1e3:6.3f} ms")
     arms = ForceClosureArms(obj, grasps, gripper, np.random.default_rng(4))
     bandit = CorrelatedBandit(BetaBelief.uniform(K), kernel)
-    seconds = _seconds(lambda: run_bandit(bandit, arms.pull, args.iterations,
-                                          np.random.default_rng(5)), 1)  # fmt: skip
+    seconds = _seconds(
+        lambda: run_bandit(bandit, arms.pull, args.iterations, np.random.default_rng(5)), 1
+    )
     label = f"with live rewards (blocks of {arms.block})"
     print(f"  {label:34s} {seconds / args.iterations * 1e3:6.3f} ms")
 

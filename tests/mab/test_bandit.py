@@ -98,8 +98,9 @@ def test_thompson_sampling_finds_the_best_arm_and_pulls_it_most():
     assert trace.best[-1] == 2
     assert np.bincount(trace.pulled, minlength=5).argmax() == 2
     assert (trace.pulled == 2).mean() > 0.5
-    uniform = run_bandit(CorrelatedBandit(BetaBelief.uniform(5)), pull, 600,
-                         np.random.default_rng(3), "uniform")  # fmt: skip
+    uniform = run_bandit(
+        CorrelatedBandit(BetaBelief.uniform(5)), pull, 600, np.random.default_rng(3), "uniform"
+    )
     assert np.bincount(uniform.pulled, minlength=5).min() > 80
 
 
@@ -110,3 +111,32 @@ def test_bad_inputs_are_clear_errors():
         CorrelatedBandit(BetaBelief.uniform(2), np.zeros((2, 2)))
     with pytest.raises(ValueError, match="unknown selection rule"):
         CorrelatedBandit(BetaBelief.uniform(2)).select("greedy", np.random.default_rng(0))
+
+
+def test_recording_a_few_iterations_reports_the_same_best_arms():
+    true = np.array([0.3, 0.7, 0.5])
+    rewards = (np.random.default_rng(4).random((3, 500)) < true[:, None]).astype(int).tolist()
+    full = run_bandit(
+        CorrelatedBandit(BetaBelief.uniform(3)),
+        _fixed_rewards(rewards),
+        200,
+        np.random.default_rng(5),
+    )
+    some = run_bandit(
+        CorrelatedBandit(BetaBelief.uniform(3)),
+        _fixed_rewards(rewards),
+        200,
+        np.random.default_rng(5),
+        record=[1, 10, 200],
+    )
+    np.testing.assert_array_equal(some.pulled, full.pulled)
+    np.testing.assert_array_equal(some.recorded, [1, 10, 200])
+    np.testing.assert_array_equal(some.best, full.best[[0, 9, 199]])
+    with pytest.raises(ValueError, match="recorded iterations"):
+        run_bandit(
+            CorrelatedBandit(BetaBelief.uniform(3)),
+            _fixed_rewards(rewards),
+            5,
+            np.random.default_rng(5),
+            record=[6],
+        )

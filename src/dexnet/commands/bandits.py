@@ -55,8 +55,13 @@ def database_command(
     config = PriorDatabaseConfig(grasps_per_object=grasps, draws=draws, seed=seed)
     keys = prior_keys(size)
     start = time.perf_counter()
-    columns = (TextColumn("objects"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
-               TimeRemainingColumn())  # fmt: skip
+    columns = (
+        TextColumn("objects"),
+        BarColumn(),
+        MofNCompleteColumn(),
+        TimeElapsedColumn(),
+        TimeRemainingColumn(),
+    )
     with Progress(*columns, console=err_console) as bar:
         task = bar.add_task("objects", total=len(keys))
 
@@ -66,6 +71,8 @@ def database_command(
         report = build_database(out, keys, config, executor, workers, progress=progress)
     seconds = time.perf_counter() - start
     per = seconds / max(report.built, 1)
-    console.print(f"{out}: {report.built} objects labelled ({per:.2f} s each), "
-                  f"{report.reused} already done, {len(report.failed)} failed "
-                  f"(see {out / 'failures.json'})")  # fmt: skip
+    console.print(
+        f"{out}: {report.built} objects labelled ({per:.2f} s each), "
+        f"{report.reused} already done, {len(report.failed)} failed "
+        f"(see {out / 'failures.json'})"
+    )

@@ -160,15 +160,19 @@ class BanditTrace:
         The arm pulled on each iteration.
     rewards : (T,) uint8
         Its reward.
-    best : (T,) int64
-        The arm with the highest lower confidence bound after each iteration's update.
+    best : (R,) int64
+        The arm with the highest lower confidence bound after the update of each recorded
+        iteration.
+    recorded : (R,) int64
+        Those iterations (1-based: after ``recorded[i]`` pulls).
     prior_best : int
-        That arm before the first pull (from the prior alone).
+        The best arm before the first pull (from the prior alone).
     """
 
     pulled: np.ndarray
     rewards: np.ndarray
     best: np.ndarray
+    recorded: np.ndarray
     prior_best: int
 
 
@@ -179,6 +183,7 @@ def run_bandit(
     rng: np.random.Generator,
     rule: str = "thompson",
     q: float = 0.75,
+    record=None,
 ) -> BanditTrace:
     """Pull ``iterations`` times (thesis 3.4, the Dex-Net 1.0 algorithm's loop).
 
@@ -196,16 +201,29 @@ def run_bandit(
         One of :data:`SELECTIONS`.
     q : float
         Lower-confidence level for the reported best arm.
+    record : sequence of int, optional
+        Iterations (1 to ``iterations``) after which to find the best arm (its lower bounds
+        cost more than the rest of an iteration); default every one.
     """
     if iterations < 0:
         raise ValueError(f"iterations must be non-negative, got {iterations}")
+    if record is None:
+        recorded = np.arange(1, iterations + 1)
+    else:
+        recorded = np.unique(np.asarray(record, dtype=np.int64))
+        if len(recorded) and (recorded[0] < 1 or recorded[-1] > iterations):
+            raise ValueError(f"recorded iterations must lie in [1, {iterations}]")
+    marks = np.zeros(iterations + 1, dtype=bool)
+    marks[recorded] = True
     pulled = np.zeros(iterations, dtype=np.int64)
     rewards = np.zeros(iterations, dtype=np.uint8)
-    best = np.zeros(iterations, dtype=np.int64)
+    best = []
     prior_best = bandit.best(q)
     for t in range(iterations):
         arm = bandit.select(rule, rng)
         reward = int(pull(arm))
         bandit.update(arm, reward)
-        pulled[t], rewards[t], best[t] = arm, reward, bandit.best(q)
-    return BanditTrace(pulled, rewards, best, prior_best)
+        pulled[t], rewards[t] = arm, reward
+        if marks[t + 1]:
+            best.append(bandit.best(q))
+    return BanditTrace(pulled, rewards, np.array(best, dtype=np.int64), recorded, prior_best)

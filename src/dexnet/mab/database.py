@@ -69,8 +69,9 @@ class PriorDatabaseConfig(BaseModel):
         """The perturbations as a :class:`~dexnet.config.RobustQualityConfig`."""
         from dexnet.mab.rewards import uncertainty_config
 
-        return uncertainty_config(self.sigma_translation, self.sigma_rotation,
-                                  self.sigma_friction, self.friction_coef)  # fmt: skip
+        return uncertainty_config(
+            self.sigma_translation, self.sigma_rotation, self.sigma_friction, self.friction_coef
+        )
 
 
 @dataclass(frozen=True)
@@ -111,8 +112,9 @@ class LabelledGrasps:
         """The grasps as :class:`~dexnet.grasps.ParallelJawGrasp` (object frame)."""
         from dexnet.grasps import ParallelJawGrasp
 
-        return [ParallelJawGrasp(c, a, self.width) for c, a in zip(self.centers, self.axes,
-                                                                   strict=True)]  # fmt: skip
+        return [
+            ParallelJawGrasp(c, a, self.width) for c, a in zip(self.centers, self.axes, strict=True)
+        ]
 
     def save(self, path: Path) -> None:
         """Write atomically (a temporary file renamed into place)."""
@@ -121,10 +123,18 @@ class LabelledGrasps:
         tmp = path.with_suffix(".tmp.npz")
         f = self.features
         np.savez_compressed(
-            tmp, key=self.key, centers=self.centers, axes=self.axes, width=self.width,
-            params=f.params, depthmaps=f.depthmaps.astype(np.float32), found=f.found,
-            patch_width=f.width, successes=self.successes, draws=self.draws,
-        )  # fmt: skip
+            tmp,
+            key=self.key,
+            centers=self.centers,
+            axes=self.axes,
+            width=self.width,
+            params=f.params,
+            depthmaps=f.depthmaps.astype(np.float32),
+            found=f.found,
+            patch_width=f.width,
+            successes=self.successes,
+            draws=self.draws,
+        )
         os.replace(tmp, path)
 
     @classmethod
@@ -138,14 +148,24 @@ class LabelledGrasps:
         """
         try:
             with np.load(path) as data:
-                features = GraspFeatures(data["params"], data["depthmaps"], data["found"],
-                                         float(data["patch_width"]))  # fmt: skip
+                features = GraspFeatures(
+                    data["params"], data["depthmaps"], data["found"], float(data["patch_width"])
+                )
                 successes = data["successes"].astype(np.int64)
-                return cls(str(data["key"]), data["centers"], data["axes"], float(data["width"]),
-                           features, successes, int(data["draws"]))  # fmt: skip
+                return cls(
+                    str(data["key"]),
+                    data["centers"],
+                    data["axes"],
+                    float(data["width"]),
+                    features,
+                    successes,
+                    int(data["draws"]),
+                )
         except (OSError, KeyError, ValueError) as exc:
-            raise DexnetError(f"{path}: unreadable prior-database file ({exc}); delete it and "
-                              "rerun the build to relabel that object") from exc  # fmt: skip
+            raise DexnetError(
+                f"{path}: unreadable prior-database file ({exc}); delete it and "
+                "rerun the build to relabel that object"
+            ) from exc
 
 
 def label_object(key: str, config: PriorDatabaseConfig, gripper=None) -> LabelledGrasps:
@@ -164,17 +184,21 @@ def label_object(key: str, config: PriorDatabaseConfig, gripper=None) -> Labelle
 
     gripper = gripper or ParallelJawGripper.yumi()
     obj = dexnet.objects.load(key, config.objects)
-    grasps = antipodal_grasps(obj, gripper, config.grasps_per_object,
-                              rng=derive_rng(config.seed, "mab-grasps", key))  # fmt: skip
+    grasps = antipodal_grasps(
+        obj, gripper, config.grasps_per_object, rng=derive_rng(config.seed, "mab-grasps", key)
+    )
     if len(grasps) < config.min_grasps:
-        raise DexnetError(f"{key}: {len(grasps)} antipodal grasps, fewer than the "
-                          f"{config.min_grasps} a prior needs")  # fmt: skip
+        raise DexnetError(
+            f"{key}: {len(grasps)} antipodal grasps, fewer than the "
+            f"{config.min_grasps} a prior needs"
+        )
     features = grasp_features(obj, grasps, gripper, config.patch_size, config.patch_width)
     keep = np.flatnonzero(features.found)
     grasps = [grasps[i] for i in keep]
     features = features.subset(keep)
-    arms = ForceClosureArms(obj, grasps, gripper, derive_rng(config.seed, "mab-draws", key),
-                            config.uncertainty())  # fmt: skip
+    arms = ForceClosureArms(
+        obj, grasps, gripper, derive_rng(config.seed, "mab-draws", key), config.uncertainty()
+    )
     counts = arms.draw(np.arange(len(grasps)), config.draws, arms.rng).sum(axis=1)
     return LabelledGrasps(
         key=key,
@@ -198,8 +222,10 @@ class PriorDatabase:
         self.root = Path(root)
         config_path = self.root / "config.json"
         if not config_path.is_file():
-            raise DexnetError(f"{self.root} is not a prior database (no config.json); "
-                              "build one with `dexnet bandits database`")  # fmt: skip
+            raise DexnetError(
+                f"{self.root} is not a prior database (no config.json); "
+                "build one with `dexnet bandits database`"
+            )
         self.config = PriorDatabaseConfig.model_validate_json(config_path.read_text())
 
     def path(self, key: str) -> Path:
@@ -208,8 +234,9 @@ class PriorDatabase:
 
     def keys(self) -> list[str]:
         """Keys of the labelled objects, sorted."""
-        names = sorted(p.name for p in (self.root / "objects").glob("*.npz")
-                       if not p.name.endswith(".tmp.npz"))  # fmt: skip
+        names = sorted(
+            p.name for p in (self.root / "objects").glob("*.npz") if not p.name.endswith(".tmp.npz")
+        )
         return [n[: -len(".npz")].replace("__", "/") for n in names]
 
     def load(self, key: str) -> LabelledGrasps:
@@ -276,14 +303,17 @@ def build_database(
     if config_path.is_file():
         existing = PriorDatabaseConfig.model_validate_json(config_path.read_text())
         if existing != config:
-            raise ConfigError(f"{root} was built with another config ({existing.model_dump()}); "
-                              "use a new directory or the same settings")  # fmt: skip
+            raise ConfigError(
+                f"{root} was built with another config ({existing.model_dump()}); "
+                "use a new directory or the same settings"
+            )
     root.mkdir(parents=True, exist_ok=True)
     config_path.write_text(config.model_dump_json(indent=1) + "\n")
     failures_path = root / "failures.json"
     failures = json.loads(failures_path.read_text()) if failures_path.is_file() else {}
-    todo = [k for k in keys if not (root / "objects" / _file_name(k)).is_file()
-            and k not in failures]  # fmt: skip
+    todo = [
+        k for k in keys if not (root / "objects" / _file_name(k)).is_file() and k not in failures
+    ]
     reused = len(keys) - len(todo)
     built = 0
     pool = get_executor(executor, workers)
@@ -299,5 +329,6 @@ def build_database(
                 progress(reused + done, len(keys))
     finally:
         pool.close()
-    return BuildReport(built=built, reused=reused, failed={k: failures[k] for k in keys
-                                                           if k in failures})  # fmt: skip
+    return BuildReport(
+        built=built, reused=reused, failed={k: failures[k] for k in keys if k in failures}
+    )

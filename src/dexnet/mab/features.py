@@ -77,8 +77,9 @@ class GraspFeatures:
 
     def subset(self, index) -> GraspFeatures:
         """The features of the grasps ``index`` (a mask or indices)."""
-        return GraspFeatures(self.params[index], self.depthmaps[index], self.found[index],
-                             self.width)  # fmt: skip
+        return GraspFeatures(
+            self.params[index], self.depthmaps[index], self.found[index], self.width
+        )
 
 
 def grasp_features(
@@ -101,8 +102,9 @@ def grasp_features(
     grasps = list(grasps)
     K = len(grasps)
     if K == 0:
-        return GraspFeatures(np.zeros((0, 8)), np.zeros((0, 2, size, size)), np.zeros(0, bool),
-                             width)  # fmt: skip
+        return GraspFeatures(
+            np.zeros((0, 8)), np.zeros((0, 2, size, size)), np.zeros(0, bool), width
+        )
     centers = np.array([g.center for g in grasps], dtype=np.float64)
     axes = np.array([g.axis for g in grasps], dtype=np.float64)
     flip = axes[np.arange(K), np.abs(axes).argmax(axis=1)] < 0
@@ -187,10 +189,13 @@ def _principal_axes(contacts, toward, u, w, depth, su, sw, width):
     radius = np.hypot(su, sw).reshape(1, -1)
     weights = np.where(ok, np.clip(0.5 * width - radius, 0.0, None), 0.0)  # (B, m²)
     gu, gw = gu.reshape(B, -1), gw.reshape(B, -1)
-    tensor = np.stack([
-        np.stack([(weights * gu * gu).sum(1), (weights * gu * gw).sum(1)], -1),
-        np.stack([(weights * gu * gw).sum(1), (weights * gw * gw).sum(1)], -1),
-    ], axis=1)  # fmt: skip
+    tensor = np.stack(
+        [
+            np.stack([(weights * gu * gu).sum(1), (weights * gu * gw).sum(1)], -1),
+            np.stack([(weights * gu * gw).sum(1), (weights * gw * gw).sum(1)], -1),
+        ],
+        axis=1,
+    )
     _, vectors = np.linalg.eigh(tensor)
     major = vectors[:, 0, 1:2] * u + vectors[:, 1, 1:2] * w
     minor = np.cross(toward, major)

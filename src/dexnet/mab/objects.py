@@ -39,11 +39,17 @@ def test_keys() -> list[str]:
     builtin = list_keys("builtin")
 
     def family(name: str, indices=range(10)) -> list[str]:
-        return [k for k in builtin if k.split("/")[1].split("-")[0] == name
-                and int(k.rsplit("-", 1)[1]) in indices]  # fmt: skip
+        return [
+            k
+            for k in builtin
+            if k.split("/")[1].split("-")[0] == name and int(k.rsplit("-", 1)[1]) in indices
+        ]
 
-    others = [k for f in ("blob", "box", "cylinder", "extrusion", "thin", "union")
-              for k in family(f, range(2, 10))]  # fmt: skip
+    others = [
+        k
+        for f in ("blob", "box", "cylinder", "extrusion", "thin", "union")
+        for k in family(f, range(2, 10))
+    ]
     return sorted(
         _pick(_urdfs(800, 1000), 15, "test-urdfs")
         + _pick(family("revolve"), 10, "test-revolve")
@@ -56,8 +62,10 @@ def validation_keys() -> list[str]:
     """The 40 validation objects (module docstring), sorted."""
     from dexnet.objects.sources import list_keys
 
-    return sorted(_pick(_urdfs(700, 800), 20, "validation-urdfs")
-                  + _pick(list_keys("procedural"), 20, "validation-procedural"))  # fmt: skip
+    return sorted(
+        _pick(_urdfs(700, 800), 20, "validation-urdfs")
+        + _pick(list_keys("procedural"), 20, "validation-procedural")
+    )
 
 
 def prior_keys(size: int) -> list[str]:

@@ -5,9 +5,9 @@ j after one draw of the object pose, gripper pose and friction perturbations of
 :func:`dexnet.quality.robust` (the same machinery as the training labels, with the
 uncertainty of :func:`uncertainty_config`; force closure by
 :func:`dexnet.quality.two_contact.antipodal_force_closure`, the hull metric's values at a
-fraction of its cost). Draws are i.i.d., so we close them in blocks of
-``block`` samples per arm the first time an arm needs one and hand them out one at a time: the
-sequence a bandit sees is the same as drawing singly, and a pull costs a list lookup.
+fraction of its cost). Draws are i.i.d., so we close them in batches (every arm
+whose stream ran out, :meth:`ForceClosureArms.pull`) and hand them out one at a time: the
+sequence a bandit sees is as i.i.d. as drawing singly, and a pull costs a list lookup.
 
 The true P_F of each arm, the bandit's yardstick, is estimated once from ``truth_samples``
 independent draws (thesis 3.2.2: N = 500) and never shown to the bandit.
@@ -77,6 +77,7 @@ class ForceClosureArms:
         self.block = block
         self._streams: list[list[int]] = [[] for _ in self.grasps]
         self.pulls = np.zeros(len(self.grasps), dtype=np.int64)
+        self._refills = np.zeros(len(self.grasps), dtype=np.int64)
 
     def __len__(self) -> int:
         return len(self.grasps)
@@ -89,10 +90,22 @@ class ForceClosureArms:
         return (result.samples > 0).astype(np.uint8)
 
     def pull(self, arm: int) -> int:
-        """One reward of ``arm`` (0 or 1); draws ``block`` more when its stream is empty."""
+        """One reward of ``arm`` (0 or 1).
+
+        When its stream is empty, every arm with an empty stream is refilled in one batch
+        (at the first pull: all of them), each with ``block`` draws doubled for every refill
+        it had before (capped at 1024), so a much-pulled arm costs few batches.
+        """
         stream = self._streams[arm]
         if not stream:
-            stream.extend(self.draw(np.array([arm]), self.block, self.rng)[0].tolist()[::-1])
+            empty = np.array([a for a, s in enumerate(self._streams) if not s])
+            sizes = np.minimum(self.block * 2 ** self._refills[empty], 1024)
+            for size in np.unique(sizes):
+                group = empty[sizes == size]
+                draws = self.draw(group, int(size), self.rng)
+                for a, row in zip(group, draws, strict=True):
+                    self._streams[a].extend(row.tolist()[::-1])
+            self._refills[empty] += 1
         self.pulls[arm] += 1
         return stream.pop()
 

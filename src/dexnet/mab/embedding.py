@@ -1,0 +1,169 @@
+"""The shape index of a prior database: views rendered, the MV-CNN trained, objects embedded.
+
+Files next to the database (``ROOT``)::
+
+    ROOT/views.npy          (N, 50, 48, 48) uint8 renders of the database objects (memmap)
+    ROOT/views_done.npy     (N,) bool: which rows are rendered (an interrupted run resumes)
+    ROOT/views_keys.json    the N keys, in the database's draw order
+    ROOT/mvcnn.pt           the trained multi-view CNN (state dict and its settings)
+    ROOT/shape_index.npz    ψ of every object (PCA of the pooled embedding), the PCA basis
+
+Family labels for the classification loss are the procedural objects' families; other
+objects (random_urdfs) train the contrastive loss only.
+"""
+
+from __future__ import annotations
+
+import json
+from functools import partial
+from pathlib import Path
+
+import numpy as np
+
+from dexnet.mab.views import NUM_VIEWS, VIEW_SIZE, render_views
+
+__all__ = ["FAMILIES", "family_label", "load_model", "render_all", "train_and_index", "views_of"]
+
+#: Class labels of the classification loss: the built-in / procedural families.
+FAMILIES = ("blob", "box", "cylinder", "extrusion", "prism", "revolve", "thin", "union")
+#: Objects rendered per task.
+_CHUNK = 50
+
+
+def family_label(key: str) -> int:
+    """Index of the key's family in :data:`FAMILIES`, -1 for objects without one."""
+    source, _, name = key.partition("/")
+    if source in ("builtin", "procedural"):
+        family = name.split("-")[0]
+        if family in FAMILIES:
+            return FAMILIES.index(family)
+    return -1
+
+
+def views_of(key: str, objects_config=None) -> np.ndarray:
+    """(50, 48, 48) uint8 renders of one object (normalized as the databases do)."""
+    import dexnet.objects
+    from dexnet.mab.database import PriorDatabaseConfig
+
+    config = objects_config or PriorDatabaseConfig().objects
+    views = render_views(dexnet.objects.load(key, config))
+    return np.round(views * 255.0).astype(np.uint8)
+
+
+def _render_chunk(keys: tuple[str, ...], objects_json: str) -> np.ndarray:
+    from dexnet.config import ObjectConfig
+
+    config = ObjectConfig.model_validate_json(objects_json)
+    return np.stack([views_of(k, config) for k in keys])
+
+
+def render_all(
+    root: str | Path,
+    keys: list[str],
+    objects_config,
+    executor: str = "local",
+    workers: int | None = None,
+    progress=None,
+) -> np.ndarray:
+    """Render every key into ``root/views.npy`` (resuming), and return it as a memmap.
+
+    Raises
+    ------
+    DexnetError
+        ``root`` holds renders of other keys.
+    """
+    from dexnet.data.executors import TaskFailure, get_executor
+    from dexnet.errors import DexnetError
+
+    root = Path(root)
+    root.mkdir(parents=True, exist_ok=True)
+    keys_path, views_path, done_path = (
+        root / "views_keys.json",
+        root / "views.npy",
+        root / "views_done.npy",
+    )
+    shape = (len(keys), NUM_VIEWS, VIEW_SIZE, VIEW_SIZE)
+    if keys_path.is_file():
+        if json.loads(keys_path.read_text()) != list(keys):
+            raise DexnetError(f"{root} holds renders of other objects; use a new directory")
+        views = np.lib.format.open_memmap(views_path, mode="r+")
+        done = np.load(done_path)
+    else:
+        views = np.lib.format.open_memmap(views_path, mode="w+", dtype=np.uint8, shape=shape)
+        done = np.zeros(len(keys), dtype=bool)
+        np.save(done_path, done)
+        keys_path.write_text(json.dumps(list(keys)))
+    todo = np.flatnonzero(~done)
+    chunks = [tuple(int(i) for i in todo[s : s + _CHUNK]) for s in range(0, len(todo), _CHUNK)]
+    pool = get_executor(executor, workers)
+    task = partial(_render_chunk, objects_json=objects_config.model_dump_json())
+    by_keys = {tuple(keys[i] for i in chunk): chunk for chunk in chunks}
+    try:
+        for names, result in pool.map(task, list(by_keys)):
+            if isinstance(result, TaskFailure):
+                raise DexnetError(f"rendering {names[0]}...: {result.error}")
+            rows = list(by_keys[names])
+            views[rows] = result
+            views.flush()
+            done[rows] = True
+            np.save(done_path, done)
+            if progress is not None:
+                progress(int(done.sum()), len(keys))
+    finally:
+        pool.close()
+    return views
+
+
+def train_and_index(
+    root: str | Path, keys: list[str], views, train_objects: int = 3000, config=None, progress=None
+):
+    """Train the MV-CNN on the first ``train_objects`` rows, embed every row, fit the index.
+
+    Parameters
+    ----------
+    root : str or Path
+        Where ``mvcnn.pt`` and ``shape_index.npz`` are written.
+    keys : list of str
+        The rows of ``views``.
+    views : (N, 50, H, W) uint8
+    train_objects : int
+    config : SimilarityTrainConfig, optional
+    progress : callable, optional
+        ``progress(step, total, loss)`` during training.
+
+    Returns
+    -------
+    (ShapeIndex, MultiViewCNN)
+    """
+    import torch
+
+    from dexnet.mab.similarity import ShapeIndex, SimilarityTrainConfig, embed_views, train_mvcnn
+
+    config = config or SimilarityTrainConfig()
+    root = Path(root)
+    rows = np.arange(min(train_objects, len(keys)))
+    labels = np.array([family_label(keys[i]) for i in rows])
+    model = train_mvcnn(np.asarray(views[rows]), labels, len(FAMILIES), config, progress)
+    torch.save(
+        {"state": model.state_dict(), "config": config.model_dump(), "num_classes": len(FAMILIES)},
+        root / "mvcnn.pt",
+    )
+    embeddings = np.concatenate(
+        [embed_views(model, np.asarray(views[s : s + 256])) for s in range(0, len(keys), 256)]
+    )
+    index = ShapeIndex.fit(keys, embeddings)
+    index.save(root / "shape_index.npz")
+    return index, model
+
+
+def load_model(root: str | Path):
+    """The MV-CNN saved by :func:`train_and_index`."""
+    import torch
+
+    from dexnet.mab.similarity import MultiViewCNN
+
+    saved = torch.load(Path(root) / "mvcnn.pt", weights_only=True)
+    model = MultiViewCNN(saved["num_classes"], saved["config"]["feature_dim"])
+    model.load_state_dict(saved["state"])
+    model.eval()
+    return model
