@@ -38,7 +38,7 @@ PATCH_SIZE = 11
 #: Depthmap side, m: the diameter of the finger pad (2 × the 0.01 m pad radius).
 PATCH_WIDTH = 0.02
 #: Pixels per side of the first, finer map that orients the window.
-_ORIENTATION_SIZE = 31
+_ORIENTATION_SIZE = 15
 #: Rays start this far in front of the contact (outside the local surface), m.
 _RAY_BACKOFF = 0.02
 
