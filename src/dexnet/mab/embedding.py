@@ -5,6 +5,7 @@ Files next to the database (``ROOT``)::
     ROOT/views.npy          (N, 50, 48, 48) uint8 renders of the database objects (memmap)
     ROOT/views_done.npy     (N,) bool: which rows are rendered (an interrupted run resumes)
     ROOT/views_keys.json    the N keys, in the database's draw order
+    ROOT/views_failed.json  keys that did not load (blank renders), with the reason
     ROOT/mvcnn.pt           the trained multi-view CNN (state dict and its settings)
     ROOT/shape_index.npz    ψ of every object (PCA of the pooled embedding), the PCA basis
 
@@ -50,11 +51,20 @@ def views_of(key: str, objects_config=None) -> np.ndarray:
     return np.round(views * 255.0).astype(np.uint8)
 
 
-def _render_chunk(keys: tuple[str, ...], objects_json: str) -> np.ndarray:
+def _render_chunk(keys: tuple[str, ...], objects_json: str) -> tuple[np.ndarray, dict]:
+    """Renders of ``keys``; an object that does not load is blank and named with its reason."""
     from dexnet.config import ObjectConfig
+    from dexnet.errors import DexnetError
 
     config = ObjectConfig.model_validate_json(objects_json)
-    return np.stack([views_of(k, config) for k in keys])
+    views, failed = [], {}
+    for key in keys:
+        try:
+            views.append(views_of(key, config))
+        except DexnetError as exc:  # e.g. random_urdfs/168, an empty mesh
+            failed[key] = f"{type(exc).__name__}: {exc}"
+            views.append(np.zeros((NUM_VIEWS, VIEW_SIZE, VIEW_SIZE), dtype=np.uint8))
+    return np.stack(views), failed
 
 
 def render_all(
@@ -98,12 +108,18 @@ def render_all(
     pool = get_executor(executor, workers)
     task = partial(_render_chunk, objects_json=objects_config.model_dump_json())
     by_keys = {tuple(keys[i] for i in chunk): chunk for chunk in chunks}
+    failed_path = root / "views_failed.json"
+    failed = json.loads(failed_path.read_text()) if failed_path.is_file() else {}
     try:
         for names, result in pool.map(task, list(by_keys)):
             if isinstance(result, TaskFailure):
                 raise DexnetError(f"rendering {names[0]}...: {result.error}")
+            images, bad = result
+            if bad:
+                failed.update(bad)
+                failed_path.write_text(json.dumps(dict(sorted(failed.items())), indent=1))
             rows = list(by_keys[names])
-            views[rows] = result
+            views[rows] = images
             views.flush()
             done[rows] = True
             np.save(done_path, done)

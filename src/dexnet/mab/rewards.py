@@ -99,7 +99,7 @@ class ForceClosureArms:
         stream = self._streams[arm]
         if not stream:
             empty = np.array([a for a, s in enumerate(self._streams) if not s])
-            sizes = np.minimum(self.block * 2 ** self._refills[empty], 1024)
+            sizes = np.minimum(self.block * 2 ** np.minimum(self._refills[empty], 10), 1024)
             for size in np.unique(sizes):
                 group = empty[sizes == size]
                 draws = self.draw(group, int(size), self.rng)
