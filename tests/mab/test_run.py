@@ -47,6 +47,7 @@ def test_tiny_study_writes_curves_and_resumes(tmp_path):
         rows = list(csv.DictReader(f))
     assert len(rows) == 4 * len(summary["iterations"])
     assert all(0 <= float(r["mean_normalized_pf"]) <= 1 for r in rows)
+    assert all(r["ci_low"] == "nan" for r in rows)  # one object: no interval over objects
     assert (tmp_path / "out" / "convergence.png").stat().st_size > 5000
     fitted = json.loads((tmp_path / "out" / "bandwidths.json").read_text())
     assert len(fitted["grid"]) > 10 and fitted["validation"] == validation
@@ -65,8 +66,9 @@ def test_tiny_study_writes_curves_and_resumes(tmp_path):
         validation,
         "inline",
     )
-    assert again["methods"] == summary["methods"]  # reused, not rerun
-    with pytest.raises(ConfigError, match="other settings"):
+    for name, curve in summary["methods"].items():  # reused, not rerun
+        assert again["methods"][name]["mean"] == curve["mean"]
+    with pytest.raises(ConfigError, match="other config"):
         run_study(
             tmp_path / "out",
             BanditStudyConfig(trials=3),

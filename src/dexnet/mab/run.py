@@ -9,9 +9,10 @@ Output directory ``OUT``::
     OUT/convergence.csv           method, iteration, mean normalized P_F, 95 % interval
     OUT/convergence.png           Fig. 3.5
 
-Priors of size n are the first n objects of the study's draw order that the database holds
-(:func:`dexnet.mab.objects.prior_keys`), so the 1,000-object prior is a subset of the
-10,000-object one, as the thesis's uniform samples. Every object is independent and skipped
+Priors of size n are those of the first n objects of the study's draw order
+(:func:`dexnet.mab.objects.prior_keys`) that the database holds (a few fail to label: too
+large or broken meshes), so the 1,000-object prior is a subset of the 10,000-object one, as
+the thesis's uniform samples. Every object is independent and skipped
 when its results exist: an interrupted run resumes.
 """
 
@@ -52,20 +53,24 @@ def prior_index(index, database, size: int):
     return ShapeIndex(wanted, index.vectors[rows], index.mean, index.components)
 
 
-def _candidates(out: Path, key: str, config: BanditStudyConfig):
-    from dexnet.mab.database import LabelledGrasps, PriorDatabaseConfig, label_object
+def _candidates(out: Path, key: str, config: BanditStudyConfig, labelling):
+    """A test or validation object's candidates with their true P_F, cached.
+
+    Labelled as the database (``labelling``) with the study's K, N and seed. Always the
+    stored copy is returned, so that a resumed run sees the same float32 depthmaps as a
+    fresh one.
+    """
+    from dexnet.mab.database import LabelledGrasps, label_object
 
     path = out / "candidates" / _file(key)
-    if path.is_file():
-        return LabelledGrasps.load(path)
-    labelled = label_object(
-        key,
-        PriorDatabaseConfig(
-            grasps_per_object=config.candidates, draws=config.truth_draws, seed=config.seed
-        ),
-    )
-    labelled.save(path)
-    return labelled
+    if not path.is_file():
+        update = {
+            "grasps_per_object": config.candidates,
+            "draws": config.truth_draws,
+            "seed": config.seed,
+        }
+        label_object(key, labelling.model_copy(update=update)).save(path)
+    return LabelledGrasps.load(path)
 
 
 def embed_keys(keys: list[str], views_root: Path, index) -> np.ndarray:
@@ -87,8 +92,11 @@ def select_study_bandwidths(
 
     path = out / "bandwidths.json"
     if path.is_file():
-        return KernelBandwidths.model_validate(json.loads(path.read_text())["best"])
-    candidates = [_candidates(out, k, config) for k in validation]
+        stored = json.loads(path.read_text())
+        if stored["validation"] != list(validation):
+            raise ConfigError(f"{path} was fitted on other validation objects; delete it")
+        return KernelBandwidths.model_validate(stored["best"])
+    candidates = [_candidates(out, k, config, database.config) for k in validation]
     psis = embed_keys(validation, views_root, index)
     fit = select_bandwidths(
         candidates, database, index, psis, config.neighbors, config.alpha0, config.beta0
@@ -116,6 +124,7 @@ def _study_object(
     views_root: str,
     bandwidths_json: str,
     psi_json: str,
+    labelling_json: str,
 ) -> str:
     """One test object: candidates, priors, every trial of every method (a worker task)."""
     import dexnet.objects
@@ -128,8 +137,9 @@ def _study_object(
     out = Path(out)
     config = BanditStudyConfig.model_validate_json(config_json)
     bandwidths = KernelBandwidths.model_validate_json(bandwidths_json)
+    labelling = PriorDatabaseConfig.model_validate_json(labelling_json)
     psis = json.loads(psi_json)
-    candidates = _candidates(out, key, config)
+    candidates = _candidates(out, key, config, labelling)
     if candidates.probability.max() <= 0:
         raise DexnetError(f"{key}: no candidate has a positive P_F; it cannot be normalized")
     base = ShapeIndex.load(Path(views_root) / "shape_index.npz")
@@ -149,7 +159,6 @@ def _study_object(
         )
         priors[name] = prior
         neighbors[name] = prior.neighbors
-    labelling = PriorDatabaseConfig()
     obj = dexnet.objects.load(key, labelling.objects)
     kernel = grasp_kernel(candidates.features, candidates.features, bandwidths)
     gripper = ParallelJawGripper.yumi()
@@ -211,28 +220,37 @@ def run_study(
     dict
         :func:`aggregate`'s summary, plus ``failed`` (key → reason).
     """
+    import hashlib
+
     from dexnet.data.executors import TaskFailure, get_executor
     from dexnet.mab.database import PriorDatabase
     from dexnet.mab.similarity import ShapeIndex
 
     out, views_root = Path(out), Path(views_root)
     out.mkdir(parents=True, exist_ok=True)
+    database = PriorDatabase(database_root)
+    index_path = views_root / "shape_index.npz"
+    if not index_path.is_file():
+        raise DexnetError(f"no shape index in {views_root}; run `dexnet bandits embed` first")
     settings = {
         "config": config.model_dump(),
         "sizes": sizes,
-        "test": test,
+        "test": list(test),
+        "validation": list(validation),
         "database": str(database_root),
+        "database_config": database.config.model_dump(mode="json"),
+        "shape_index_sha256": hashlib.sha256(index_path.read_bytes()).hexdigest(),
     }
     config_path = out / "config.json"
     if config_path.is_file():
         stored = json.loads(config_path.read_text())
-        if {k: stored.get(k) for k in ("config", "sizes", "test")} != {
-            k: settings[k] for k in ("config", "sizes", "test")
-        }:
-            raise ConfigError(f"{out} holds a study with other settings; use a new directory")
+        changed = [k for k in settings if k != "database" and stored.get(k) != settings[k]]
+        if changed:
+            raise ConfigError(
+                f"{out} holds a study with other {', '.join(changed)}; use a new directory"
+            )
     config_path.write_text(json.dumps(settings, indent=1))
-    database = PriorDatabase(database_root)
-    base = ShapeIndex.load(views_root / "shape_index.npz")
+    base = ShapeIndex.load(index_path)
     largest = max(sizes.values())
     bandwidths = select_study_bandwidths(
         out, validation, database, prior_index(base, database, largest), views_root, config
@@ -255,6 +273,7 @@ def run_study(
                 views_root=str(views_root),
                 bandwidths_json=bandwidths.model_dump_json(),
                 psi_json=json.dumps(psis[key]),
+                labelling_json=database.config.model_dump_json(),
             )
             for key in todo
         }
@@ -304,8 +323,11 @@ def aggregate(out: str | Path, config: BanditStudyConfig, prior_methods: list[st
         for name, curves in per_method.items():
             curves = np.array(curves)  # (objects, 1 + R)
             mean = curves.mean(axis=0)
-            sem = curves.std(axis=0, ddof=1) / np.sqrt(len(curves)) if len(curves) > 1 else 0
-            half = stats.t.ppf(0.975, max(len(curves) - 1, 1)) * sem
+            if len(curves) > 1:
+                sem = curves.std(axis=0, ddof=1) / np.sqrt(len(curves))
+                half = stats.t.ppf(0.975, len(curves) - 1) * sem
+            else:  # one object: no interval over objects
+                half = np.full(mean.shape, np.nan)
             for i, it in enumerate(iterations):
                 writer.writerow(
                     [
