@@ -165,7 +165,7 @@ def train_mvcnn(
         optimizer.step()
         schedule.step()
         if progress is not None:
-            progress(step + 1, config.steps, float(loss))
+            progress(step + 1, config.steps, float(loss.detach()))
     model.eval()
     return model
 
