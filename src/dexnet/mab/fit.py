@@ -25,7 +25,7 @@ from dexnet.mab.kernel import KernelBandwidths, _gradient_mask
 __all__ = ["BandwidthFit", "beta_binomial_loglik", "select_bandwidths"]
 
 #: Multiples of each term's median squared distance tried (0: the term is off).
-GRID = (0.0, 0.25, 1.0, 4.0)
+GRID = (0.0, 0.25, 1.0, 4.0, 16.0, 64.0)
 #: Gaussian-mask widths of the depthmap-gradient term tried (fraction of the half side).
 SIGMAS = (0.33, 1.0)
 
