@@ -40,35 +40,16 @@ def database_command(
     """
     import time
 
-    from rich.progress import (
-        BarColumn,
-        MofNCompleteColumn,
-        Progress,
-        TextColumn,
-        TimeElapsedColumn,
-        TimeRemainingColumn,
-    )
-
     from dexnet.mab.database import PriorDatabaseConfig, build_database
     from dexnet.mab.objects import prior_keys
 
     config = PriorDatabaseConfig(grasps_per_object=grasps, draws=draws, seed=seed)
     keys = prior_keys(size)
     start = time.perf_counter()
-    columns = (
-        TextColumn("objects"),
-        BarColumn(),
-        MofNCompleteColumn(),
-        TimeElapsedColumn(),
-        TimeRemainingColumn(),
-    )
-    with Progress(*columns, console=err_console) as bar:
-        task = bar.add_task("objects", total=len(keys))
-
-        def progress(done: int, total: int) -> None:
-            bar.update(task, completed=done)
-
-        report = build_database(out, keys, config, executor, workers, progress=progress)
+    with _bar("objects", len(keys)) as update:
+        report = build_database(
+            out, keys, config, executor, workers, progress=lambda done, total: update(done)
+        )
     seconds = time.perf_counter() - start
     per = seconds / max(report.built, 1)
     console.print(
