@@ -1,11 +1,18 @@
 """Prior databases: labelled, reproducible, resumable, and loud about bad input."""
 
+import json
+
 import numpy as np
 import pytest
 
 from dexnet.errors import ConfigError, DexnetError
 from dexnet.mab import objects as study
-from dexnet.mab.database import PriorDatabase, PriorDatabaseConfig, build_database
+from dexnet.mab.database import (
+    PriorDatabase,
+    PriorDatabaseConfig,
+    build_database,
+    refeature_database,
+)
 
 SMALL = PriorDatabaseConfig(grasps_per_object=20, draws=10)
 KEYS = ["builtin/box-01", "builtin/extrusion-01"]
@@ -53,3 +60,34 @@ def test_study_splits_are_disjoint_and_nested():
     assert study.prior_keys(1000) == priors[:1000]
     with pytest.raises(ValueError, match="holds 1 to"):
         study.prior_keys(10**6)
+
+
+def test_refeaturing_equals_a_fresh_build_and_old_databases_read_as_center_of_mass(tmp_path):
+    """Features do not enter the grasps or the counts: recomputing them in a new directory
+    gives the bytes of a build made with the new projection, and leaves the source as it was."""
+    legacy = SMALL.model_copy(update={"projection": "center_of_mass"})
+    build_database(tmp_path / "old", KEYS, legacy, "inline")
+    raw = json.loads((tmp_path / "old" / "config.json").read_text())
+    del raw["projection"]  # as written before the field existed
+    (tmp_path / "old" / "config.json").write_text(json.dumps(raw))
+    assert PriorDatabase(tmp_path / "old").config.projection == "center_of_mass"
+    before = PriorDatabase(tmp_path / "old").load(KEYS[0]).features.depthmaps.copy()
+    report = refeature_database(tmp_path / "old", tmp_path / "new", "axis", "inline")
+    assert report.built == 2 and not report.failed
+    build_database(tmp_path / "fresh", KEYS, SMALL, "inline")
+    new, fresh = PriorDatabase(tmp_path / "new"), PriorDatabase(tmp_path / "fresh")
+    assert new.config == fresh.config == SMALL
+    for key in KEYS:
+        a, b = new.load(key), fresh.load(key)
+        np.testing.assert_array_equal(a.successes, b.successes)
+        np.testing.assert_array_equal(a.centers, b.centers)
+        np.testing.assert_array_equal(a.features.depthmaps, b.features.depthmaps)
+    old = PriorDatabase(tmp_path / "old").load(KEYS[0]).features.depthmaps
+    np.testing.assert_array_equal(old, before)
+    assert np.abs(old - new.load(KEYS[0]).features.depthmaps).max() > 1e-4  # it did change
+    again = refeature_database(tmp_path / "old", tmp_path / "new", "axis", "inline")
+    assert again.built == 0 and again.reused == 2
+    with pytest.raises(ConfigError, match="new directory"):
+        refeature_database(tmp_path / "old", tmp_path / "old", "axis", "inline")
+    with pytest.raises(ValueError, match="projection"):
+        PriorDatabaseConfig(projection="sideways")

@@ -10,7 +10,7 @@ from dexnet.errors import ConfigError
 from dexnet.mab.database import PriorDatabaseConfig, build_database
 from dexnet.mab.embedding import render_all, train_and_index
 from dexnet.mab.objects import prior_keys
-from dexnet.mab.run import run_study
+from dexnet.mab.run import run_sensitivity, run_study
 from dexnet.mab.similarity import SimilarityTrainConfig
 from dexnet.mab.study import BanditStudyConfig
 
@@ -50,7 +50,12 @@ def test_tiny_study_writes_curves_and_resumes(tmp_path):
     assert all(r["ci_low"] == "nan" for r in rows)  # one object: no interval over objects
     assert (tmp_path / "out" / "convergence.png").stat().st_size > 5000
     fitted = json.loads((tmp_path / "out" / "bandwidths.json").read_text())
-    assert len(fitted["grid"]) > 10 and fitted["validation"] == validation
+    assert fitted["validation"] == validation
+    from dexnet.mab.tune import CAPS, UPDATES
+
+    assert len(fitted["settings"]) == len(CAPS) * len(UPDATES)
+    chosen = max(fitted["settings"], key=lambda row: row["log_area"])
+    assert (fitted["prior_cap"], fitted["update"]) == (chosen["prior_cap"], chosen["update"])
     with np.load(tmp_path / "out" / "results" / "builtin__box-01.npz") as data:
         values = data["values"]
         neighbors = json.loads(str(data["neighbors"]))
@@ -68,6 +73,25 @@ def test_tiny_study_writes_curves_and_resumes(tmp_path):
     )
     for name, curve in summary["methods"].items():  # reused, not rerun
         assert again["methods"][name]["mean"] == curve["mean"]
+    variants = {
+        "bandwidth-x10": {"bandwidth_scale": 10.0},
+        "uncertainty-x2": {"uncertainty_scale": 2.0},
+    }
+    sensitivity = run_sensitivity(tmp_path / "out", tmp_path / "views", "inline", variants=variants)
+    assert set(sensitivity) == {"default", *variants}
+    assert set(sensitivity["uncertainty-x2"]["methods"]) == {"dexnet-4"}  # no baselines
+    same = tmp_path / "out" / "sensitivity" / "bandwidth-x10" / "candidates" / "builtin__box-01.npz"
+    assert (
+        same.read_bytes() == (tmp_path / "out" / "candidates" / "builtin__box-01.npz").read_bytes()
+    )
+    with np.load(tmp_path / "out" / "candidates" / "builtin__box-01.npz") as data:
+        default_pf = data["successes"].mean()
+    noisier = tmp_path / "out" / "sensitivity" / "uncertainty-x2" / "candidates"
+    with np.load(noisier / "builtin__box-01.npz") as data:
+        assert data["successes"].mean() < default_pf  # twice the perturbation: fewer closures
+    with (tmp_path / "out" / "sensitivity.csv").open() as f:
+        assert len(list(csv.DictReader(f))) == 3 * len(summary["iterations"])
+    assert (tmp_path / "out" / "sensitivity.png").stat().st_size > 5000
     with pytest.raises(ConfigError, match="other config"):
         run_study(
             tmp_path / "out",

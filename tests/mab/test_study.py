@@ -64,10 +64,15 @@ def test_bandwidths_that_tell_grasps_apart_win_on_a_relabelled_copy(database):
     copy = dataclasses.replace(copy, key="validation/box-01-copy")
     psi = index.vectors[index.keys.index("builtin/box-01")]
     fit = select_bandwidths([copy], db, index, psi[None], neighbors=1)
-    constant = [ll for bw, ll in fit.table if bw.moment_arm == 0 and bw.gradient_peak == 0]
+    constant = [
+        ll for bw, ll in fit.table if bw.moment_arm == 0 and bw.gradient_peak == 0 and bw.tilt == 0
+    ]
     best = max(ll for _, ll in fit.table)
-    assert fit.best.moment_arm > 0 or fit.best.gradient_peak > 0
+    assert fit.best.moment_arm > 0 or fit.best.gradient_peak > 0 or fit.best.tilt > 0
     assert best > max(constant) + 0.05  # nats per candidate
+    assert max(fit.table, key=lambda row: row[1])[0] == fit.best
+    capped = select_bandwidths([copy], db, index, psi[None], neighbors=1, prior_cap=5.0)
+    assert max(ll for _, ll in capped.table) < best  # 20-draw labels: 5 pseudo-counts is weak
 
 
 def test_a_prior_that_knows_the_best_arm_reports_it_before_any_pull():

@@ -59,6 +59,42 @@ def database_command(
     )
 
 
+@bandits_app.command("refeature")
+@friendly_errors
+def refeature_command(
+    source: Annotated[Path, typer.Option(help="An existing prior database.")] = Path("priors-10k"),
+    out: Annotated[Path, typer.Option("--out", "-o", help="The new database directory.")] = Path(
+        "priors-10k-axis"
+    ),
+    projection: Annotated[
+        str, typer.Option(help="Depthmap projection: axis or center_of_mass.")
+    ] = "axis",
+    executor: Annotated[str, typer.Option(help="inline, local or ray.")] = "local",
+    workers: Annotated[int | None, typer.Option(help="Worker processes (default: CPUs).")] = None,
+) -> None:
+    """Recompute a database's grasp features into a new directory, keeping its counts; resumes.
+
+    The grasps and their force-closure counts do not depend on the features, so the result
+    equals a fresh build with the new projection at a fraction of its cost (no draws).
+
+    Example: dexnet bandits refeature --source priors-10k --out priors-10k-axis
+    """
+    import time
+
+    from dexnet.mab.database import refeature_database
+
+    start = time.perf_counter()
+    with _bar("objects", len(list((source / "objects").glob("*.npz")))) as update:
+        report = refeature_database(
+            source, out, projection, executor, workers, progress=lambda d, t: update(d)
+        )
+    seconds = time.perf_counter() - start
+    console.print(
+        f"{out}: {report.built} objects refeatured in {seconds:.0f} s, {report.reused} already "
+        f"done, {len(report.failed)} failed (see {out / 'failures.json'})"
+    )
+
+
 @bandits_app.command("embed")
 @friendly_errors
 def embed_command(
@@ -191,6 +227,7 @@ def study_command(
 
     Example: dexnet bandits study --database priors-10k --views views-10k --out bandits
     """
+    import json
     import time
 
     from dexnet.mab import objects as study_objects
@@ -218,6 +255,11 @@ def study_command(
             progress=lambda done, total: update(done),
         )
     seconds = time.perf_counter() - start
+    fitted = json.loads((out / "bandwidths.json").read_text())
+    console.print(
+        f"chosen on the validation objects: prior cap {fitted['prior_cap']} pseudo-counts per "
+        f"arm, {fitted['update']} updates, inverse bandwidths {fitted['best']}"
+    )
     iterations_list = summary["iterations"]
     marks = [i for i, it in enumerate(iterations_list) if it in (0, 10, 100, 1000, iterations)]
     from rich.table import Table
@@ -232,3 +274,54 @@ def study_command(
     for key, reason in summary["failed"].items():
         err_console.print(f"[yellow]skipped[/] {key}: {reason}")
     console.print(f"{out / 'convergence.csv'}, {out / 'convergence.png'} ({seconds:.0f} s)")
+
+
+@bandits_app.command("sensitivity")
+@friendly_errors
+def sensitivity_command(
+    study: Annotated[Path, typer.Option(help="A finished `dexnet bandits study` directory.")] = (
+        Path("bandits")
+    ),
+    views: Annotated[Path, typer.Option(help="Shape index (dexnet bandits embed).")] = Path(
+        "views-10k"
+    ),
+    executor: Annotated[str, typer.Option(help="inline, local or ray.")] = "local",
+    workers: Annotated[int | None, typer.Option(help="Worker processes.")] = None,
+) -> None:
+    """The Fig. 3.8 study: the largest prior under other bandwidths and uncertainty (resumes).
+
+    Inverse bandwidths ×0.1 and ×10; the test objects' σ_t, σ_r, σ_γ halved and doubled.
+    Writes STUDY/sensitivity.csv and STUDY/sensitivity.png.
+
+    Example: dexnet bandits sensitivity --study bandits --views views-10k
+    """
+    import json
+    import time
+
+    from rich.table import Table
+
+    from dexnet.mab.run import SENSITIVITY, run_sensitivity
+
+    settings = json.loads((study / "config.json").read_text()) if study.is_dir() else {}
+    total = len(settings.get("test", [])) * len(SENSITIVITY)
+    start = time.perf_counter()
+    finished: dict[str, int] = {}
+    with _bar("objects", total) as update:
+
+        def progress(variant, done, count):
+            finished[variant] = done
+            update(sum(finished.values()))
+
+        summaries = run_sensitivity(study, views, executor, workers, progress)
+    seconds = time.perf_counter() - start
+    iterations = summaries["default"]["iterations"]
+    marks = [i for i, it in enumerate(iterations) if it in (0, 10, 100, 1000, iterations[-1])]
+    name = max(settings["sizes"], key=settings["sizes"].get)
+    table = Table(title=f"{name}: mean normalized P_F (Fig. 3.8)")
+    table.add_column("variant")
+    for i in marks:
+        table.add_column(f"t={iterations[i]}")
+    for variant, summary in summaries.items():
+        table.add_row(variant, *(f"{summary['methods'][name]['mean'][i]:.3f}" for i in marks))
+    console.print(table)
+    console.print(f"{study / 'sensitivity.csv'}, {study / 'sensitivity.png'} ({seconds:.0f} s)")

@@ -14,6 +14,10 @@ atomically, and skipped when their file exists, so an interrupted build resumes 
 stopped and the bytes do not depend on the executor or the worker count. Objects with fewer
 than ``min_grasps`` antipodal grasps (too large for the jaws, too thin to sample) are
 recorded as failures, not silently dropped.
+
+:func:`refeature_database` recomputes the features of a database's stored grasps into a new
+directory (e.g. after a change of depthmap projection) without relabelling: the grasps and
+the counts do not depend on the features, so the result equals a fresh build.
 """
 
 from __future__ import annotations
@@ -25,11 +29,17 @@ from functools import partial
 from pathlib import Path
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, field_validator
 
 from dexnet.config import ObjectConfig
 from dexnet.errors import ConfigError, DexnetError
-from dexnet.mab.features import PATCH_SIZE, PATCH_WIDTH, GraspFeatures, grasp_features
+from dexnet.mab.features import (
+    PATCH_SIZE,
+    PATCH_WIDTH,
+    PROJECTIONS,
+    GraspFeatures,
+    grasp_features,
+)
 
 __all__ = [
     "LabelledGrasps",
@@ -37,6 +47,7 @@ __all__ = [
     "PriorDatabaseConfig",
     "build_database",
     "label_object",
+    "refeature_database",
 ]
 
 
@@ -54,6 +65,12 @@ class PriorDatabaseConfig(BaseModel):
     min_grasps: int = Field(10, ge=1, description="Fewer antipodal grasps: a failure.")
     patch_size: int = Field(PATCH_SIZE, ge=3, description="Depthmap pixels per side.")
     patch_width: float = Field(PATCH_WIDTH, gt=0, description="Depthmap side, m.")
+    projection: str = Field(
+        "axis",
+        description="Depthmaps projected along the jaws' closing direction ('axis', Fig. 3.2) "
+        "or toward the center of mass ('center_of_mass', 3.3.1's text); databases written "
+        "before this field are 'center_of_mass'.",
+    )
     sigma_translation: float = Field(0.005, ge=0, description="σ_t, m [3.5].")
     sigma_rotation: float = Field(0.1, ge=0, description="σ_r, rad [3.5].")
     sigma_friction: float = Field(0.1, ge=0, description="σ_γ [3.5].")
@@ -64,6 +81,20 @@ class PriorDatabaseConfig(BaseModel):
         description="Normalization: smallest extent fit within the jaws [3.2.1: within the "
         "gripper width], as the training datasets (0.04 m of the YuMi's 0.05 m opening).",
     )
+
+    @field_validator("projection")
+    @classmethod
+    def _known_projection(cls, value: str) -> str:
+        if value not in PROJECTIONS:
+            raise ValueError(f"projection must be one of {PROJECTIONS}, got {value!r}")
+        return value
+
+    @classmethod
+    def read(cls, path: Path) -> PriorDatabaseConfig:
+        """A database's ``config.json`` (one from before ``projection`` existed: center of mass)."""
+        raw = json.loads(Path(path).read_text())
+        raw.setdefault("projection", "center_of_mass")
+        return cls.model_validate(raw)
 
     def uncertainty(self):
         """The perturbations as a :class:`~dexnet.config.RobustQualityConfig`."""
@@ -192,7 +223,9 @@ def label_object(key: str, config: PriorDatabaseConfig, gripper=None) -> Labelle
             f"{key}: {len(grasps)} antipodal grasps, fewer than the "
             f"{config.min_grasps} a prior needs"
         )
-    features = grasp_features(obj, grasps, gripper, config.patch_size, config.patch_width)
+    features = grasp_features(
+        obj, grasps, gripper, config.patch_size, config.patch_width, config.projection
+    )
     keep = np.flatnonzero(features.found)
     grasps = [grasps[i] for i in keep]
     features = features.subset(keep)
@@ -226,7 +259,7 @@ class PriorDatabase:
                 f"{self.root} is not a prior database (no config.json); "
                 "build one with `dexnet bandits database`"
             )
-        self.config = PriorDatabaseConfig.model_validate_json(config_path.read_text())
+        self.config = PriorDatabaseConfig.read(config_path)
 
     def path(self, key: str) -> Path:
         """Where object ``key``'s file lives."""
@@ -301,7 +334,7 @@ def build_database(
     config = config or PriorDatabaseConfig()
     config_path = root / "config.json"
     if config_path.is_file():
-        existing = PriorDatabaseConfig.model_validate_json(config_path.read_text())
+        existing = PriorDatabaseConfig.read(config_path)
         if existing != config:
             raise ConfigError(
                 f"{root} was built with another config ({existing.model_dump()}); "
@@ -332,3 +365,86 @@ def build_database(
     return BuildReport(
         built=built, reused=reused, failed={k: failures[k] for k in keys if k in failures}
     )
+
+
+def _refeature_and_save(key: str, source: str, config_json: str, root: str) -> int:
+    import dexnet.objects
+    from dexnet.grippers import ParallelJawGripper
+
+    config = PriorDatabaseConfig.model_validate_json(config_json)
+    old = PriorDatabase(source).load(key)
+    obj = dexnet.objects.load(key, config.objects)
+    features = grasp_features(
+        obj,
+        old.grasps(),
+        ParallelJawGripper.yumi(),
+        config.patch_size,
+        config.patch_width,
+        config.projection,
+    )
+    if not features.found.all():  # the stored grasps all closed on this object when labelled
+        raise DexnetError(f"{key}: stored grasps no longer close on the object; relabel it")
+    new = LabelledGrasps(
+        old.key, old.centers, old.axes, old.width, features, old.successes, old.draws
+    )
+    new.save(Path(root) / "objects" / _file_name(key))
+    return len(new)
+
+
+def refeature_database(
+    source: str | Path,
+    root: str | Path,
+    projection: str = "axis",
+    executor: str = "local",
+    workers: int | None = None,
+    progress=None,
+) -> BuildReport:
+    """Copy database ``source`` into ``root`` with features recomputed (counts kept); resumes.
+
+    Parameters
+    ----------
+    source : str or Path
+        An existing database (left untouched).
+    root : str or Path
+        The new database: ``source``'s config with ``projection``.
+    projection : str
+        :data:`~dexnet.mab.features.PROJECTIONS`.
+    executor, workers, progress
+        As :func:`build_database`.
+    """
+    from dexnet.data.executors import TaskFailure, get_executor
+
+    source, root = Path(source), Path(root)
+    if source.resolve() == root.resolve():
+        raise ConfigError("refeature into a new directory: the source stays as it is")
+    old = PriorDatabase(source)
+    config = old.config.model_copy(update={"projection": projection})
+    config = PriorDatabaseConfig.model_validate(config.model_dump())
+    config_path = root / "config.json"
+    if config_path.is_file() and PriorDatabaseConfig.read(config_path) != config:
+        raise ConfigError(f"{root} holds a database with another config; use a new directory")
+    root.mkdir(parents=True, exist_ok=True)
+    config_path.write_text(config.model_dump_json(indent=1) + "\n")
+    failures = old.failures()
+    keys = old.keys()
+    todo = [k for k in keys if not (root / "objects" / _file_name(k)).is_file()]
+    reused, built = len(keys) - len(todo), 0
+    task = partial(
+        _refeature_and_save,
+        source=str(source),
+        config_json=config.model_dump_json(),
+        root=str(root),
+    )
+    pool = get_executor(executor, workers)
+    try:
+        for done, (key, result) in enumerate(pool.map(task, todo), start=1):
+            if isinstance(result, TaskFailure):
+                failures[key] = result.error
+            else:
+                built += 1
+            if progress is not None:
+                progress(reused + done, len(keys))
+    finally:
+        pool.close()
+        (root / "failures.json").write_text(json.dumps(dict(sorted(failures.items())), indent=1))
+    return BuildReport(built=built, reused=reused, failed=failures)

@@ -7,19 +7,30 @@ contacts c₁, c₂:
   frame. v and −v are one grasp; we orient v so that its largest-magnitude component is
   positive, and c₁ is the contact on the −v side, so the two contacts have a fixed order.
 - φ₂ = (∇d₁, ∇d₂): at each contact an m × m depthmap of the surface, orthogonally projected
-  along aᵢ = z − cᵢ (toward the center of mass) onto a square grid of side ``width`` centred
-  at cᵢ. The grid's in-plane axes are the directions of largest and smallest variation of
-  the depth (eigenvectors of the structure tensor of a first, finer map, weighted within the
-  window's inscribed circle; Fig. 3.2: "oriented by the directions of maximum variation in
-  the depthmap") and each axis's sign makes depth grow along it, so the map is invariant to
-  rotations about aᵢ (force closure depends only on cᵢ and its normal). The thesis orients by
-  the weighted covariance of the 3D points [149]; on a patch sampled on a grid that
-  covariance is isotropic in the plane but for the mean slope (a cylinder's top would not
-  orient at all), the structure tensor orients by curvature as well. The feature is the
-  map's x and y gradients (depth / m, dimensionless), as the thesis.
+  onto a square grid of side ``width`` centred at cᵢ, along the direction the jaw closes (+v
+  at c₁, −v at c₂: ``projection="axis"``, the thesis's Fig. 3.2 "rendered along the grasp
+  axis" and the original code's contact direction) or along aᵢ = z − cᵢ toward the center of
+  mass (``"center_of_mass"``, the thesis's text in 3.3.1). Along the axis, the gradient at
+  the window's center is the tangent of the angle between the surface normal and the jaw's
+  closing direction, the quantity force closure turns on; toward the center of mass it is
+  not (the axis does not enter the map). The grid's in-plane axes are the directions of
+  largest and smallest variation of the depth (eigenvectors of the structure tensor of a
+  first, finer map, weighted within the window's inscribed circle; Fig. 3.2: "oriented by
+  the directions of maximum variation in the depthmap") and each axis's sign makes depth
+  grow along it, so the map is invariant to rotations about the projection direction (force
+  closure depends only on cᵢ and its normal). The thesis orients by the weighted covariance
+  of the 3D points [149]; on a patch sampled on a grid that covariance is isotropic in the
+  plane but for the mean slope (a cylinder's top would not orient at all), the structure
+  tensor orients by curvature as well. The feature is the map's x and y gradients (depth /
+  m, dimensionless), as the thesis.
 
-Depth is measured along aᵢ from the contact (positive: farther from the viewer, into the
+Depth is measured along the projection direction from the contact (positive: into the
 object); a grid ray that misses the object takes the largest depth the window saw.
+
+:meth:`GraspFeatures.tilts` summarizes φ₂ without its in-plane orientation: the sorted
+gradient magnitudes of each map's central window, the contacts ordered by their steepest
+pixel, so that neither the structure tensor's axes nor the contacts' order (which swaps for
+near-symmetric axes) enter a distance.
 """
 
 from __future__ import annotations
@@ -31,7 +42,7 @@ import numpy as np
 from dexnet.quality import close_grasps
 from dexnet.raycast import caster_for
 
-__all__ = ["GraspFeatures", "contact_depthmaps", "grasp_features"]
+__all__ = ["PROJECTIONS", "GraspFeatures", "contact_depthmaps", "grasp_features"]
 
 #: Depthmap pixels per side (thesis: m × m, m not given).
 PATCH_SIZE = 11
@@ -41,6 +52,8 @@ PATCH_WIDTH = 0.02
 _ORIENTATION_SIZE = 15
 #: Rays start this far in front of the contact (outside the local surface), m.
 _RAY_BACKOFF = 0.02
+#: Directions a contact's depthmap is projected along (module docstring).
+PROJECTIONS = ("axis", "center_of_mass")
 
 
 @dataclass(frozen=True)
@@ -75,6 +88,23 @@ class GraspFeatures:
         gy, gx = np.gradient(maps, step, axis=(2, 3))
         return np.stack([gx, gy], axis=2)
 
+    def tilts(self, window: int = 5) -> np.ndarray:
+        """(K, 2 window²) float64: the central window's gradient magnitudes, per contact sorted.
+
+        Contacts are ordered by their largest magnitude (smaller first), so the row is
+        invariant to rotating a map about its projection direction and to swapping c₁, c₂.
+        Along the grasp axis a magnitude is the tangent of the surface's tilt from the axis.
+        """
+        m = self.depthmaps.shape[-1]
+        if not 1 <= window <= m or window % 2 != m % 2:
+            raise ValueError(f"tilt window must be 1..{m} pixels with the parity of {m}")
+        lo = (m - window) // 2
+        g = self.gradients[..., lo : lo + window, lo : lo + window]  # (K, 2, 2, w, w)
+        magnitude = np.hypot(g[:, :, 0], g[:, :, 1]).reshape(len(self), 2, -1)
+        magnitude = np.sort(magnitude, axis=2)
+        order = np.argsort(magnitude[:, :, -1], axis=1, kind="stable")
+        return np.take_along_axis(magnitude, order[:, :, None], axis=1).reshape(len(self), -1)
+
     def subset(self, index) -> GraspFeatures:
         """The features of the grasps ``index`` (a mask or indices)."""
         return GraspFeatures(
@@ -83,7 +113,12 @@ class GraspFeatures:
 
 
 def grasp_features(
-    obj, grasps, gripper, size: int = PATCH_SIZE, width: float = PATCH_WIDTH
+    obj,
+    grasps,
+    gripper,
+    size: int = PATCH_SIZE,
+    width: float = PATCH_WIDTH,
+    projection: str = "axis",
 ) -> GraspFeatures:
     """φ₁ and φ₂ of parallel-jaw grasps on ``obj`` (see the module docstring).
 
@@ -98,7 +133,12 @@ def grasp_features(
         Depthmap pixels per side.
     width : float
         Depthmap side, m.
+    projection : str
+        One of :data:`PROJECTIONS`: project each depthmap along the jaw's closing direction
+        (``"axis"``) or toward the center of mass.
     """
+    if projection not in PROJECTIONS:
+        raise ValueError(f"unknown depthmap projection {projection!r}; expected {PROJECTIONS}")
     grasps = list(grasps)
     K = len(grasps)
     if K == 0:
@@ -120,15 +160,22 @@ def grasp_features(
     arms = np.linalg.norm(points - com, axis=2)
     params = np.concatenate([centers, axes, arms], axis=1)
     params[~found] = 0.0
-    maps = contact_depthmaps(obj, points.reshape(-1, 3), size, width).reshape(K, 2, size, size)
+    # c₁ (on the -v side) is closed on along +v, c₂ along -v
+    directions = np.stack([axes, -axes], axis=1).reshape(-1, 3) if projection == "axis" else None
+    maps = contact_depthmaps(obj, points.reshape(-1, 3), size, width, directions)
+    maps = maps.reshape(K, 2, size, size)
     maps[~found] = 0.0
     return GraspFeatures(params=params, depthmaps=maps, found=found, width=width)
 
 
 def contact_depthmaps(
-    obj, contacts: np.ndarray, size: int = PATCH_SIZE, width: float = PATCH_WIDTH
+    obj,
+    contacts: np.ndarray,
+    size: int = PATCH_SIZE,
+    width: float = PATCH_WIDTH,
+    directions: np.ndarray | None = None,
 ) -> np.ndarray:
-    """(B, m, m) float64 depthmaps (m) at surface points, rotation-invariant about aᵢ.
+    """(B, m, m) float64 depthmaps (m) at surface points, rotation-invariant about their direction.
 
     Parameters
     ----------
@@ -137,10 +184,18 @@ def contact_depthmaps(
         Points on the surface, m, object frame.
     size, width
         Pixels per side and side length (m) of the window.
+    directions : (B, 3) float, optional
+        Projection directions into the surface (normalized here); default toward the center
+        of mass, aᵢ = z − cᵢ.
     """
     contacts = np.asarray(contacts, dtype=np.float64).reshape(-1, 3)
     B = len(contacts)
-    toward = np.asarray(obj.center_of_mass, dtype=np.float64) - contacts
+    if directions is None:
+        toward = np.asarray(obj.center_of_mass, dtype=np.float64) - contacts
+    else:
+        toward = np.asarray(directions, dtype=np.float64).reshape(-1, 3)
+        if toward.shape != contacts.shape:
+            raise ValueError(f"directions must be ({B}, 3) like the contacts, got {toward.shape}")
     norm = np.linalg.norm(toward, axis=1, keepdims=True)
     toward = np.where(norm > 1e-9, toward / np.maximum(norm, 1e-12), [0.0, 0.0, 1.0])
     u, w = _perpendicular_pair(toward)

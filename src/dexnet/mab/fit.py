@@ -3,9 +3,17 @@
 For each validation object the prior of its candidates from its M nearest database objects
 (eqs. 3.4.2-3.4.3) is scored by the Beta-binomial likelihood of the candidates' observed
 force-closure counts Z of N draws: log p(Z | α, β) = Σ_j log BetaBinomial(Z_j; N, α_j, β_j).
-The inverse bandwidths are chosen on a grid relative to the data's own scales (each term's
-median squared distance between candidate-neighbor pairs), as the thesis's grid search; the
-grasp center and axis keep the thesis's 0 (3.5: C_g = diag(0, 0, ·, ·)).
+The inverse bandwidths are multiples (:data:`GRID`) of each term's data scale (its median
+squared distance between candidate-neighbor pairs); the grasp center and axis keep the
+thesis's 0 (3.5: C_g = diag(0, 0, ·, ·)). The search is by coordinates (each term over its
+grid with the others fixed, repeated until no term moves) from the constant kernel, not the
+full product: five terms of six values would cost 15,552 evaluations.
+
+A prior of thousands of pseudo-counts per arm (10 neighbors × 250 grasps × N draws) is never
+overturned by 2,000 pulls. ``prior_cap`` bounds each arm's prior pseudo-counts (α + β − α₀ −
+β₀) by scaling them down, keeping the prior mean: the likelihood then rewards bandwidths whose
+prior means are right rather than confident. The cap itself is chosen by running the bandit
+on the validation objects (:mod:`dexnet.mab.tune`).
 
 The squared distances of each block are computed once per (object, neighbor) pair, so a grid
 point costs one exponential per pair.
@@ -13,7 +21,6 @@ point costs one exponential per pair.
 
 from __future__ import annotations
 
-import itertools
 from dataclasses import dataclass
 
 import numpy as np
@@ -22,12 +29,22 @@ from scipy.special import betaln, gammaln
 
 from dexnet.mab.kernel import KernelBandwidths, _gradient_mask
 
-__all__ = ["BandwidthFit", "beta_binomial_loglik", "select_bandwidths"]
+__all__ = [
+    "BandwidthFit",
+    "beta_binomial_loglik",
+    "cap_counts",
+    "distance_blocks",
+    "select_bandwidths",
+]
 
 #: Multiples of each term's median squared distance tried (0: the term is off).
 GRID = (0.0, 0.25, 1.0, 4.0, 16.0, 64.0)
 #: Gaussian-mask widths of the depthmap-gradient term tried (fraction of the half side).
 SIGMAS = (0.33, 1.0)
+#: The kernel's terms searched (KernelBandwidths fields; "gradient" also tries SIGMAS).
+TERMS = ("moment_arm", "gradient", "shape", "tilt")
+#: Sweeps of the coordinate search at most.
+MAX_SWEEPS = 4
 
 
 def beta_binomial_loglik(successes, trials, alpha, beta) -> np.ndarray:
@@ -57,10 +74,55 @@ def _pairs(validation, database, index, psis, neighbors):
         yield candidates, near
 
 
+def cap_counts(alpha, beta, alpha0: float, beta0: float, cap: float):
+    """Scale each arm's prior pseudo-counts (α − α₀ + β − β₀) down to at most ``cap``."""
+    alpha, beta = np.asarray(alpha, dtype=np.float64), np.asarray(beta, dtype=np.float64)
+    if not cap > 0:
+        raise ValueError(f"the prior cap must be positive, got {cap}")
+    a, b = alpha - alpha0, beta - beta0
+    total = a + b
+    scale = np.minimum(1.0, cap / np.maximum(total, 1e-300))
+    return alpha0 + a * scale, beta0 + b * scale
+
+
+def distance_blocks(validation, database, index, psis, neighbors: int, tilt_window: int = 5):
+    """Per validation object: (Z, N, [({term: D²}, Z_i, N_i) per neighbor]), for the search."""
+    blocks = []
+    for candidates, near in _pairs(validation, database, index, psis, neighbors):
+        arms_a = candidates.features.params[:, 6:8]
+        grads_a = candidates.features.gradients.reshape(len(candidates), -1)
+        tilts_a = candidates.features.tilts(tilt_window)
+        size = candidates.features.depthmaps.shape[-1]
+        entries = []
+        for prior, shape2 in near:
+            f = prior.features
+            grads_b = f.gradients.reshape(len(prior), -1)
+            d2 = {
+                "moment_arm": cdist(arms_a, f.params[:, 6:8], "sqeuclidean"),
+                "shape": np.full((len(candidates), len(prior)), shape2),
+                "tilt": cdist(tilts_a, f.tilts(tilt_window), "sqeuclidean"),
+            }
+            for sigma in SIGMAS:
+                w = np.sqrt(np.tile(_gradient_mask(size, 1.0, sigma).reshape(-1), 4))
+                d2[f"gradient@{sigma}"] = cdist(grads_a * w, grads_b * w, "sqeuclidean")
+            entries.append((d2, prior.successes.astype(np.float64), float(prior.draws)))
+        blocks.append((candidates.successes.astype(np.float64), float(candidates.draws), entries))
+    return blocks
+
+
 def select_bandwidths(
-    validation, database, index, psis, neighbors: int = 10, alpha0: float = 1.0, beta0: float = 1.0
+    validation,
+    database,
+    index,
+    psis,
+    neighbors: int = 10,
+    alpha0: float = 1.0,
+    beta0: float = 1.0,
+    prior_cap: float = np.inf,
+    tilt_window: int = 5,
+    blocks: list | None = None,
 ) -> BandwidthFit:
-    """Grid search of the inverse bandwidths (module docstring).
+    """Coordinate search of the inverse bandwidths (module docstring).
 
     Parameters
     ----------
@@ -72,55 +134,79 @@ def select_bandwidths(
         The validation objects' embeddings.
     neighbors : int
         M.
+    alpha0, beta0 : float
+    prior_cap : float
+        Pseudo-counts per arm at most (:func:`cap_counts`; inf: the thesis's uncapped prior).
+    tilt_window : int
+        Central window of the tilt term, pixels.
+    blocks : list, optional
+        :func:`distance_blocks` of these arguments, computed once for several caps.
     """
-    blocks = []  # per object: (Z, N, [(D_arm, {σ: D_grad}, d_shape², Z_i, N_i)])
-    for candidates, near in _pairs(validation, database, index, psis, neighbors):
-        arms_a = candidates.features.params[:, 6:8]
-        grads_a = candidates.features.gradients.reshape(len(candidates), -1)
-        entries = []
-        for prior, shape2 in near:
-            arm2 = cdist(arms_a, prior.features.params[:, 6:8], "sqeuclidean")
-            grads_b = prior.features.gradients.reshape(len(prior), -1)
-            by_sigma = {}
-            for sigma in SIGMAS:
-                size = candidates.features.depthmaps.shape[-1]
-                w = np.sqrt(np.tile(_gradient_mask(size, 1.0, sigma).reshape(-1), 4))
-                by_sigma[sigma] = cdist(grads_a * w, grads_b * w, "sqeuclidean")
-            entries.append(
-                (arm2, by_sigma, shape2, prior.successes.astype(np.float64), float(prior.draws))
-            )
-        blocks.append((candidates.successes.astype(np.float64), float(candidates.draws), entries))
+    if blocks is None:
+        blocks = distance_blocks(validation, database, index, psis, neighbors, tilt_window)
     if not blocks:
         raise ValueError("bandwidth selection needs at least one validation object")
 
-    def median(values):
-        values = np.concatenate([np.ravel(v) for v in values])
+    def median(name):
+        values = np.concatenate([np.ravel(e[0][name]) for b in blocks for e in b[2]])
         positive = values[values > 0]
         return float(np.median(positive)) if len(positive) else 1.0
 
-    scales = {
-        "moment_arm": median([e[0] for b in blocks for e in b[2]]),
-        "shape": median([[e[2]] for b in blocks for e in b[2]]),
-    }
-    for sigma in SIGMAS:
-        scales[f"gradient@{sigma}"] = median([e[1][sigma] for b in blocks for e in b[2]])
-    table = []
+    names = ["moment_arm", "shape", "tilt"] + [f"gradient@{s}" for s in SIGMAS]
+    scales = {name: median(name) for name in names}
     count = sum(len(b[0]) for b in blocks)
-    for arm_m, grad_m, sigma, shape_m in itertools.product(GRID, GRID, SIGMAS, GRID):
-        c_arm = arm_m / scales["moment_arm"]
-        c_grad = grad_m / scales[f"gradient@{sigma}"]
-        c_shape = shape_m / scales["shape"]
+    cache: dict = {}
+
+    def bandwidths(point) -> KernelBandwidths:
+        arm, grad, sigma, shape, tilt = point
+        return KernelBandwidths(
+            moment_arm=arm / scales["moment_arm"],
+            gradient_peak=grad / scales[f"gradient@{sigma}"],
+            gradient_sigma=sigma,
+            shape=shape / scales["shape"],
+            tilt=tilt / scales["tilt"],
+            tilt_window=tilt_window,
+        )
+
+    def score(point) -> float:
+        if point in cache:
+            return cache[point]
+        arm, grad, sigma, shape, tilt = point
         total = 0.0
         for z, n, entries in blocks:
             alpha, beta = np.full(len(z), alpha0), np.full(len(z), beta0)
-            for arm2, by_sigma, shape2, z_i, n_i in entries:
-                kernel = np.exp(-0.5 * (c_arm * arm2 + c_grad * by_sigma[sigma] + c_shape * shape2))
+            for d2, z_i, n_i in entries:
+                exponent = arm / scales["moment_arm"] * d2["moment_arm"]
+                if grad:
+                    exponent = (
+                        exponent + grad / scales[f"gradient@{sigma}"] * d2[f"gradient@{sigma}"]
+                    )
+                if shape:
+                    exponent = exponent + shape / scales["shape"] * d2["shape"]
+                if tilt:
+                    exponent = exponent + tilt / scales["tilt"] * d2["tilt"]
+                kernel = np.exp(-0.5 * exponent)
                 alpha += kernel @ z_i
                 beta += kernel @ (n_i - z_i)
+            if np.isfinite(prior_cap):
+                alpha, beta = cap_counts(alpha, beta, alpha0, beta0, prior_cap)
             total += float(beta_binomial_loglik(z, n, alpha, beta).sum())
-        bw = KernelBandwidths(
-            moment_arm=c_arm, gradient_peak=c_grad, gradient_sigma=sigma, shape=c_shape
-        )
-        table.append((bw, total / count))
-    best = max(table, key=lambda row: row[1])[0]
-    return BandwidthFit(best, table, scales)
+        cache[point] = total / count
+        return cache[point]
+
+    # (moment_arm, gradient, sigma, shape, tilt) multiples; start: the constant kernel
+    point = (0.0, 0.0, SIGMAS[0], 0.0, 0.0)
+    for _ in range(MAX_SWEEPS):
+        start = point
+        for term in TERMS:
+            if term == "gradient":
+                options = [(g, s) for g in GRID for s in SIGMAS]
+                trials = [(point[0], g, s, point[3], point[4]) for g, s in options]
+            else:
+                slot = {"moment_arm": 0, "shape": 3, "tilt": 4}[term]
+                trials = [point[:slot] + (v,) + point[slot + 1 :] for v in GRID]
+            point = max(trials, key=score)  # ties: the first (smaller) value
+        if point == start:
+            break
+    table = [(bandwidths(p), ll) for p, ll in cache.items()]
+    return BandwidthFit(bandwidths(point), table, scales)

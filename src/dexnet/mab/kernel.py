@@ -4,9 +4,13 @@
 
 with diagonal inverse bandwidths C_m⁻¹ for the grasp parameters φ₁, the contact depthmap
 gradients φ₂ (a Gaussian mask over the pixels, as the thesis's "isotropic Gaussian mask with
-mean μ_d and σ_d") and the object embeddings φ₃. ``KernelBandwidths`` holds them; the thesis's
-chosen values (3.5) are in its defaults' descriptions, and ours are chosen on validation
-objects by :func:`dexnet.mab.fit.select_bandwidths`.
+mean μ_d and σ_d") and the object embeddings φ₃. A fourth term, off by default, compares
+φ₂'s orientation-free summary (:meth:`~dexnet.mab.features.GraspFeatures.tilts`: the sorted
+gradient magnitudes of each map's central window); on our validation objects it ranks grasps
+better than the masked maps, whose in-plane axes and contact order are noisy.
+``KernelBandwidths`` holds them; the thesis's chosen values (3.5) are in its defaults'
+descriptions, and ours are chosen on validation objects by
+:func:`dexnet.mab.fit.select_bandwidths`.
 """
 
 from __future__ import annotations
@@ -41,6 +45,15 @@ class KernelBandwidths(BaseModel):
         0.33, gt=0, description="Mask σ, as a fraction of the window's half side [3.5: 0.33]."
     )
     shape: float = Field(0.0, ge=0, description="Object embedding ψ (per component).")
+    tilt: float = Field(0.0, ge=0, description="Sorted central gradient magnitudes (per pixel).")
+    tilt_window: int = Field(5, ge=1, description="Side of the central window of the tilts, px.")
+
+    def scaled(self, factor: float) -> KernelBandwidths:
+        """Every inverse bandwidth × ``factor`` (> 1: a narrower kernel; thesis Fig. 3.8)."""
+        if not factor > 0:
+            raise ValueError(f"the bandwidth factor must be positive, got {factor}")
+        names = ("center", "axis", "moment_arm", "gradient_peak", "shape", "tilt")
+        return self.model_copy(update={n: getattr(self, n) * factor for n in names})
 
 
 def _gradient_mask(size: int, peak: float, sigma: float) -> np.ndarray:
@@ -58,7 +71,10 @@ def scaled_features(features: GraspFeatures, bandwidths: KernelBandwidths) -> np
     size = features.gradients.shape[-1]
     mask = np.sqrt(_gradient_mask(size, b.gradient_peak, b.gradient_sigma))
     gradients = (features.gradients * mask).reshape(len(features), -1)
-    return np.concatenate([params, gradients], axis=1)
+    parts = [params, gradients]
+    if b.tilt > 0:
+        parts.append(features.tilts(b.tilt_window) * np.sqrt(b.tilt))
+    return np.concatenate(parts, axis=1)
 
 
 def grasp_kernel(

@@ -3,11 +3,14 @@
 Output directory ``OUT``::
 
     OUT/config.json               BanditStudyConfig and the prior sizes
-    OUT/bandwidths.json           the chosen inverse bandwidths and the grid's log-likelihoods
+    OUT/bandwidths.json           the chosen inverse bandwidths, prior cap and update rule,
+                                  with every validation setting's score
     OUT/candidates/<key>.npz      each test / validation object's candidates with true P_F
     OUT/results/<key>.npz         per method: (trials, 1 + R) normalized P_F; neighbors
     OUT/convergence.csv           method, iteration, mean normalized P_F, 95 % interval
     OUT/convergence.png           Fig. 3.5
+    OUT/sensitivity/<variant>/    the same for each Fig. 3.8 variant (:func:`run_sensitivity`)
+    OUT/sensitivity.csv, .png     Fig. 3.8
 
 Priors of size n are those of the first n objects of the study's draw order
 (:func:`dexnet.mab.objects.prior_keys`) that the database holds (a few fail to label: too
@@ -28,7 +31,23 @@ import numpy as np
 from dexnet.errors import ConfigError, DexnetError
 from dexnet.mab.study import BanditStudyConfig, record_iterations
 
-__all__ = ["aggregate", "prior_index", "run_study", "select_study_bandwidths"]
+__all__ = [
+    "SENSITIVITY",
+    "aggregate",
+    "prior_index",
+    "run_sensitivity",
+    "run_study",
+    "select_study_bandwidths",
+]
+
+#: Fig. 3.8's variants of a study: name → BanditStudyConfig changes (thesis 3.5: bandwidths
+#: lower and higher; uncertainty (σ_t, σ_r, σ_γ) halved and doubled).
+SENSITIVITY = {
+    "bandwidth-x0.1": {"bandwidth_scale": 0.1},
+    "bandwidth-x10": {"bandwidth_scale": 10.0},
+    "uncertainty-x0.5": {"uncertainty_scale": 0.5},
+    "uncertainty-x2": {"uncertainty_scale": 2.0},
+}
 
 
 def _file(key: str) -> str:
@@ -56,7 +75,8 @@ def prior_index(index, database, size: int):
 def _candidates(out: Path, key: str, config: BanditStudyConfig, labelling):
     """A test or validation object's candidates with their true P_F, cached.
 
-    Labelled as the database (``labelling``) with the study's K, N and seed. Always the
+    Labelled as the database (``labelling``) with the study's K, N, seed and uncertainty
+    scale (the truth and the rewards of a sensitivity run's objects). Always the
     stored copy is returned, so that a resumed run sees the same float32 depthmaps as a
     fresh one.
     """
@@ -69,6 +89,8 @@ def _candidates(out: Path, key: str, config: BanditStudyConfig, labelling):
             "draws": config.truth_draws,
             "seed": config.seed,
         }
+        for name in ("sigma_translation", "sigma_rotation", "sigma_friction"):
+            update[name] = getattr(labelling, name) * config.uncertainty_scale
         label_object(key, labelling.model_copy(update=update)).save(path)
     return LabelledGrasps.load(path)
 
@@ -85,35 +107,116 @@ def embed_keys(keys: list[str], views_root: Path, index) -> np.ndarray:
 
 def select_study_bandwidths(
     out: Path, validation: list[str], database, index, views_root, config: BanditStudyConfig
-):
-    """Fit (or read) ``OUT/bandwidths.json`` on the validation objects."""
-    from dexnet.mab.fit import select_bandwidths
+) -> dict:
+    """Fit (or read) ``OUT/bandwidths.json`` on the validation objects.
+
+    Per prior cap of :data:`~dexnet.mab.tune.CAPS`: the bandwidths by the capped CCBP
+    likelihood (:func:`~dexnet.mab.fit.select_bandwidths`), then the simulated bandit's
+    :func:`~dexnet.mab.tune.log_area` on the validation objects with correlated and with
+    independent updates; the best of those settings is the study's.
+
+    Returns
+    -------
+    dict
+        ``bandwidths`` (KernelBandwidths), ``prior_cap`` (float), ``update`` (one of
+        :data:`~dexnet.mab.tune.UPDATES`).
+    """
+    from dexnet.mab.fit import distance_blocks, select_bandwidths
     from dexnet.mab.kernel import KernelBandwidths
+    from dexnet.mab.study import object_prior
+    from dexnet.mab.tune import CAPS, UPDATES, log_area, simulated_curve
 
     path = out / "bandwidths.json"
     if path.is_file():
         stored = json.loads(path.read_text())
-        if stored["validation"] != list(validation):
+        if stored["validation"] != list(validation) or "prior_cap" not in stored:
             raise ConfigError(f"{path} was fitted on other validation objects; delete it")
-        return KernelBandwidths.model_validate(stored["best"])
+        return {
+            "bandwidths": KernelBandwidths.model_validate(stored["best"]),
+            "prior_cap": float(stored["prior_cap"]),
+            "update": stored["update"],
+        }
     candidates = [_candidates(out, k, config, database.config) for k in validation]
     psis = embed_keys(validation, views_root, index)
-    fit = select_bandwidths(
-        candidates, database, index, psis, config.neighbors, config.alpha0, config.beta0
-    )
-    table = [{**bw.model_dump(), "loglik_per_candidate": ll} for bw, ll in fit.table]
+    settings = []
+    blocks = distance_blocks(candidates, database, index, psis, config.neighbors)
+    for cap in CAPS:
+        fit = select_bandwidths(
+            candidates,
+            database,
+            index,
+            psis,
+            config.neighbors,
+            config.alpha0,
+            config.beta0,
+            prior_cap=cap,
+            blocks=blocks,
+        )
+        beliefs = [
+            object_prior(
+                c,
+                psi,
+                database,
+                index,
+                fit.best,
+                config.neighbors,
+                config.alpha0,
+                config.beta0,
+                cap,
+            ).belief
+            for c, psi in zip(candidates, psis, strict=True)
+        ]
+        for update in UPDATES:
+            kernels = [
+                _self_kernel(c.features, fit.best) if update == "correlated" else None
+                for c in candidates
+            ]
+            iterations, curve = simulated_curve(
+                [c.probability for c in candidates],
+                beliefs,
+                kernels,
+                config.iterations,
+                config.validation_trials,
+                config.recorded,
+                config.confidence,
+                config.seed,
+            )
+            settings.append(
+                {
+                    "prior_cap": cap,
+                    "update": update,
+                    "bandwidths": fit.best.model_dump(),
+                    "loglik_per_candidate": max(ll for _, ll in fit.table),
+                    "log_area": log_area(iterations, curve[1:]),
+                    "iterations": [0, *iterations.tolist()],
+                    "curve": curve.tolist(),
+                }
+            )
+    best = max(settings, key=lambda row: row["log_area"])
     path.write_text(
         json.dumps(
             {
-                "best": fit.best.model_dump(),
-                "scales": fit.scales,
+                "best": best["bandwidths"],
+                "prior_cap": best["prior_cap"],
+                "update": best["update"],
                 "validation": validation,
-                "grid": table,
+                "settings": settings,
             },
             indent=1,
         )
     )
-    return fit.best
+    return {
+        "bandwidths": KernelBandwidths.model_validate(best["bandwidths"]),
+        "prior_cap": float(best["prior_cap"]),
+        "update": best["update"],
+    }
+
+
+def _self_kernel(features, bandwidths):
+    """The candidates' kernel among themselves (no shape term: one object)."""
+    from dexnet.mab.kernel import grasp_kernel
+
+    return grasp_kernel(features, features, bandwidths)
 
 
 def _study_object(
@@ -122,7 +225,7 @@ def _study_object(
     config_json: str,
     databases: dict,
     views_root: str,
-    bandwidths_json: str,
+    choice_json: str,
     psi_json: str,
     labelling_json: str,
 ) -> str:
@@ -130,13 +233,15 @@ def _study_object(
     import dexnet.objects
     from dexnet.grippers import ParallelJawGripper
     from dexnet.mab.database import PriorDatabase, PriorDatabaseConfig
-    from dexnet.mab.kernel import KernelBandwidths, grasp_kernel
+    from dexnet.mab.kernel import KernelBandwidths
     from dexnet.mab.similarity import ShapeIndex
     from dexnet.mab.study import object_prior, run_methods
 
     out = Path(out)
     config = BanditStudyConfig.model_validate_json(config_json)
-    bandwidths = KernelBandwidths.model_validate_json(bandwidths_json)
+    choice = json.loads(choice_json)
+    bandwidths = KernelBandwidths.model_validate(choice["bandwidths"])
+    bandwidths = bandwidths.scaled(config.bandwidth_scale)
     labelling = PriorDatabaseConfig.model_validate_json(labelling_json)
     psis = json.loads(psi_json)
     candidates = _candidates(out, key, config, labelling)
@@ -156,17 +261,25 @@ def _study_object(
             config.neighbors,
             config.alpha0,
             config.beta0,
+            choice["prior_cap"],
         )
         priors[name] = prior
         neighbors[name] = prior.neighbors
     obj = dexnet.objects.load(key, labelling.objects)
-    kernel = grasp_kernel(candidates.features, candidates.features, bandwidths)
+    kernel = _self_kernel(candidates.features, bandwidths)
+    if choice["update"] == "independent":
+        kernel = None
     gripper = ParallelJawGripper.yumi()
+    scale = config.uncertainty_scale
+    uncertainty = labelling.model_copy(
+        update={
+            n: getattr(labelling, n) * scale
+            for n in ("sigma_translation", "sigma_rotation", "sigma_friction")
+        }
+    ).uncertainty()
     rows: dict[str, list] = {}
     for trial in range(config.trials):
-        result = run_methods(
-            candidates, obj, gripper, labelling.uncertainty(), priors, kernel, config, trial
-        )
+        result = run_methods(candidates, obj, gripper, uncertainty, priors, kernel, config, trial)
         for name, values in result.items():
             rows.setdefault(name, []).append(values)
     path = out / "results" / _file(key)
@@ -195,6 +308,7 @@ def run_study(
     executor: str = "local",
     workers: int | None = None,
     progress=None,
+    fit_from: str | Path | None = None,
 ) -> dict:
     """Bandwidths, then every test object's trials (resuming), then :func:`aggregate`.
 
@@ -214,6 +328,8 @@ def run_study(
         :func:`dexnet.data.executors.get_executor`.
     progress : callable, optional
         ``progress(done, total)``.
+    fit_from : str or Path, optional
+        Another study's ``bandwidths.json`` to use instead of fitting (sensitivity runs).
 
     Returns
     -------
@@ -252,8 +368,22 @@ def run_study(
     config_path.write_text(json.dumps(settings, indent=1))
     base = ShapeIndex.load(index_path)
     largest = max(sizes.values())
-    bandwidths = select_study_bandwidths(
+    if fit_from is not None:  # a sensitivity run: the main study's choice, not a new fit
+        fit_from = Path(fit_from)
+        if not fit_from.is_file():
+            raise DexnetError(f"{fit_from}: no such fitted study settings (bandwidths.json)")
+        target = out / "bandwidths.json"
+        if not target.is_file():
+            target.write_text(fit_from.read_text())
+    choice = select_study_bandwidths(
         out, validation, database, prior_index(base, database, largest), views_root, config
+    )
+    choice_json = json.dumps(
+        {
+            "bandwidths": choice["bandwidths"].model_dump(),
+            "prior_cap": choice["prior_cap"],
+            "update": choice["update"],
+        }
     )
     psis = {}
     todo = [k for k in test if not (out / "results" / _file(k)).is_file()]
@@ -271,7 +401,7 @@ def run_study(
                 config_json=config.model_dump_json(),
                 databases=databases,
                 views_root=str(views_root),
-                bandwidths_json=bandwidths.model_dump_json(),
+                choice_json=choice_json,
                 psi_json=json.dumps(psis[key]),
                 labelling_json=database.config.model_dump_json(),
             )
@@ -367,4 +497,102 @@ def _plot(path: Path, iterations, summary, prior_methods) -> None:
     ax.legend()
     fig.tight_layout()
     fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def run_sensitivity(
+    study: str | Path,
+    views_root: str | Path,
+    executor: str = "local",
+    workers: int | None = None,
+    progress=None,
+    variants: dict | None = None,
+) -> dict:
+    """Fig. 3.8: rerun a finished study's largest prior under each :data:`SENSITIVITY` variant.
+
+    Each variant keeps the study's fitted bandwidths, prior cap and update rule (scaled
+    inverse bandwidths, or the test objects' uncertainty scaled: their truth relabelled and
+    their rewards drawn under it), runs Dex-Net 1.0 only, and resumes like the study. Writes
+    ``STUDY/sensitivity.csv`` (variant, iteration, mean, interval) and ``sensitivity.png``.
+
+    Returns
+    -------
+    dict
+        variant → :func:`aggregate`'s summary (``"default"``: the study's own curve).
+    """
+    import shutil
+
+    study = Path(study)
+    settings_path = study / "config.json"
+    if not (settings_path.is_file() and (study / "bandwidths.json").is_file()):
+        raise DexnetError(f"{study} holds no finished study; run `dexnet bandits study` first")
+    settings = json.loads(settings_path.read_text())
+    config = BanditStudyConfig.model_validate(settings["config"])
+    name = max(settings["sizes"], key=settings["sizes"].get)
+    size = settings["sizes"][name]
+    summaries = {"default": aggregate(study, config, list(settings["sizes"]))}
+    for variant, change in (variants or SENSITIVITY).items():
+        out = study / "sensitivity" / variant
+        changed = config.model_copy(update={**change, "baselines": False})
+        if changed.uncertainty_scale == config.uncertainty_scale:  # same truth: reuse it
+            (out / "candidates").mkdir(parents=True, exist_ok=True)
+            for f in (study / "candidates").glob("*.npz"):
+                if not (out / "candidates" / f.name).is_file():
+                    shutil.copyfile(f, out / "candidates" / f.name)
+        summary = run_study(
+            out,
+            changed,
+            settings["database"],
+            {name: size},
+            views_root,
+            settings["test"],
+            settings["validation"],
+            executor,
+            workers,
+            progress=None if progress is None else partial(progress, variant),
+            fit_from=study / "bandwidths.json",
+        )
+        summaries[variant] = summary
+    _write_sensitivity(study, name, summaries)
+    return summaries
+
+
+def _write_sensitivity(study: Path, name: str, summaries: dict) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    with (study / "sensitivity.csv").open("w", newline="") as handle:
+        writer = csv.writer(handle)
+        writer.writerow(["variant", "iteration", "mean_normalized_pf", "ci_low", "ci_high"])
+        for variant, summary in summaries.items():
+            curve = summary["methods"][name]
+            for it, mean, half in zip(
+                summary["iterations"], curve["mean"], curve["half_width"], strict=True
+            ):
+                writer.writerow(
+                    [variant, it, f"{mean:.4f}", f"{mean - half:.4f}", f"{mean + half:.4f}"]
+                )
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.2), sharey=True)
+    panels = (("bandwidth", "kernel bandwidths"), ("uncertainty", "pose and friction uncertainty"))
+    for ax, (prefix, title) in zip(axes, panels, strict=True):
+        for variant, summary in summaries.items():
+            if variant != "default" and not variant.startswith(prefix):
+                continue
+            x = np.maximum(np.asarray(summary["iterations"]), 0.8)
+            mean = np.array(summary["methods"][name]["mean"])
+            half = np.array(summary["methods"][name]["half_width"])
+            label = f"{name} (chosen)" if variant == "default" else variant
+            ax.plot(x, mean, label=label, lw=2 if variant == "default" else 1.5)
+            ax.fill_between(x, mean - half, mean + half, alpha=0.15)
+        ax.set_xscale("log")
+        ax.set_xlabel("iteration (log; leftmost: before any pull)")
+        ax.set_title(f"Sensitivity to the {title}")
+        ax.grid(alpha=0.3)
+        ax.legend()
+    axes[0].set_ylabel("normalized P_F of the reported grasp")
+    fig.suptitle("Dex-Net 1.0 sensitivity (thesis Fig. 3.8)")
+    fig.tight_layout()
+    fig.savefig(study / "sensitivity.png", dpi=120)
     plt.close(fig)

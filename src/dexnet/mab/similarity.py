@@ -212,6 +212,14 @@ class ShapeIndex:
         """(n, d) ψ of new embeddings (n, D)."""
         return (np.asarray(embeddings, dtype=np.float64) - self.mean) @ self.components.T
 
+    def row_of(self) -> dict[str, int]:
+        """Key → its row of ``vectors`` (built once)."""
+        rows = self.__dict__.get("_rows")
+        if rows is None:
+            rows = {key: i for i, key in enumerate(self.keys)}
+            object.__setattr__(self, "_rows", rows)
+        return rows
+
     def nearest(self, psi: np.ndarray, count: int, exclude=()) -> list[tuple[str, float]]:
         """The ``count`` nearest prior objects to ψ (d,), as (key, distance), nearest first."""
         from scipy.spatial import cKDTree

@@ -51,6 +51,18 @@ class BanditStudyConfig(BaseModel):
     beta0: float = Field(1.0, gt=0, description="β₀ [3.5: 1].")
     confidence: float = Field(0.75, gt=0, lt=1, description="q of the lower bound [3.5: 75 %].")
     recorded: int = Field(60, ge=2, description="Iterations recorded, log-spaced from 1 to T.")
+    validation_trials: int = Field(
+        5, ge=1, description="Simulated trials per validation object choosing the prior's cap."
+    )
+    baselines: bool = Field(True, description="Also run uniform allocation and Thompson sampling.")
+    bandwidth_scale: float = Field(
+        1.0, gt=0, description="Sensitivity (Fig. 3.8): the chosen inverse bandwidths × this."
+    )
+    uncertainty_scale: float = Field(
+        1.0,
+        gt=0,
+        description="Sensitivity (Fig. 3.8): the test objects' σ_t, σ_r, σ_γ × this [½, 2].",
+    )
     seed: int = Field(0)
 
 
@@ -77,6 +89,7 @@ def object_prior(
     neighbors: int,
     alpha0: float = 1.0,
     beta0: float = 1.0,
+    prior_cap: float = np.inf,
 ) -> ObjectPrior:
     """Beta priors of the candidates from the ``neighbors`` nearest database objects.
 
@@ -93,8 +106,13 @@ def object_prior(
     neighbors : int
         M.
     alpha0, beta0 : float
+    prior_cap : float
+        Pseudo-counts per arm at most (:func:`~dexnet.mab.fit.cap_counts`; inf: uncapped).
     """
+    from dexnet.mab.fit import cap_counts
+
     found = index.nearest(psi, neighbors, exclude=(candidates.key,))
+    rows = index.row_of()
     K = len(candidates)
     alpha, beta = np.full(K, float(alpha0)), np.full(K, float(beta0))
     for key, _ in found:
@@ -104,11 +122,13 @@ def object_prior(
             prior.features,
             bandwidths,
             psi,
-            index.vectors[index.keys.index(key)],
+            index.vectors[rows[key]],
         )
         belief = prior_from_data(kernel, prior.successes, prior.draws, 0.0, 0.0)
         alpha += belief.alpha
         beta += belief.beta
+    if np.isfinite(prior_cap):
+        alpha, beta = cap_counts(alpha, beta, alpha0, beta0, prior_cap)
     return ObjectPrior(BetaBelief(alpha, beta), found)
 
 
@@ -139,9 +159,10 @@ def run_methods(
     obj, gripper, uncertainty
         What the rewards are drawn on (:class:`~dexnet.mab.rewards.ForceClosureArms`).
     priors : dict
-        ``dexnet-<name>`` → :class:`ObjectPrior`; ``uniform`` and ``thompson`` always run.
-    self_kernel : (K, K) float
-        The candidates' kernel for the correlated updates.
+        ``dexnet-<name>`` → :class:`ObjectPrior`; ``uniform`` and ``thompson`` run when
+        ``config.baselines``.
+    self_kernel : (K, K) float or None
+        The candidates' kernel for the correlated updates (None: independent arms).
     config : BanditStudyConfig
     trial : int
 
@@ -158,10 +179,11 @@ def run_methods(
     truth = candidates.probability
     record = record_iterations(config.iterations, config.recorded)
     K = len(grasps)
-    methods = {
-        "uniform": (BetaBelief.uniform(K, config.alpha0, config.beta0), None, "uniform"),
-        "thompson": (BetaBelief.uniform(K, config.alpha0, config.beta0), None, "thompson"),
-    }
+    methods = {}
+    if config.baselines:
+        uniform = BetaBelief.uniform(K, config.alpha0, config.beta0)
+        methods["uniform"] = (uniform, None, "uniform")
+        methods["thompson"] = (uniform, None, "thompson")
     for name, prior in priors.items():
         methods[name] = (prior.belief, self_kernel, "thompson")
     draws = ForceClosureArms(
