@@ -19,6 +19,7 @@ from dexnet.commands.bench import bench_app
 from dexnet.commands.common import ConfigOption, configure_logging, console, friendly_errors
 from dexnet.commands.demo import demo_command
 from dexnet.commands.generate import dataset_app, generate_app
+from dexnet.commands.gpis import gpis_command
 from dexnet.commands.grasps import grasps_app
 from dexnet.commands.learn import evaluate_command, train_command
 from dexnet.commands.objects import objects_app
@@ -46,6 +47,7 @@ app.command("evaluate")(evaluate_command)
 app.command("plan")(plan_command)
 app.command("serve")(serve_command)
 app.command("demo")(demo_command)
+app.command("gpis")(gpis_command)
 
 
 def _version_callback(value: bool) -> None:
