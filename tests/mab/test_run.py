@@ -103,3 +103,53 @@ def test_tiny_study_writes_curves_and_resumes(tmp_path):
             validation,
             "inline",
         )
+
+
+@pytest.mark.slow
+def test_database_and_study_on_ray_give_the_inline_bytes(tmp_path):
+    pytest.importorskip("ray")
+    keys = prior_keys(3)
+    db_config = PriorDatabaseConfig(grasps_per_object=20, draws=10)
+    config = BanditStudyConfig(
+        candidates=20,
+        truth_draws=30,
+        iterations=30,
+        trials=2,
+        neighbors=2,
+        recorded=5,
+        validation_trials=1,
+    )
+    outputs = {}
+    for executor in ("inline", "ray"):
+        root = tmp_path / executor
+        build_database(root / "db", keys, db_config, executor, workers=2)
+        views = render_all(root / "views", keys, PriorDatabaseConfig().objects, "inline")
+        train_and_index(
+            root / "views", keys, views, 3, SimilarityTrainConfig(steps=1, batch_objects=3), None
+        )
+        run_study(
+            root / "out",
+            config,
+            root / "db",
+            {"dexnet-3": 3},
+            root / "views",
+            ["builtin/box-01", "builtin/extrusion-02"],
+            ["builtin/extrusion-01"],
+            executor,
+            workers=2,
+        )
+        outputs[executor] = root
+    for key in keys:
+        name = key.replace("/", "__") + ".npz"
+        with (
+            np.load(outputs["inline"] / "db" / "objects" / name) as a,
+            np.load(outputs["ray"] / "db" / "objects" / name) as b,
+        ):
+            for field in ("successes", "depthmaps", "centers"):
+                np.testing.assert_array_equal(a[field], b[field])
+    for name in ("builtin__box-01.npz", "builtin__extrusion-02.npz"):
+        with (
+            np.load(outputs["inline"] / "out" / "results" / name) as a,
+            np.load(outputs["ray"] / "out" / "results" / name) as b,
+        ):
+            np.testing.assert_array_equal(a["values"], b["values"])
