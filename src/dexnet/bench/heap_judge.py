@@ -1,0 +1,171 @@
+"""Full-state labels of any grasp in a heap: the gripper-agnostic reward (thesis 8.3.1).
+
+A grasp (a :class:`~dexnet.bench.judge.BenchPlan`, e.g. sampled from the point cloud) is a
+success when, with the true meshes and poses of everything in the bin,
+
+1. it contacts exactly one object: for the jaws, the objects with surface inside the space
+   the closing fingers sweep at the planned opening (none: ``missed``; more:
+   ``several_objects``); for the cup, the first object its approach line meets from the
+   apex (none: ``missed``) with no other object in the lip's path (``several_objects``);
+2. its approach is collision-free in the heap (``collision``): the swept jaw boxes or cup
+   housing against every other object's mesh, the bin walls, the table and every object's
+   convex parts (the shapes the physics collides; the target's included), as the
+   supervisor's candidates (:mod:`dexnet.bench.heap_oracle`);
+3. the cup seals (``no_seal``: the analytic seal model on the mesh, and the lip reaching
+   round the target's convex parts within the press, where the physics seals), and
+4. its robust quality on that object exceeds the gripper's threshold (``low_quality``): mean
+   robust Ferrari-Canny above :data:`~dexnet.bench.judge.FC_THRESHOLD`, robust wrench
+   resistance above :data:`~dexnet.bench.judge.RWR_THRESHOLD` (the training labels').
+
+The checks run in that order and the first that fails is the reason. This is an analytic
+label, like the training datasets' (the physics judge stays independent of it).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from dexnet.bench.heap_oracle import PINCH_MARGIN, _Obstacles
+from dexnet.bench.judge import BenchPlan, judge_analytic
+from dexnet.geometry import invert_transform
+
+__all__ = ["HEAP_REASONS", "HeapJudge", "HeapVerdict"]
+
+#: The reasons a heap grasp fails, in the order they are checked ("ok": a success).
+HEAP_REASONS = ("ok", "missed", "several_objects", "collision", "no_seal", "low_quality")
+
+
+@dataclass(frozen=True)
+class HeapVerdict:
+    """One grasp's full-state label.
+
+    Attributes
+    ----------
+    success : bool
+        Every check passed: the label.
+    reason : str
+        One of :data:`HEAP_REASONS`.
+    target : str or None
+        The one object contacted (None when missed or several).
+    quality : float
+        The target's robust metric (NaN when there is no single target).
+    robust : bool
+        That metric above the threshold, collisions and seal aside.
+    """
+
+    success: bool
+    reason: str
+    target: str | None
+    quality: float
+    robust: bool
+
+
+class HeapJudge:
+    """Labels grasps in one heap state (the obstacles are built once per state).
+
+    Parameters
+    ----------
+    world : dexnet.sim.PhysicsWorld
+        The settled heap; not changed.
+    T_world_camera : (4, 4) float
+        The camera the plans' poses are in (world = table frame, z up).
+    """
+
+    def __init__(self, world, T_world_camera: np.ndarray):
+        self.world = world
+        self.T_world_camera = np.asarray(T_world_camera, dtype=np.float64)
+        self.obstacles = _Obstacles(world, world.parallel_jaw, world.suction)
+        # every object's world points (surface samples, mesh and convex-part vertices), the
+        # clouds the supervisor's pinch and lip tests use, computed once
+        for _ in self.obstacles._neighbour_clouds(skip=None):
+            pass
+        self._clouds = self.obstacles._clouds
+
+    def judge(self, plan: BenchPlan, rng: np.random.Generator) -> HeapVerdict:
+        """The label of one plan (declined or pose-less plans: ``missed``)."""
+        if plan.declined or plan.pose is None:
+            return HeapVerdict(False, "missed", None, float("nan"), False)
+        T_world_grasp = self.T_world_camera @ np.asarray(plan.pose, dtype=np.float64)
+        if plan.kind == "suction":
+            return self._suction(plan, T_world_grasp, rng)
+        return self._jaw(plan, T_world_grasp, rng)
+
+    def _verdict_on(self, plan, key, rng, reason_before=None) -> HeapVerdict:
+        world = self.world
+        verdict = judge_analytic(
+            plan, world.object(key), world.pose(key), self.T_world_camera, rng,
+            world.parallel_jaw, world.suction,
+        )  # fmt: skip
+        if reason_before is not None:
+            return HeapVerdict(False, reason_before, key, verdict.quality, verdict.robust)
+        return HeapVerdict(verdict.success, verdict.reason, key, verdict.quality, verdict.robust)
+
+    def _jaw(self, plan, T_world_grasp, rng) -> HeapVerdict:
+        g = self.world.parallel_jaw
+        width = g.max_width if plan.width_m is None else float(plan.width_m)
+        width = min(max(width, g.min_width), g.max_width)
+        inside = self.between_jaws(T_world_grasp, width)
+        if not inside:
+            return HeapVerdict(False, "missed", None, float("nan"), False)
+        if len(inside) > 1:
+            return HeapVerdict(False, "several_objects", None, float("nan"), False)
+        (key,) = inside
+        hit = bool(self.obstacles.jaw_collides(T_world_grasp[None], width, key)[0])
+        return self._verdict_on(plan, key, rng, "collision" if hit else None)
+
+    def between_jaws(self, T_world_grasp: np.ndarray, width: float) -> list[str]:
+        """Keys of the objects with surface points between fingers open at ``width``.
+
+        The box spans the opening along the closing axis x, the finger width plus
+        :data:`~dexnet.bench.heap_oracle.PINCH_MARGIN` each side along y, the finger length
+        along z (the supervisor's pinch region, at this opening).
+        """
+        g = self.world.parallel_jaw
+        finger = g.finger_boxes(width)[0]
+        half_x, half_y = 0.5 * width, 0.5 * g.finger_width + PINCH_MARGIN
+        z_low = finger.center[2] - 0.5 * finger.size[2]
+        z_high = finger.center[2] + 0.5 * finger.size[2]
+        T = invert_transform(T_world_grasp)
+        found = []
+        for key in self.world.keys:
+            local = self._clouds[key] @ T[:3, :3].T + T[:3, 3]
+            box = (np.abs(local[:, 0]) < half_x) & (np.abs(local[:, 1]) < half_y)
+            box &= (local[:, 2] > z_low) & (local[:, 2] < z_high)
+            if box.any():
+                found.append(key)
+        return found
+
+    def _suction(self, plan, T_world_grasp, rng) -> HeapVerdict:
+        cup = self.world.suction
+        point = T_world_grasp[:3, 3]
+        approach = T_world_grasp[:3, 2] / np.linalg.norm(T_world_grasp[:3, 2])
+        apex = point - cup.height * approach
+        key = self.first_hit(apex, approach)
+        if key is None:
+            return HeapVerdict(False, "missed", None, float("nan"), False)
+        obstacles = self.obstacles
+        if obstacles.cup_touches_neighbour(point[None], approach[None], key)[0]:
+            return HeapVerdict(False, "several_objects", None, float("nan"), False)
+        if obstacles.housing_collides(apex[None], approach[None], key)[0]:
+            return self._verdict_on(plan, key, rng, "collision")
+        if obstacles.lip_misses_parts(point[None], approach[None], key)[0]:
+            return self._verdict_on(plan, key, rng, "no_seal")
+        return self._verdict_on(plan, key, rng)
+
+    def first_hit(self, origin: np.ndarray, direction: np.ndarray) -> str | None:
+        """The object whose mesh the ray (world frame) meets first, or None."""
+        best, best_t = None, np.inf
+        for key in self.world.keys:
+            T = invert_transform(self.world.pose(key))
+            o = T[:3, :3] @ origin + T[:3, 3]
+            d = T[:3, :3] @ direction
+            hits, _, _ = self.world.object(key).mesh.ray.intersects_location(
+                o[None], d[None], multiple_hits=False
+            )
+            if len(hits):
+                t = float(np.dot(hits[0] - o, d))
+                if 0 <= t < best_t:
+                    best, best_t = key, t
+        return best
