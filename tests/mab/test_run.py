@@ -51,9 +51,9 @@ def test_tiny_study_writes_curves_and_resumes(tmp_path):
     assert (tmp_path / "out" / "convergence.png").stat().st_size > 5000
     fitted = json.loads((tmp_path / "out" / "bandwidths.json").read_text())
     assert fitted["validation"] == validation
-    from dexnet.mab.tune import CAPS, UPDATES
+    from dexnet.mab.tune import CAPS, SCALES, UPDATES
 
-    assert len(fitted["settings"]) == len(CAPS) * len(UPDATES)
+    assert len(fitted["settings"]) == len(CAPS) * len(SCALES) * len(UPDATES)
     chosen = max(fitted["settings"], key=lambda row: row["log_area"])
     assert (fitted["prior_cap"], fitted["update"]) == (chosen["prior_cap"], chosen["update"])
     with np.load(tmp_path / "out" / "results" / "builtin__box-01.npz") as data:

@@ -106,25 +106,34 @@ def embed_keys(keys: list[str], views_root: Path, index) -> np.ndarray:
 
 
 def select_study_bandwidths(
-    out: Path, validation: list[str], database, index, views_root, config: BanditStudyConfig
+    out: Path,
+    validation: list[str],
+    database,
+    index,
+    views_root,
+    config: BanditStudyConfig,
+    executor: str = "inline",
+    workers: int | None = None,
 ) -> dict:
     """Fit (or read) ``OUT/bandwidths.json`` on the validation objects.
 
     Per prior cap of :data:`~dexnet.mab.tune.CAPS`: the bandwidths by the capped CCBP
-    likelihood (:func:`~dexnet.mab.fit.select_bandwidths`), then the simulated bandit's
-    :func:`~dexnet.mab.tune.log_area` on the validation objects with correlated and with
-    independent updates; the best of those settings is the study's.
+    likelihood (:func:`~dexnet.mab.fit.select_bandwidths`); then, for each multiple of them
+    in :data:`~dexnet.mab.tune.SCALES` and each update rule, the simulated bandit's
+    :func:`~dexnet.mab.tune.log_area` on the validation objects (the simulations run on
+    ``executor``); the best of those settings is the study's.
 
     Returns
     -------
     dict
-        ``bandwidths`` (KernelBandwidths), ``prior_cap`` (float), ``update`` (one of
-        :data:`~dexnet.mab.tune.UPDATES`).
+        ``bandwidths`` (KernelBandwidths, the scale applied), ``prior_cap`` (float),
+        ``update`` (one of :data:`~dexnet.mab.tune.UPDATES`).
     """
+    from dexnet.data.executors import TaskFailure, get_executor
     from dexnet.mab.fit import distance_blocks, select_bandwidths
     from dexnet.mab.kernel import KernelBandwidths
     from dexnet.mab.study import object_prior
-    from dexnet.mab.tune import CAPS, UPDATES, log_area, simulated_curve
+    from dexnet.mab.tune import CAPS, SCALES, UPDATES, log_area
 
     path = out / "bandwidths.json"
     if path.is_file():
@@ -138,8 +147,9 @@ def select_study_bandwidths(
         }
     candidates = [_candidates(out, k, config, database.config) for k in validation]
     psis = embed_keys(validation, views_root, index)
-    settings = []
+    truths = [c.probability for c in candidates]
     blocks = distance_blocks(candidates, database, index, psis, config.neighbors)
+    jobs, settings = [], []
     for cap in CAPS:
         fit = select_bandwidths(
             candidates,
@@ -152,52 +162,57 @@ def select_study_bandwidths(
             prior_cap=cap,
             blocks=blocks,
         )
-        beliefs = [
-            object_prior(
-                c,
-                psi,
-                database,
-                index,
-                fit.best,
-                config.neighbors,
-                config.alpha0,
-                config.beta0,
-                cap,
-            ).belief
-            for c, psi in zip(candidates, psis, strict=True)
-        ]
-        for update in UPDATES:
-            kernels = [
-                _self_kernel(c.features, fit.best) if update == "correlated" else None
-                for c in candidates
+        for scale in SCALES:
+            bandwidths = fit.best.scaled(scale)
+            beliefs = [
+                object_prior(
+                    c,
+                    psi,
+                    database,
+                    index,
+                    bandwidths,
+                    config.neighbors,
+                    config.alpha0,
+                    config.beta0,
+                    cap,
+                ).belief
+                for c, psi in zip(candidates, psis, strict=True)
             ]
-            iterations, curve = simulated_curve(
-                [c.probability for c in candidates],
-                beliefs,
-                kernels,
-                config.iterations,
-                config.validation_trials,
-                config.recorded,
-                config.confidence,
-                config.seed,
+            for update in UPDATES:
+                kernels = [
+                    _self_kernel(c.features, bandwidths) if update == "correlated" else None
+                    for c in candidates
+                ]
+                jobs.append((truths, beliefs, kernels, config.model_dump_json()))
+                settings.append(
+                    {
+                        "prior_cap": cap,
+                        "bandwidth_scale": scale,
+                        "update": update,
+                        "bandwidths": bandwidths.model_dump(),
+                        "loglik_per_candidate": max(ll for _, ll in fit.table),
+                    }
+                )
+    pool = get_executor(executor, workers)
+    try:
+        for (number, _), result in pool.map(_simulate, list(enumerate(jobs))):
+            if isinstance(result, TaskFailure):
+                raise DexnetError(f"validation bandit run {number} failed: {result.error}")
+            iterations, curve = result
+            settings[number].update(
+                log_area=log_area(iterations, curve[1:]),
+                iterations=[0, *iterations.tolist()],
+                curve=curve.tolist(),
             )
-            settings.append(
-                {
-                    "prior_cap": cap,
-                    "update": update,
-                    "bandwidths": fit.best.model_dump(),
-                    "loglik_per_candidate": max(ll for _, ll in fit.table),
-                    "log_area": log_area(iterations, curve[1:]),
-                    "iterations": [0, *iterations.tolist()],
-                    "curve": curve.tolist(),
-                }
-            )
+    finally:
+        pool.close()
     best = max(settings, key=lambda row: row["log_area"])
     path.write_text(
         json.dumps(
             {
                 "best": best["bandwidths"],
                 "prior_cap": best["prior_cap"],
+                "bandwidth_scale": best["bandwidth_scale"],
                 "update": best["update"],
                 "validation": validation,
                 "settings": settings,
@@ -210,6 +225,24 @@ def select_study_bandwidths(
         "prior_cap": float(best["prior_cap"]),
         "update": best["update"],
     }
+
+
+def _simulate(item):
+    """One validation setting's simulated bandit runs: ``item`` = (number, job), a task."""
+    from dexnet.mab.tune import simulated_curve
+
+    _, (truths, beliefs, kernels, config_json) = item
+    config = BanditStudyConfig.model_validate_json(config_json)
+    return simulated_curve(
+        truths,
+        beliefs,
+        kernels,
+        config.iterations,
+        config.validation_trials,
+        config.recorded,
+        config.confidence,
+        config.seed,
+    )
 
 
 def _self_kernel(features, bandwidths):
@@ -376,7 +409,14 @@ def run_study(
         if not target.is_file():
             target.write_text(fit_from.read_text())
     choice = select_study_bandwidths(
-        out, validation, database, prior_index(base, database, largest), views_root, config
+        out,
+        validation,
+        database,
+        prior_index(base, database, largest),
+        views_root,
+        config,
+        executor,
+        workers,
     )
     choice_json = json.dumps(
         {

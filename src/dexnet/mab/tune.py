@@ -4,9 +4,9 @@ The CCBP likelihood (:mod:`dexnet.mab.fit`) scores how well a prior predicts the
 counts, not how fast the bandit it seeds converges: the likelihood prefers thousands of
 confident pseudo-counts per arm, which 2,000 pulls never overturn. So for each candidate
 cap on the prior's pseudo-counts (:data:`CAPS`, with the bandwidths the likelihood picks at
-that cap) and each update rule (the thesis's correlated updates among the candidates, or
-independent arms) the Dex-Net 1.0 bandit runs on every validation object, and the setting
-with the best :func:`log_area` wins.
+that cap, and wider multiples of them: :data:`SCALES`) and each update rule (the thesis's
+correlated updates among the candidates, or independent arms) the Dex-Net 1.0 bandit runs on
+every validation object, and the setting with the best :func:`log_area` wins.
 
 Rewards here are Bernoulli draws of each validation candidate's labelled P_F (Z / N of
 its 500 force-closure draws): one force-closure draw under the perturbations *is* a
@@ -21,12 +21,16 @@ import numpy as np
 from dexnet.mab.bandit import CorrelatedBandit, run_bandit
 from dexnet.mab.study import normalized_quality, record_iterations
 
-__all__ = ["CAPS", "UPDATES", "log_area", "simulated_curve"]
+__all__ = ["CAPS", "SCALES", "UPDATES", "log_area", "simulated_curve"]
 
 #: Prior pseudo-counts per arm at most, tried (inf: the thesis's uncapped prior).
 CAPS = (3.0, 10.0, 30.0, 100.0, 300.0, float("inf"))
 #: Update rules tried: CCBP updates with the fitted kernel, or independent arms.
 UPDATES = ("correlated", "independent")
+#: Multiples of the likelihood's inverse bandwidths tried (< 1: wider kernels, smoother
+#: priors with more support on every arm; thesis 3.5: "a conservative setting of similarity
+#: kernel bandwidth is important for convergence").
+SCALES = (0.1, 0.3, 1.0)
 
 
 def log_area(iterations: np.ndarray, curve: np.ndarray) -> float:
