@@ -117,3 +117,24 @@ def test_suction_on_a_tile_top_succeeds_and_a_neighbour_in_the_lips_path_does_no
 
 def test_reasons_are_the_documented_vocabulary():
     assert HEAP_REASONS[0] == "ok" and len(set(HEAP_REASONS)) == len(HEAP_REASONS)
+
+
+def test_batched_labels_equal_one_at_a_time_on_clear_cut_plans(pair):
+    world, (a, _b, lone) = pair
+    judge = HeapJudge(world, T_CAMERA)
+    lift = [0.0, 0.0, 0.006]
+    plans = [
+        _jaw(DOWN, world.pose(lone)[:3, 3] + lift),
+        _jaw(DOWN, world.pose(a)[:3, 3] + lift),  # two objects
+        _jaw(DOWN @ QUARTER, world.pose(a)[:3, 3] + lift),
+        _jaw(DOWN, [0.0, 0.09, 0.0101]),  # nothing
+        _cup([0.0, 0.09, 0.03]),  # nothing under the cup
+    ]
+    many = judge.judge_many(plans, np.random.default_rng(0))
+    single = [judge.judge(p, np.random.default_rng(0)) for p in plans]
+    assert [(v.reason, v.target, v.success) for v in many] == [
+        (v.reason, v.target, v.success) for v in single
+    ]
+    assert [v.reason for v in many] == ["ok", "several_objects", "ok", "missed", "missed"]
+    again = judge.judge_many(plans, np.random.default_rng(0))
+    assert [v.quality for v in again] == pytest.approx([v.quality for v in many], nan_ok=True)

@@ -28,7 +28,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from dexnet.bench.heap_oracle import PINCH_MARGIN, _Obstacles
-from dexnet.bench.judge import BenchPlan, judge_analytic
+from dexnet.bench.judge import BenchPlan
 from dexnet.geometry import invert_transform
 
 __all__ = ["HEAP_REASONS", "HeapJudge", "HeapVerdict"]
@@ -85,35 +85,117 @@ class HeapJudge:
 
     def judge(self, plan: BenchPlan, rng: np.random.Generator) -> HeapVerdict:
         """The label of one plan (declined or pose-less plans: ``missed``)."""
-        if plan.declined or plan.pose is None:
-            return HeapVerdict(False, "missed", None, float("nan"), False)
-        T_world_grasp = self.T_world_camera @ np.asarray(plan.pose, dtype=np.float64)
-        if plan.kind == "suction":
-            return self._suction(plan, T_world_grasp, rng)
-        return self._jaw(plan, T_world_grasp, rng)
+        return self.judge_many([plan], rng)[0]
 
-    def _verdict_on(self, plan, key, rng, reason_before=None) -> HeapVerdict:
-        world = self.world
-        verdict = judge_analytic(
-            plan, world.object(key), world.pose(key), self.T_world_camera, rng,
-            world.parallel_jaw, world.suction,
-        )  # fmt: skip
-        if reason_before is not None:
-            return HeapVerdict(False, reason_before, key, verdict.quality, verdict.robust)
-        return HeapVerdict(verdict.success, verdict.reason, key, verdict.quality, verdict.robust)
+    def judge_many(self, plans, rng: np.random.Generator) -> list[HeapVerdict]:
+        """Labels of many plans: the geometry per plan, the robust metrics batched per object.
 
-    def _jaw(self, plan, T_world_grasp, rng) -> HeapVerdict:
+        The robust metric of every plan on one object (and gripper) is one call of
+        :func:`dexnet.quality.robust` / :func:`dexnet.quality.robust_suction`, in plan order,
+        so the labels are a deterministic function of the plans and ``rng``'s state.
+        """
+        plans = list(plans)
+        pending = {}  # (key, kind) → [(index, reason before the metric, T_obj_grasp, width)]
+        verdicts: list[HeapVerdict | None] = [None] * len(plans)
+        for n, plan in enumerate(plans):
+            if plan.declined or plan.pose is None:
+                verdicts[n] = HeapVerdict(False, "missed", None, float("nan"), False)
+                continue
+            T_world_grasp = self.T_world_camera @ np.asarray(plan.pose, dtype=np.float64)
+            if plan.kind == "suction":
+                key, reason, width = *self._suction_geometry(T_world_grasp), None
+            else:
+                width = self._width(plan)
+                key, reason = self._jaw_geometry(T_world_grasp, width)
+            if key is None:
+                verdicts[n] = HeapVerdict(False, reason, None, float("nan"), False)
+                continue
+            T_obj_grasp = invert_transform(self.world.pose(key)) @ T_world_grasp
+            pending.setdefault((key, plan.kind), []).append((n, reason, T_obj_grasp, width))
+        for (key, kind), items in pending.items():
+            for (n, reason, _, _), (success, why, value, robust) in zip(
+                items, self._metrics(key, kind, items, rng), strict=True
+            ):
+                if reason is not None:
+                    verdicts[n] = HeapVerdict(False, reason, key, value, robust)
+                else:
+                    verdicts[n] = HeapVerdict(success, why, key, value, robust)
+        return verdicts
+
+    def _width(self, plan) -> float:
         g = self.world.parallel_jaw
         width = g.max_width if plan.width_m is None else float(plan.width_m)
-        width = min(max(width, g.min_width), g.max_width)
+        return min(max(width, g.min_width), g.max_width)
+
+    def _jaw_geometry(self, T_world_grasp, width):
+        """(target or None, reason before the metric or None)."""
         inside = self.between_jaws(T_world_grasp, width)
         if not inside:
-            return HeapVerdict(False, "missed", None, float("nan"), False)
+            return None, "missed"
         if len(inside) > 1:
-            return HeapVerdict(False, "several_objects", None, float("nan"), False)
+            return None, "several_objects"
         (key,) = inside
         hit = bool(self.obstacles.jaw_collides(T_world_grasp[None], width, key)[0])
-        return self._verdict_on(plan, key, rng, "collision" if hit else None)
+        return key, "collision" if hit else None
+
+    def _suction_geometry(self, T_world_grasp):
+        cup = self.world.suction
+        point = T_world_grasp[:3, 3]
+        approach = T_world_grasp[:3, 2] / np.linalg.norm(T_world_grasp[:3, 2])
+        apex = point - cup.height * approach
+        key = self.first_hit(apex, approach)
+        if key is None:
+            return None, "missed"
+        obstacles = self.obstacles
+        if obstacles.cup_touches_neighbour(point[None], approach[None], key)[0]:
+            return None, "several_objects"
+        if obstacles.housing_collides(apex[None], approach[None], key)[0]:
+            return key, "collision"
+        if obstacles.lip_misses_parts(point[None], approach[None], key)[0]:
+            return key, "no_seal"
+        return key, None
+
+    def _metrics(self, key, kind, items, rng):
+        """Per item (success, reason, value, robust) on object ``key``: judge_analytic's rules."""
+        from dexnet import quality
+        from dexnet.bench.judge import FC_THRESHOLD, RWR_THRESHOLD
+        from dexnet.bench.settings import BENCH_SUCTION_QUALITY
+        from dexnet.grasps import ParallelJawGrasp, SuctionGrasp
+        from dexnet.grippers import GripperCollisionChecker
+
+        world = self.world
+        obj, T_world_obj = world.object(key), world.pose(key)
+        down = T_world_obj[:3, :3].T @ np.array([0.0, 0.0, -1.0])
+        frames = [T for _, _, T, _ in items]
+        if kind == "suction":
+            grasps = [SuctionGrasp(T[:3, 3], T[:3, 2] / np.linalg.norm(T[:3, 2])) for T in frames]
+            values = quality.robust_suction(
+                obj, world.suction, grasps, BENCH_SUCTION_QUALITY, rng=rng, down=down
+            ).mean
+            out = []
+            for grasp, value in zip(grasps, values, strict=True):
+                robust = bool(value > RWR_THRESHOLD)
+                if not quality.suction_seal(obj, world.suction, grasp).sealed:
+                    out.append((False, "no_seal", float(value), robust))
+                else:
+                    out.append((robust, "ok" if robust else "low_quality", float(value), robust))
+            return out
+        g = world.parallel_jaw
+        grasps = [ParallelJawGrasp.from_frame(T, w) for (_, _, T, w) in items]
+        values = quality.robust("ferrari_canny", obj, grasps, g, rng=rng).mean
+        checker = GripperCollisionChecker(g, obj.mesh)
+        out = []
+        for grasp, (_, _, _, w), value in zip(grasps, items, values, strict=True):
+            robust = bool(value > FC_THRESHOLD)
+            T_exec = grasp.T_obj_grasp[None]
+            hit = bool(checker.collides(T_exec, w)[0]) or bool(
+                checker.table_collides(T_exec, T_world_obj, w)[0]
+            )
+            if hit:
+                out.append((False, "collision", float(value), robust))
+            else:
+                out.append((robust, "ok" if robust else "low_quality", float(value), robust))
+        return out
 
     def between_jaws(self, T_world_grasp: np.ndarray, width: float) -> list[str]:
         """Keys of the objects with surface points between fingers open at ``width``.
@@ -136,23 +218,6 @@ class HeapJudge:
             if box.any():
                 found.append(key)
         return found
-
-    def _suction(self, plan, T_world_grasp, rng) -> HeapVerdict:
-        cup = self.world.suction
-        point = T_world_grasp[:3, 3]
-        approach = T_world_grasp[:3, 2] / np.linalg.norm(T_world_grasp[:3, 2])
-        apex = point - cup.height * approach
-        key = self.first_hit(apex, approach)
-        if key is None:
-            return HeapVerdict(False, "missed", None, float("nan"), False)
-        obstacles = self.obstacles
-        if obstacles.cup_touches_neighbour(point[None], approach[None], key)[0]:
-            return HeapVerdict(False, "several_objects", None, float("nan"), False)
-        if obstacles.housing_collides(apex[None], approach[None], key)[0]:
-            return self._verdict_on(plan, key, rng, "collision")
-        if obstacles.lip_misses_parts(point[None], approach[None], key)[0]:
-            return self._verdict_on(plan, key, rng, "no_seal")
-        return self._verdict_on(plan, key, rng)
 
     def first_hit(self, origin: np.ndarray, direction: np.ndarray) -> str | None:
         """The object whose mesh the ray (world frame) meets first, or None."""
