@@ -5,8 +5,10 @@ success when, with the true meshes and poses of everything in the bin,
 
 1. it contacts exactly one object: for the jaws, the objects with surface inside the space
    the closing fingers sweep at the planned opening (none: ``missed``; more:
-   ``several_objects``); for the cup, the first object its approach line meets from the
-   apex (none: ``missed``) with no other object in the lip's path (``several_objects``);
+   ``several_objects``); for the cup, the first object its approach line meets (searched
+   from 5 cm behind the planned point: the cup moves until it touches, and a point from a
+   noisy image lies off the surface; none: ``missed``), the contact moved there, with no
+   other object in the lip's path (``several_objects``);
 2. its approach is collision-free in the heap (``collision``): the swept jaw boxes or cup
    housing against every other object's mesh, the bin walls, the table and every object's
    convex parts (the shapes the physics collides; the target's included), as the
@@ -33,6 +35,8 @@ from dexnet.geometry import invert_transform
 
 __all__ = ["HEAP_REASONS", "HeapJudge", "HeapVerdict"]
 
+#: A cup's contact is searched along its approach from this far behind the planned point, m.
+SUCTION_BACKOFF = 0.05
 #: The reasons a heap grasp fails, in the order they are checked ("ok": a success).
 HEAP_REASONS = ("ok", "missed", "several_objects", "collision", "no_seal", "low_quality")
 
@@ -139,13 +143,22 @@ class HeapJudge:
         return key, "collision" if hit else None
 
     def _suction_geometry(self, T_world_grasp):
+        """(target or None, reason before the metric or None); moves the frame to the contact.
+
+        The cup travels along its approach until it meets a surface, so the contact is where
+        the approach line (from ``SUCTION_BACKOFF`` behind the planned point) first meets an
+        object, not the planned point itself (a point from a noisy image lies mm off the
+        surface). ``T_world_grasp`` is updated in place to that contact.
+        """
         cup = self.world.suction
-        point = T_world_grasp[:3, 3]
         approach = T_world_grasp[:3, 2] / np.linalg.norm(T_world_grasp[:3, 2])
-        apex = point - cup.height * approach
-        key = self.first_hit(apex, approach)
+        start = T_world_grasp[:3, 3] - SUCTION_BACKOFF * approach
+        key, distance = self.first_hit(start, approach, with_distance=True)
         if key is None:
             return None, "missed"
+        point = start + distance * approach
+        T_world_grasp[:3, 3] = point
+        apex = point - cup.height * approach
         obstacles = self.obstacles
         if obstacles.cup_touches_neighbour(point[None], approach[None], key)[0]:
             return None, "several_objects"
@@ -219,8 +232,11 @@ class HeapJudge:
                 found.append(key)
         return found
 
-    def first_hit(self, origin: np.ndarray, direction: np.ndarray) -> str | None:
-        """The object whose mesh the ray (world frame) meets first, or None."""
+    def first_hit(self, origin: np.ndarray, direction: np.ndarray, with_distance: bool = False):
+        """The object whose mesh the ray (world frame, unit direction) meets first, or None.
+
+        With ``with_distance``: (key or None, distance along the ray, m).
+        """
         best, best_t = None, np.inf
         for key in self.world.keys:
             T = invert_transform(self.world.pose(key))
@@ -233,4 +249,4 @@ class HeapJudge:
                 t = float(np.dot(hits[0] - o, d))
                 if 0 <= t < best_t:
                     best, best_t = key, t
-        return best
+        return (best, best_t) if with_distance else best

@@ -135,6 +135,55 @@ def generate_dataset_command(
     _report(summary, "dataset", failures_are_fatal=True)
 
 
+@generate_app.command("heap-dataset")
+@friendly_errors
+def generate_heap_dataset_command(
+    out: Annotated[Path, typer.Argument(help="Output folder (created; resumes).")],
+    episodes: Annotated[int, typer.Option(help="Heaps rolled out.", min=1)] = 10,
+    num_objects: Annotated[int, typer.Option(help="Objects per heap.", min=1)] = 10,
+    epsilon: Annotated[float, typer.Option(help="P(a random candidate is executed).")] = 0.1,
+    jaw_candidates: Annotated[int, typer.Option(help="Image jaw candidates per step.")] = 50,
+    suction_candidates: Annotated[int, typer.Option(help="Image cup candidates per step.")] = 50,
+    backend: Annotated[str, typer.Option(help="Render backend.")] = "auto",
+    seed: Annotated[int, typer.Option(help="Global seed.")] = 0,
+    executor: ExecutorOption = "local",
+    workers: WorkersOption = None,
+) -> None:
+    """Supervisor rollouts in the bin: labelled image candidates of both grippers (Dex-Net 4.0).
+
+    Writes OUT/parallel_jaw/ and OUT/suction/ (training datasets, checksummed shards) and
+    OUT/states/ (each step's heap, so any label can be recomputed).
+
+    Example: dexnet generate heap-dataset heaps/ --episodes 20 --epsilon 0.1
+    """
+    from dexnet.data.heap_dataset import HeapDatasetConfig, generate_heap_dataset
+
+    config = HeapDatasetConfig(
+        episodes=episodes, num_objects=num_objects, epsilon=epsilon,
+        jaw_candidates=jaw_candidates, suction_candidates=suction_candidates,
+        backend=backend, seed=seed,
+    )  # fmt: skip
+    summary = _run_with_progress(
+        "episodes",
+        lambda progress, **kw: generate_heap_dataset(
+            progress=lambda done, total: progress("", done, total), **kw
+        ),
+        out=out,
+        config=config,
+        executor=executor,
+        workers=workers,
+    )
+    for gripper in ("parallel_jaw", "suction"):
+        row = summary[gripper]
+        console.print(
+            f"{out / gripper}: {row['rows']} rows, {100 * row['positive_rate']:.1f} % positive"
+        )
+    for episode, error in summary["failed"].items():
+        err_console.print(f"[red]episode {episode} failed[/]: {error}")
+    if summary["failed"]:
+        raise typer.Exit(1)
+
+
 @dataset_app.command("info")
 @friendly_errors
 def dataset_info_command(

@@ -1,0 +1,388 @@
+"""Heap datasets: supervisor rollouts in the bin, labelled candidates of both grippers.
+
+Dex-Net 2.1 and 4.0 learn from heaps (thesis 5.2, 8.3). Episode ``e`` drops ``num_objects``
+training objects into the bin (``derive_rng(seed, "heap-dataset", e)``: builtin families
+and random_urdfs 000-799 drawn alike, never a held-out object) and fixes a camera (the bin
+benchmark's camera model). Each step
+
+1. renders the heap with sensor noise (the benchmark's noise) and its object mask;
+2. samples candidates *from the image*, as the policies do: antipodal pairs of depth edges
+   for the parallel jaws and mask points with plane-fit approaches for the cup
+   (:mod:`dexnet.policy.sampling`), and adds the supervisor's own grasp when it approaches
+   along the optical axis (jaws) or faces the camera (cup): "mixing" (8.3.2);
+3. labels every candidate with full state (:class:`~dexnet.bench.heap_judge.HeapJudge`: one
+   object contacted, collision-free in the heap, seal, robust quality above the gripper's
+   threshold: the gripper-agnostic reward of 8.3.1);
+4. cuts grasp-aligned thumbnails of the noisy image (the single-object datasets' schema);
+5. executes, in physics, the supervisor's plan (:func:`~dexnet.bench.heap_oracle.
+   plan_heap_oracle`, composite) or, with probability ``epsilon`` (noise injection, 5.2), a
+   candidate drawn uniformly; a held object leaves the bin and the heap settles.
+
+Rows go to two datasets, ``OUT/parallel_jaw/`` and ``OUT/suction/``
+(:class:`~dexnet.data.TrainingDataset`), in episode, step and candidate order;
+``OUT/states/<episode>.json`` keeps each step's heap (object keys and poses, the camera,
+the action and its outcome) so any label can be recomputed. Episodes are independent
+units (``OUT/units/``, atomic), so a killed run resumes and the bytes do not depend on the
+executor or the worker count.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+from functools import partial
+from pathlib import Path
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field
+
+from dexnet.render.config import CameraSamplingConfig, NoiseConfig, ThumbnailConfig
+
+__all__ = [
+    "HeapDatasetConfig",
+    "generate_heap_dataset",
+    "heap_episode",
+    "sample_training_heap",
+    "training_pool",
+]
+
+GRIPPERS = ("parallel_jaw", "suction")
+#: The supervisor's jaw grasp joins the candidates when its approach is within this angle
+#: of the optical axis (the image grasps are 4-DOF, approaching along it), rad.
+MIXING_MAX_TILT = np.deg2rad(10.0)
+
+
+def _bench_noise() -> NoiseConfig:
+    from dexnet.bench.settings import bench_noise
+
+    return bench_noise()
+
+
+class HeapDatasetConfig(BaseModel):
+    """Settings of a heap dataset (everything enters the fingerprint)."""
+
+    model_config = ConfigDict(frozen=True, extra="forbid")
+
+    episodes: int = Field(10, ge=1, description="Heaps rolled out.")
+    num_objects: int = Field(10, ge=1, description="Objects dropped per heap.")
+    epsilon: float = Field(
+        0.1, ge=0, le=1, description="Noise injection: P(a random candidate is executed) [5.2]."
+    )
+    max_steps: int | None = Field(None, ge=1, description="Default 2 × num_objects + 5.")
+    jaw_candidates: int = Field(50, ge=0, description="Image antipodal candidates per step.")
+    suction_candidates: int = Field(50, ge=0, description="Image suction candidates per step.")
+    supervisor_samples: int = Field(30, ge=1, description="Grasp axes the supervisor samples.")
+    camera: CameraSamplingConfig = Field(default_factory=CameraSamplingConfig.dexnet_2_1)
+    noise: NoiseConfig = Field(
+        default_factory=lambda: _bench_noise(),
+        description="Sensor noise of the observations: the bin benchmark's (1 mm, no α).",
+    )
+    thumbnail: ThumbnailConfig = Field(default_factory=ThumbnailConfig)
+    shard_rows: int = Field(10000, ge=1)
+    backend: str = Field("auto", description="Render backend.")
+    seed: int = 0
+
+    def step_limit(self) -> int:
+        """Steps per episode at most."""
+        return self.max_steps or 2 * self.num_objects + 5
+
+
+def training_pool() -> tuple[list[str], list[str]]:
+    """The training objects heaps draw from: (builtin, random_urdfs 000-799) keys."""
+    from dexnet.objects.splits import training_keys
+
+    urdfs = [k for k in training_keys("pybullet") if k.startswith("pybullet/random_urdfs/")]
+    return training_keys("builtin"), urdfs
+
+
+def sample_training_heap(count: int, rng: np.random.Generator) -> list[str]:
+    """``count`` training keys: each object draws builtin or random_urdfs alike, then a key."""
+    groups = list(training_pool())
+    out = []
+    for _ in range(count):
+        group = groups[int(rng.integers(len(groups)))]
+        out.append(group[int(rng.integers(len(group)))])
+    return out
+
+
+def heap_episode(config: HeapDatasetConfig, episode: int) -> tuple[dict, dict, list]:
+    """Roll out one episode: (parallel-jaw rows, suction rows, per-step states)."""
+    from dexnet import objects, render
+    from dexnet.bench.bin import Planned, execute_attempt
+    from dexnet.bench.settings import bench_objects, bench_sim
+    from dexnet.data.seeding import derive_rng
+    from dexnet.sim import PhysicsWorld, drop_heap
+    from dexnet.sim.config import TrialConfig
+
+    rng = derive_rng(config.seed, "heap-dataset", episode)
+    keys = sample_training_heap(config.num_objects, rng)
+    world = PhysicsWorld(config=bench_sim(trial=TrialConfig(jaw_shake=False)), bin=True)
+    drop_heap([objects.load(k, bench_objects()) for k in keys], rng, world=world)
+    camera = render.sample_cameras(rng, 1, config.camera)[0]
+    rows = {g: [] for g in GRIPPERS}
+    states = []
+    for step in range(config.step_limit()):
+        if not world.keys:
+            break
+        srng = derive_rng(config.seed, "heap-dataset", episode, step)
+        step_rows, plans, supervisor, image_id = _label_step(
+            world, camera, config, srng, episode, step
+        )
+        for g in GRIPPERS:
+            if step_rows[g] is not None:
+                rows[g].append(step_rows[g])
+        explore = srng.random() < config.epsilon and plans
+        chosen = plans[int(srng.integers(len(plans)))] if explore else supervisor.plan
+        state = {
+            "step": step,
+            "image_id": image_id,
+            "keys": list(world.keys),
+            "poses": {k: world.pose(k).tolist() for k in world.keys},
+            "T_world_camera": camera.T_world_camera.tolist(),
+            "action": "random" if explore else "supervisor",
+            "gripper": chosen.kind,
+        }
+        record = execute_attempt(world, camera, Planned(chosen, "", supervisor.key), srng)
+        state.update(success=bool(record["success"]), outcome=record["outcome"])
+        states.append(state)
+        if chosen.declined:
+            break  # the supervisor sees nothing to grasp and no candidate was drawn
+    return (
+        _concat(rows["parallel_jaw"], "parallel_jaw", config),
+        _concat(rows["suction"], "suction", config),
+        states,
+    )
+
+
+def _label_step(world, camera, config, rng, episode, step):
+    """Render, sample, label and cut the thumbnails of one step."""
+    from dexnet import render
+    from dexnet.bench.heap_judge import HeapJudge
+    from dexnet.bench.heap_oracle import plan_heap_oracle
+    from dexnet.bench.judge import BenchPlan
+    from dexnet.policy import Observation
+    from dexnet.policy.candidates import grasp_poses
+    from dexnet.policy.config import AntipodalSamplerConfig, SuctionSamplerConfig
+    from dexnet.policy.sampling import antipodal_candidates, suction_candidates
+
+    depth, labels = render.render(world.scene(), camera, backend=config.backend)
+    noisy = render.add_noise(depth, rng, config.noise)
+    mask = labels >= render.LABEL_FIRST_OBJECT
+    intr = camera.intrinsics
+    image_id = episode * 1000 + step
+    supervisor = plan_heap_oracle(
+        "composite", world, camera.T_world_camera, rng, config.supervisor_samples
+    )
+    batches, plans = {}, []
+    g = world.parallel_jaw
+    if mask.any():
+        observation = Observation.create(noisy, intr, mask, camera.T_world_camera)
+        if config.jaw_candidates:
+            jaws = antipodal_candidates(
+                observation, g.max_width, AntipodalSamplerConfig(), rng,
+                num_grasps=config.jaw_candidates, gripper=g,
+            )  # fmt: skip
+            batches["parallel_jaw"] = jaws.grasps
+            poses = grasp_poses(jaws, intr)
+            plans += [BenchPlan("parallel_jaw", T, None, g.max_width) for T in poses]
+        if config.suction_candidates:
+            cups = suction_candidates(
+                observation, SuctionSamplerConfig(), rng, num_grasps=config.suction_candidates
+            )
+            batches["suction"] = cups.grasps
+            plans += [BenchPlan("suction", T, None) for T in grasp_poses(cups, intr)]
+    mixed = _mixing(supervisor.plan, intr, noisy.shape, config)
+    judge = HeapJudge(world, camera.T_world_camera)
+    every = plans + [p for p, _ in mixed]
+    verdicts = judge.judge_many(every, rng)
+    step_rows = {}
+    for gripper in GRIPPERS:
+        index = [i for i, p in enumerate(every) if p.kind == gripper]
+        extra = [b for p, b in mixed if p.kind == gripper]
+        batch = batches.get(gripper)
+        step_rows[gripper] = _rows(
+            gripper, noisy, batch, extra, [verdicts[i] for i in index], world, config, image_id
+        )
+    return step_rows, plans, supervisor, image_id
+
+
+def _mixing(plan, intrinsics, shape, config):
+    """The supervisor's grasp as an image grasp [(BenchPlan, image batch)], when it is one."""
+    from dexnet.render.image_grasps import in_image, project_grasps, project_suction_grasps
+
+    if plan.declined or plan.pose is None:
+        return []
+    T = np.asarray(plan.pose)
+    margin = 0.5 * config.thumbnail.crop_size
+    if plan.kind == "suction":
+        batch = project_suction_grasps(T[None, :3, 3], T[None, :3, 2], np.eye(4), intrinsics)
+        ok = batch.approach_angles[0] < 0.5 * np.pi
+    else:
+        if np.arccos(np.clip(T[2, 2], -1.0, 1.0)) > MIXING_MAX_TILT:
+            return []
+        width = plan.width_m or 0.05
+        batch = project_grasps(None, np.eye(4), intrinsics, centers=T[None, :3, 3],
+                               axes=T[None, :3, 0], widths=np.array([width]))  # fmt: skip
+        ok = True
+    if not (ok and in_image(batch.centers, shape, margin)[0]):
+        return []
+    return [(plan, batch)]
+
+
+def _rows(gripper, depth, batch, extra, verdicts, world, config, image_id):
+    """One step's rows of one gripper (None when it has none)."""
+    from dexnet.data.schema import schema_for
+    from dexnet.render.image_grasps import ImageGraspBatch, ImageSuctionGraspBatch
+    from dexnet.render.thumbnails import grasp_thumbnails, suction_thumbnails
+
+    parts = ([batch] if batch is not None and len(batch) else []) + list(extra)
+    if not parts:
+        return None
+    if gripper == "parallel_jaw":
+        grasps = ImageGraspBatch(
+            np.concatenate([b.centers for b in parts]),
+            np.concatenate([b.angles for b in parts]),
+            np.concatenate([b.depths for b in parts]),
+            np.concatenate([b.widths for b in parts]),
+        )
+        thumbs = grasp_thumbnails(depth, grasps, config.thumbnail)
+    else:
+        grasps = ImageSuctionGraspBatch(
+            np.concatenate([b.centers for b in parts]),
+            np.concatenate([b.angles for b in parts]),
+            np.concatenate([b.approach_angles for b in parts]),
+            np.concatenate([b.depths for b in parts]),
+        )
+        thumbs = suction_thumbnails(depth, grasps, config.thumbnail)
+    n = len(verdicts)
+    sampled = n - len(extra)
+    pool = _pool_index()
+    rows = {
+        "depth_images": thumbs[..., None],
+        "grasp_depths": grasps.depths,
+        "grasp_centers": grasps.centers,
+        "labels": np.array([v.success for v in verdicts], dtype=np.uint8),
+        "metrics": np.array([v.quality for v in verdicts], dtype=np.float32),
+        "object_ids": np.array(
+            [pool[v.target.split("#")[0]] if v.target else -1 for v in verdicts]
+        ),
+        "pose_ids": np.zeros(n),
+        "image_ids": np.full(n, image_id),
+        "grasp_ids": np.array(list(range(sampled)) + [-1] * len(extra)),  # -1: the supervisor's
+    }
+    if gripper == "parallel_jaw":
+        rows.update(
+            grasp_angles=grasps.angles,
+            grasp_widths=grasps.widths,
+            collision_free=np.array([v.reason != "collision" for v in verdicts], dtype=np.uint8),
+        )
+    else:
+        rows.update(approach_angles=grasps.approach_angles, approach_image_angles=grasps.angles)
+    schema = schema_for(gripper, config.thumbnail.size)
+    return {k: np.asarray(v).astype(schema[k].dtype) for k, v in rows.items()}
+
+
+def _pool_index() -> dict[str, int]:
+    """Key → its index in metadata['objects'] (the training pool, builtin then random_urdfs)."""
+    builtin, urdfs = training_pool()
+    return {k: i for i, k in enumerate(builtin + urdfs)}
+
+
+def _concat(blocks, gripper, config):
+    from dexnet.data.schema import schema_for
+
+    schema = schema_for(gripper, config.thumbnail.size)
+    if not blocks:
+        return {k: np.zeros((0, *s.shape), s.dtype) for k, s in schema.items()}
+    return {k: np.concatenate([b[k] for b in blocks]).astype(s.dtype) for k, s in schema.items()}
+
+
+def _episode_task(episode: int, out: str, config_json: str) -> int:
+    """Roll out one episode into ``OUT/units/`` (atomic; skipped when done)."""
+    config = HeapDatasetConfig.model_validate_json(config_json)
+    path = Path(out) / "units" / f"episode-{episode:05d}.npz"
+    if path.is_file():
+        return -1
+    pj, su, states = heap_episode(config, episode)
+    tmp = path.with_name(path.name + ".tmp.npz")
+    arrays = {f"parallel_jaw/{k}": v for k, v in pj.items()}
+    arrays.update({f"suction/{k}": v for k, v in su.items()})
+    np.savez(tmp, states=np.array(json.dumps(states)), **arrays)
+    os.replace(tmp, path)
+    return len(pj["labels"]) + len(su["labels"])
+
+
+def generate_heap_dataset(
+    out: str | Path,
+    config: HeapDatasetConfig | None = None,
+    executor: str = "local",
+    workers: int | None = None,
+    progress=None,
+) -> dict:
+    """Roll out every episode (resuming), then pack both grippers' datasets.
+
+    Returns
+    -------
+    dict
+        Rows per gripper, positive rates per gripper, failed episodes (episode → error).
+    """
+    import dexnet
+    from dexnet.data.config import fingerprint
+    from dexnet.data.dataset import ShardWriter, TrainingDataset
+    from dexnet.data.executors import TaskFailure, get_executor
+    from dexnet.data.schema import schema_for
+    from dexnet.errors import DatasetError
+
+    config = config or HeapDatasetConfig()
+    out = Path(out).resolve()
+    (out / "units").mkdir(parents=True, exist_ok=True)
+    fp = fingerprint(config)
+    stamp = out / "config.json"
+    if stamp.is_file() and json.loads(stamp.read_text())["fingerprint"] != fp:
+        raise DatasetError(f"{out} holds a heap dataset made with another config; use a new folder")
+    stamp.write_text(json.dumps({"fingerprint": fp, "config": config.model_dump(mode="json")}))
+    for leftover in (out / "units").glob("*.tmp.npz"):
+        leftover.unlink()
+    task = partial(_episode_task, out=str(out), config_json=config.model_dump_json())
+    failed = {}
+    pool = get_executor(executor, workers)
+    try:
+        for done, (episode, result) in enumerate(pool.map(task, range(config.episodes)), 1):
+            if isinstance(result, TaskFailure):
+                failed[int(episode)] = result.error
+            if progress is not None:
+                progress(done, config.episodes)
+    finally:
+        pool.close()
+    summary = {"failed": failed}
+    (out / "states").mkdir(exist_ok=True)
+    for gripper in GRIPPERS:
+        root = out / gripper
+        if root.exists():
+            shutil.rmtree(root)
+        schema = schema_for(gripper, config.thumbnail.size)
+        metadata = {
+            "fingerprint": fp, "kind": gripper, "gripper": gripper, "seed": config.seed,
+            "config": config.model_dump(mode="json"), "dexnet": dexnet.__version__,
+            "heap": True, "failures": {str(k): v for k, v in failed.items()},
+            "objects": [k for group in training_pool() for k in group],
+        }  # fmt: skip
+        writer = ShardWriter(root, schema, config.shard_rows, metadata)
+        for episode in range(config.episodes):
+            if episode in failed:
+                continue
+            with np.load(out / "units" / f"episode-{episode:05d}.npz") as unit:
+                rows = {k: unit[f"{gripper}/{k}"] for k in schema}
+                if gripper == GRIPPERS[0]:
+                    (out / "states" / f"episode-{episode:05d}.json").write_text(str(unit["states"]))
+            if len(rows["labels"]):
+                writer.append(rows)
+        writer.close(complete=not failed)
+        dataset = TrainingDataset(root, allow_incomplete=bool(failed))
+        labels = dataset.read("labels") if len(dataset) else np.zeros(0)
+        summary[gripper] = {
+            "rows": len(dataset),
+            "positive_rate": float(np.mean(labels)) if len(labels) else float("nan"),
+        }
+    return summary

@@ -1,0 +1,80 @@
+"""Heap datasets: supervisor rollouts with full-state labels, reproducible and resumable."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from dexnet.data import TrainingDataset
+from dexnet.data.heap_dataset import (
+    HeapDatasetConfig,
+    generate_heap_dataset,
+    heap_episode,
+    sample_training_heap,
+    training_pool,
+)
+from dexnet.errors import DatasetError
+from dexnet.objects.splits import _is_heldout
+
+TINY = HeapDatasetConfig(
+    episodes=2, num_objects=2, max_steps=2, jaw_candidates=8, suction_candidates=8,
+    supervisor_samples=8, backend="raycast", shard_rows=7,
+)  # fmt: skip
+
+
+def test_heaps_draw_training_objects_only_from_both_sources():
+    keys = sample_training_heap(200, np.random.default_rng(0))
+    assert not any(_is_heldout(k) for k in keys)
+    assert any(k.startswith("builtin/") for k in keys)
+    assert any(k.startswith("pybullet/random_urdfs/") for k in keys)
+    builtin, urdfs = training_pool()
+    assert not any(_is_heldout(k) for k in builtin)
+    assert all(int(k.rsplit("/", 1)[1]) < 800 for k in urdfs)
+
+
+@pytest.fixture(scope="module")
+def episode():
+    return heap_episode(TINY, 0)
+
+
+def test_an_episode_labels_both_grippers_and_records_each_step(episode):
+    pj, su, states = episode
+    assert 1 <= len(states) <= TINY.step_limit()
+    assert len(pj["labels"]) > 0 and len(su["labels"]) > 0
+    assert pj["depth_images"].shape[1:] == (32, 32, 1)
+    for rows in (pj, su):
+        assert set(np.unique(rows["labels"])) <= {0, 1}
+        with_target = rows["object_ids"] >= 0
+        assert np.isfinite(rows["metrics"][with_target]).all()
+        assert np.isnan(rows["metrics"][~with_target]).all()  # no single object: no metric
+    first = states[0]
+    assert set(first["keys"]) == set(first["poses"]) and first["action"] in ("supervisor", "random")
+    # the image ids tie rows to the recorded steps
+    assert set(pj["image_ids"]) <= {s["image_id"] for s in states}
+
+
+def test_an_episode_is_a_function_of_config_and_index(episode):
+    again = heap_episode(TINY, 0)
+    for a, b in zip(episode[:2], again[:2], strict=True):
+        for name in a:
+            np.testing.assert_array_equal(a[name], b[name], err_msg=name)
+    assert json.dumps(episode[2]) == json.dumps(again[2])
+
+
+@pytest.mark.slow
+def test_generation_resumes_and_gives_the_same_bytes_on_two_workers(tmp_path):
+    first = generate_heap_dataset(tmp_path / "a", TINY, executor="inline")
+    assert not first["failed"]
+    sums = {g: TrainingDataset(tmp_path / "a" / g).checksum() for g in ("parallel_jaw", "suction")}
+    (tmp_path / "a" / "units" / "episode-00001.npz").unlink()  # as if killed mid-run
+    generate_heap_dataset(tmp_path / "a", TINY, executor="inline")
+    generate_heap_dataset(tmp_path / "b", TINY, executor="local", workers=2)
+    for gripper, checksum in sums.items():
+        assert TrainingDataset(tmp_path / "a" / gripper).checksum() == checksum
+        assert TrainingDataset(tmp_path / "b" / gripper).checksum() == checksum
+        assert TrainingDataset(tmp_path / "a" / gripper).metadata["heap"] is True
+    assert len(list((tmp_path / "a" / "states").glob("*.json"))) == 2
+    with pytest.raises(DatasetError, match="another config"):
+        generate_heap_dataset(tmp_path / "a", TINY.model_copy(update={"epsilon": 0.5}), "inline")
