@@ -92,30 +92,34 @@ class HeapJudge:
         return self.judge_many([plan], rng)[0]
 
     def judge_many(self, plans, rng: np.random.Generator) -> list[HeapVerdict]:
-        """Labels of many plans: the geometry per plan, the robust metrics batched per object.
+        """Labels of many plans, the geometry vectorized over plans, the metrics per object.
 
         The robust metric of every plan on one object (and gripper) is one call of
         :func:`dexnet.quality.robust` / :func:`dexnet.quality.robust_suction`, in plan order,
         so the labels are a deterministic function of the plans and ``rng``'s state.
         """
         plans = list(plans)
-        pending = {}  # (key, kind) → [(index, reason before the metric, T_obj_grasp, width)]
         verdicts: list[HeapVerdict | None] = [None] * len(plans)
+        frames, jaws, cups = {}, [], []
         for n, plan in enumerate(plans):
             if plan.declined or plan.pose is None:
                 verdicts[n] = HeapVerdict(False, "missed", None, float("nan"), False)
                 continue
-            T_world_grasp = self.T_world_camera @ np.asarray(plan.pose, dtype=np.float64)
-            if plan.kind == "suction":
-                key, reason, width = *self._suction_geometry(T_world_grasp), None
-            else:
-                width = self._width(plan)
-                key, reason = self._jaw_geometry(T_world_grasp, width)
+            frames[n] = self.T_world_camera @ np.asarray(plan.pose, dtype=np.float64)
+            (cups if plan.kind == "suction" else jaws).append(n)
+        targets = {}  # plan index → (key or None, reason before the metric or None, width)
+        if jaws:
+            self._jaw_geometry(jaws, plans, frames, targets)
+        if cups:
+            self._suction_geometry(cups, frames, targets)
+        pending = {}  # (key, kind) → [(index, reason, T_obj_grasp, width)], plan order
+        for n in sorted(targets):
+            key, reason, width = targets[n]
             if key is None:
                 verdicts[n] = HeapVerdict(False, reason, None, float("nan"), False)
                 continue
-            T_obj_grasp = invert_transform(self.world.pose(key)) @ T_world_grasp
-            pending.setdefault((key, plan.kind), []).append((n, reason, T_obj_grasp, width))
+            T_obj_grasp = invert_transform(self.world.pose(key)) @ frames[n]
+            pending.setdefault((key, plans[n].kind), []).append((n, reason, T_obj_grasp, width))
         for (key, kind), items in pending.items():
             for (n, reason, _, _), (success, why, value, robust) in zip(
                 items, self._metrics(key, kind, items, rng), strict=True
@@ -131,42 +135,57 @@ class HeapJudge:
         width = g.max_width if plan.width_m is None else float(plan.width_m)
         return min(max(width, g.min_width), g.max_width)
 
-    def _jaw_geometry(self, T_world_grasp, width):
-        """(target or None, reason before the metric or None)."""
-        inside = self.between_jaws(T_world_grasp, width)
-        if not inside:
-            return None, "missed"
-        if len(inside) > 1:
-            return None, "several_objects"
-        (key,) = inside
-        hit = bool(self.obstacles.jaw_collides(T_world_grasp[None], width, key)[0])
-        return key, "collision" if hit else None
+    def _jaw_geometry(self, jaws, plans, frames, targets) -> None:
+        """Targets of jaw plans: one object between the fingers, then the heap's collisions."""
+        widths = np.array([self._width(plans[n]) for n in jaws])
+        inside = self.between_jaws_many(np.array([frames[n] for n in jaws]), widths)
+        groups = {}
+        for n, keys, width in zip(jaws, inside, widths, strict=True):
+            if not keys:
+                targets[n] = (None, "missed", width)
+            elif len(keys) > 1:
+                targets[n] = (None, "several_objects", width)
+            else:
+                groups.setdefault((keys[0], float(width)), []).append(n)
+        for (key, width), members in groups.items():
+            T = np.array([frames[n] for n in members])
+            hit = self.obstacles.jaw_collides(T, width, key)
+            for n, h in zip(members, hit, strict=True):
+                targets[n] = (key, "collision" if h else None, width)
 
-    def _suction_geometry(self, T_world_grasp):
-        """(target or None, reason before the metric or None); moves the frame to the contact.
+    def _suction_geometry(self, cups, frames, targets) -> None:
+        """Targets of cup plans; moves each frame to its contact.
 
         The cup travels along its approach until it meets a surface, so the contact is where
-        the approach line (from ``SUCTION_BACKOFF`` behind the planned point) first meets an
-        object, not the planned point itself (a point from a noisy image lies mm off the
-        surface). ``T_world_grasp`` is updated in place to that contact.
+        the approach line (from :data:`SUCTION_BACKOFF` behind the planned point) first
+        meets an object, not the planned point itself (a point from a noisy image lies mm
+        off the surface). Each plan's world frame is moved to that contact.
         """
         cup = self.world.suction
-        approach = T_world_grasp[:3, 2] / np.linalg.norm(T_world_grasp[:3, 2])
-        start = T_world_grasp[:3, 3] - SUCTION_BACKOFF * approach
-        key, distance = self.first_hit(start, approach, with_distance=True)
-        if key is None:
-            return None, "missed"
-        point = start + distance * approach
-        T_world_grasp[:3, 3] = point
-        apex = point - cup.height * approach
+        T = np.array([frames[n] for n in cups])
+        approaches = T[:, :3, 2] / np.linalg.norm(T[:, :3, 2], axis=1, keepdims=True)
+        starts = T[:, :3, 3] - SUCTION_BACKOFF * approaches
+        keys, distances = self.first_hits(starts, approaches)
+        groups = {}
+        for i, (n, key) in enumerate(zip(cups, keys, strict=True)):
+            if key is None:
+                targets[n] = (None, "missed", None)
+                continue
+            frames[n][:3, 3] = starts[i] + distances[i] * approaches[i]
+            groups.setdefault(key, []).append(i)
         obstacles = self.obstacles
-        if obstacles.cup_touches_neighbour(point[None], approach[None], key)[0]:
-            return None, "several_objects"
-        if obstacles.housing_collides(apex[None], approach[None], key)[0]:
-            return key, "collision"
-        if obstacles.lip_misses_parts(point[None], approach[None], key)[0]:
-            return key, "no_seal"
-        return key, None
+        for key, rows in groups.items():
+            points = np.array([frames[cups[i]][:3, 3] for i in rows])
+            along = approaches[rows]
+            touches = obstacles.cup_touches_neighbour(points, along, key)
+            housing = obstacles.housing_collides(points - cup.height * along, along, key)
+            lip = obstacles.lip_misses_parts(points, along, key)
+            for i, t, h, m in zip(rows, touches, housing, lip, strict=True):
+                if t:
+                    targets[cups[i]] = (None, "several_objects", None)
+                else:
+                    reason = "collision" if h else ("no_seal" if m else None)
+                    targets[cups[i]] = (key, reason, None)
 
     def _metrics(self, key, kind, items, rng):
         """Per item (success, reason, value, robust) on object ``key``: judge_analytic's rules."""
@@ -217,19 +236,25 @@ class HeapJudge:
         :data:`~dexnet.bench.heap_oracle.PINCH_MARGIN` each side along y, the finger length
         along z (the supervisor's pinch region, at this opening).
         """
+        return self.between_jaws_many(np.asarray(T_world_grasp)[None], np.array([width]))[0]
+
+    def between_jaws_many(self, T_world_grasp: np.ndarray, widths: np.ndarray) -> list[list[str]]:
+        """:meth:`between_jaws` of (P, 4, 4) world grasp frames at (P,) openings."""
         g = self.world.parallel_jaw
-        finger = g.finger_boxes(width)[0]
-        half_x, half_y = 0.5 * width, 0.5 * g.finger_width + PINCH_MARGIN
+        finger = g.finger_boxes(g.max_width)[0]  # the z extent does not depend on the opening
+        half_x = 0.5 * np.asarray(widths, dtype=np.float64)[:, None]
+        half_y = 0.5 * g.finger_width + PINCH_MARGIN
         z_low = finger.center[2] - 0.5 * finger.size[2]
         z_high = finger.center[2] + 0.5 * finger.size[2]
-        T = invert_transform(T_world_grasp)
-        found = []
+        T = np.linalg.inv(T_world_grasp)  # (P, 4, 4)
+        found: list[list[str]] = [[] for _ in range(len(T))]
         for key in self.world.keys:
-            local = self._clouds[key] @ T[:3, :3].T + T[:3, 3]
-            box = (np.abs(local[:, 0]) < half_x) & (np.abs(local[:, 1]) < half_y)
-            box &= (local[:, 2] > z_low) & (local[:, 2] < z_high)
-            if box.any():
-                found.append(key)
+            local = np.einsum("pij,mj->pmi", T[:, :3, :3], self._clouds[key])
+            local += T[:, None, :3, 3]
+            box = (np.abs(local[..., 0]) < half_x) & (np.abs(local[..., 1]) < half_y)
+            box &= (local[..., 2] > z_low) & (local[..., 2] < z_high)
+            for p in np.flatnonzero(box.any(axis=1)):
+                found[p].append(key)
         return found
 
     def first_hit(self, origin: np.ndarray, direction: np.ndarray, with_distance: bool = False):
@@ -237,16 +262,24 @@ class HeapJudge:
 
         With ``with_distance``: (key or None, distance along the ray, m).
         """
-        best, best_t = None, np.inf
+        keys, distances = self.first_hits(np.asarray(origin)[None], np.asarray(direction)[None])
+        return (keys[0], float(distances[0])) if with_distance else keys[0]
+
+    def first_hits(self, origins: np.ndarray, directions: np.ndarray):
+        """Per ray (N, 3 world origins and unit directions): the first object met, distance."""
+        origins = np.asarray(origins, dtype=np.float64).reshape(-1, 3)
+        directions = np.asarray(directions, dtype=np.float64).reshape(-1, 3)
+        best = np.full(len(origins), np.inf)
+        keys: list[str | None] = [None] * len(origins)
         for key in self.world.keys:
             T = invert_transform(self.world.pose(key))
-            o = T[:3, :3] @ origin + T[:3, 3]
-            d = T[:3, :3] @ direction
-            hits, _, _ = self.world.object(key).mesh.ray.intersects_location(
-                o[None], d[None], multiple_hits=False
+            o = origins @ T[:3, :3].T + T[:3, 3]
+            d = directions @ T[:3, :3].T
+            hits, rays, _ = self.world.object(key).mesh.ray.intersects_location(
+                o, d, multiple_hits=False
             )
-            if len(hits):
-                t = float(np.dot(hits[0] - o, d))
-                if 0 <= t < best_t:
-                    best, best_t = key, t
-        return (best, best_t) if with_distance else best
+            t = np.einsum("ij,ij->i", hits - o[rays], d[rays]) if len(rays) else np.zeros(0)
+            for r, distance in zip(rays, t, strict=True):
+                if 0 <= distance < best[r]:
+                    best[r], keys[r] = distance, key
+        return keys, best
