@@ -48,10 +48,11 @@ def gpis_command(
     from dexnet.gpis.plot import plot_gpis
     from dexnet.policy.inputs import read_image
 
-    image = np.asarray(read_image(depth), dtype=np.float64)
+    raw = np.asarray(read_image(depth))
+    image = raw.astype(np.float64)
     if image.ndim == 3:
         image = image[..., 0]
-    if np.issubdtype(read_image(depth).dtype, np.integer):
+    if np.issubdtype(raw.dtype, np.integer):
         image = image / 1000.0  # millimeters
     mask = np.asarray(read_image(segmask))
     start = time.perf_counter()
