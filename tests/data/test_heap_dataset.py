@@ -51,6 +51,8 @@ def test_an_episode_labels_both_grippers_and_records_each_step(episode):
         assert np.isnan(rows["metrics"][~with_target]).all()  # no single object: no metric
     first = states[0]
     assert set(first["keys"]) == set(first["poses"]) and first["action"] in ("supervisor", "random")
+    counted = sum(n for s in states for n in s["reasons"]["parallel_jaw"].values())
+    assert counted == len(pj["labels"])  # every row's label reason is counted once
     # the image ids tie rows to the recorded steps
     assert set(pj["image_ids"]) <= {s["image_id"] for s in states}
 
@@ -76,5 +78,13 @@ def test_generation_resumes_and_gives_the_same_bytes_on_two_workers(tmp_path):
         assert TrainingDataset(tmp_path / "b" / gripper).checksum() == checksum
         assert TrainingDataset(tmp_path / "a" / gripper).metadata["heap"] is True
     assert len(list((tmp_path / "a" / "states").glob("*.json"))) == 2
+    card = json.loads((tmp_path / "a" / "card.json").read_text())
+    for gripper in ("parallel_jaw", "suction"):
+        labels = TrainingDataset(tmp_path / "a" / gripper).read("labels")
+        assert card[gripper]["rows"] == len(labels) == sum(card[gripper]["reasons"].values())
+        assert card[gripper]["positive_rate"] == pytest.approx(labels.mean())
+        assert card[gripper]["reasons"]["ok"] == labels.sum()  # a positive is an "ok" label
+    assert sum(r["attempts"] for r in card["executed"].values()) == card["steps"]
+    assert "| gripper | rows | positive |" in (tmp_path / "a" / "card.md").read_text()
     with pytest.raises(DatasetError, match="another config"):
         generate_heap_dataset(tmp_path / "a", TINY.model_copy(update={"epsilon": 0.5}), "inline")

@@ -45,6 +45,7 @@ __all__ = [
     "heap_episode",
     "sample_training_heap",
     "training_pool",
+    "write_heap_card",
 ]
 
 GRIPPERS = ("parallel_jaw", "suction")
@@ -126,7 +127,7 @@ def heap_episode(config: HeapDatasetConfig, episode: int) -> tuple[dict, dict, l
         if not world.keys:
             break
         srng = derive_rng(config.seed, "heap-dataset", episode, step)
-        step_rows, plans, supervisor, image_id = _label_step(
+        step_rows, plans, supervisor, image_id, reasons = _label_step(
             world, camera, config, srng, episode, step
         )
         for g in GRIPPERS:
@@ -142,6 +143,7 @@ def heap_episode(config: HeapDatasetConfig, episode: int) -> tuple[dict, dict, l
             "T_world_camera": camera.T_world_camera.tolist(),
             "action": "random" if explore else "supervisor",
             "gripper": chosen.kind,
+            "reasons": reasons,
         }
         record = execute_attempt(world, camera, Planned(chosen, "", supervisor.key), srng)
         state.update(success=bool(record["success"]), outcome=record["outcome"])
@@ -196,6 +198,10 @@ def _label_step(world, camera, config, rng, episode, step):
     judge = HeapJudge(world, camera.T_world_camera)
     every = plans + [p for p, _ in mixed]
     verdicts = judge.judge_many(every, rng)
+    reasons = {g: {} for g in GRIPPERS}
+    for plan, verdict in zip(every, verdicts, strict=True):
+        counts = reasons[plan.kind]
+        counts[verdict.reason] = counts.get(verdict.reason, 0) + 1
     step_rows = {}
     for gripper in GRIPPERS:
         index = [i for i, p in enumerate(every) if p.kind == gripper]
@@ -204,7 +210,7 @@ def _label_step(world, camera, config, rng, episode, step):
         step_rows[gripper] = _rows(
             gripper, noisy, batch, extra, [verdicts[i] for i in index], world, config, image_id
         )
-    return step_rows, plans, supervisor, image_id
+    return step_rows, plans, supervisor, image_id, reasons
 
 
 def _mixing(plan, intrinsics, shape, config):
@@ -385,4 +391,54 @@ def generate_heap_dataset(
             "rows": len(dataset),
             "positive_rate": float(np.mean(labels)) if len(labels) else float("nan"),
         }
+    summary["card"] = write_heap_card(out, config, summary)
     return summary
+
+
+def write_heap_card(out: Path, config: HeapDatasetConfig, summary: dict) -> dict:
+    """Write ``OUT/card.md`` and ``card.json``; return the card.
+
+    Rows, positive rates and label reasons per gripper, and the executed actions with their
+    physics outcomes, from the packed datasets and the states.
+    """
+    from dexnet.bench.heap_judge import HEAP_REASONS
+
+    steps = []
+    for path in sorted((out / "states").glob("episode-*.json")):
+        steps += json.loads(path.read_text())
+    card = {"epsilon": config.epsilon, "episodes": config.episodes, "steps": len(steps)}
+    for gripper in GRIPPERS:
+        counts = {r: 0 for r in HEAP_REASONS}
+        for step in steps:
+            for reason, n in step.get("reasons", {}).get(gripper, {}).items():
+                counts[reason] = counts.get(reason, 0) + n
+        card[gripper] = {**summary[gripper], "reasons": counts}
+    executed = {}
+    for step in steps:
+        key = (step["action"], step["gripper"])
+        row = executed.setdefault(f"{key[0]} {key[1]}", {"attempts": 0, "held": 0})
+        row["attempts"] += 1
+        row["held"] += int(step["success"])
+    card["executed"] = executed
+    (out / "card.json").write_text(json.dumps(card, indent=1))
+    lines = [
+        "# Heap dataset", "",
+        f"{config.episodes} heaps of {config.num_objects} training objects, ε = "
+        f"{config.epsilon:g} (P(a random candidate is executed)), {len(steps)} steps; "
+        f"{config.jaw_candidates} + {config.suction_candidates} image candidates per step and "
+        "the supervisor's grasp; full-state labels (`dexnet.bench.heap_judge`).", "",
+        "| gripper | rows | positive | " + " | ".join(HEAP_REASONS) + " |",
+        "|---|---|---|" + "---|" * len(HEAP_REASONS),
+    ]  # fmt: skip
+    for gripper in GRIPPERS:
+        row = card[gripper]
+        total = max(sum(row["reasons"].values()), 1)
+        shares = " | ".join(f"{100 * row['reasons'][r] / total:.1f} %" for r in HEAP_REASONS)
+        lines.append(
+            f"| {gripper} | {row['rows']} | {100 * row['positive_rate']:.1f} % | {shares} |"
+        )
+    lines += ["", "| executed | attempts | held |", "|---|---|---|"]
+    for name, row in sorted(executed.items()):
+        lines.append(f"| {name} | {row['attempts']} | {row['held']} |")
+    (out / "card.md").write_text("\n".join(lines) + "\n")
+    return card
