@@ -71,8 +71,10 @@ class HeapDatasetConfig(BaseModel):
         0.1, ge=0, le=1, description="Noise injection: P(a random candidate is executed) [5.2]."
     )
     max_steps: int | None = Field(None, ge=1, description="Default 2 × num_objects + 5.")
-    jaw_candidates: int = Field(50, ge=0, description="Image antipodal candidates per step.")
-    suction_candidates: int = Field(50, ge=0, description="Image suction candidates per step.")
+    jaw_candidates: int = Field(
+        300, ge=0, description="Image antipodal candidates per step (more amortize the supervisor)."
+    )
+    suction_candidates: int = Field(300, ge=0, description="Image suction candidates per step.")
     supervisor_samples: int = Field(30, ge=1, description="Grasp axes the supervisor samples.")
     camera: CameraSamplingConfig = Field(default_factory=CameraSamplingConfig.dexnet_2_1)
     noise: NoiseConfig = Field(
