@@ -12,6 +12,7 @@ from dexnet.data.heap_dataset import (
     HeapDatasetConfig,
     generate_heap_dataset,
     heap_episode,
+    prepare_heap_objects,
     sample_training_heap,
     training_pool,
 )
@@ -88,3 +89,8 @@ def test_generation_resumes_and_gives_the_same_bytes_on_two_workers(tmp_path):
     assert "| gripper | rows | positive |" in (tmp_path / "a" / "card.md").read_text()
     with pytest.raises(DatasetError, match="another config"):
         generate_heap_dataset(tmp_path / "a", TINY.model_copy(update={"epsilon": 0.5}), "inline")
+
+
+def test_preparing_decomposes_training_objects_and_reports_failures_per_object():
+    summary = prepare_heap_objects("inline", limit=2)
+    assert summary == {"decomposed": 2, "failed": {}}

@@ -184,6 +184,36 @@ def generate_heap_dataset_command(
         raise typer.Exit(1)
 
 
+@generate_app.command("heap-prepare")
+@friendly_errors
+def generate_heap_prepare_command(
+    limit: Annotated[int | None, typer.Option(help="Only the first LIMIT objects.")] = None,
+    executor: ExecutorOption = "local",
+    workers: WorkersOption = None,
+) -> None:
+    """Decompose the heaps' 860 training objects into convex parts once (cached; resumes).
+
+    A heap world decomposes each new object (~15 s each with CoACD); run this once per
+    machine so that `dexnet generate heap-dataset` never waits for it.
+
+    Example: dexnet generate heap-prepare --workers 2
+    """
+    from dexnet.data.heap_dataset import prepare_heap_objects
+
+    summary = _run_with_progress(
+        "objects",
+        lambda progress, **kw: prepare_heap_objects(
+            progress=lambda done, total: progress("", done, total), **kw
+        ),
+        executor=executor,
+        workers=workers,
+        limit=limit,
+    )
+    console.print(f"{summary['decomposed']} objects decomposed (cached)")
+    for key, error in summary["failed"].items():
+        err_console.print(f"[yellow]failed[/] {key}: {error}")
+
+
 @dataset_app.command("info")
 @friendly_errors
 def dataset_info_command(

@@ -43,6 +43,7 @@ __all__ = [
     "HeapDatasetConfig",
     "generate_heap_dataset",
     "heap_episode",
+    "prepare_heap_objects",
     "sample_training_heap",
     "training_pool",
     "write_heap_card",
@@ -444,3 +445,44 @@ def write_heap_card(out: Path, config: HeapDatasetConfig, summary: dict) -> dict
         lines.append(f"| {name} | {row['attempts']} | {row['held']} |")
     (out / "card.md").write_text("\n".join(lines) + "\n")
     return card
+
+
+def _prepare_one(key: str) -> int:
+    """Decompose one training object as the heap world will (cached on disk); its part count."""
+    from dexnet import objects
+    from dexnet.bench.settings import bench_objects, bench_sim
+    from dexnet.sim.decompose import collision_shape
+
+    obj = objects.load(key, bench_objects())
+    return len(collision_shape(obj.mesh, bench_sim().decomposition).parts)
+
+
+def prepare_heap_objects(
+    executor: str = "local", workers: int | None = None, progress=None, limit: int | None = None
+) -> dict:
+    """Decompose every training object of the heaps once (CoACD, cached on disk).
+
+    A heap world decomposes each new object into the convex parts the physics collides
+    (~15 s an object); done once here, rollouts never wait for it.
+
+    Returns
+    -------
+    dict
+        ``decomposed`` (count) and ``failed`` (key → error).
+    """
+    from dexnet.data.executors import TaskFailure, get_executor
+
+    keys = [k for group in training_pool() for k in group][:limit]
+    failed, done = {}, 0
+    pool = get_executor(executor, workers)
+    try:
+        for n, (key, result) in enumerate(pool.map(_prepare_one, keys), 1):
+            if isinstance(result, TaskFailure):
+                failed[key] = result.error
+            else:
+                done += 1
+            if progress is not None:
+                progress(n, len(keys))
+    finally:
+        pool.close()
+    return {"decomposed": done, "failed": failed}
