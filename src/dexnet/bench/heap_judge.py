@@ -81,11 +81,6 @@ class HeapJudge:
         self.world = world
         self.T_world_camera = np.asarray(T_world_camera, dtype=np.float64)
         self.obstacles = _Obstacles(world, world.parallel_jaw, world.suction)
-        # every object's world points (surface samples, mesh and convex-part vertices), the
-        # clouds the supervisor's pinch and lip tests use, computed once
-        for _ in self.obstacles._neighbour_clouds(skip=None):
-            pass
-        self._clouds = self.obstacles._clouds
 
     def judge(self, plan: BenchPlan, rng: np.random.Generator) -> HeapVerdict:
         """The label of one plan (declined or pose-less plans: ``missed``)."""
@@ -216,13 +211,16 @@ class HeapJudge:
         grasps = [ParallelJawGrasp.from_frame(T, w) for (_, _, T, w) in items]
         values = quality.robust("ferrari_canny", obj, grasps, g, rng=rng).mean
         checker = GripperCollisionChecker(g, obj.mesh)
+        widths = np.array([w for _, _, _, w in items])
+        frames = np.array([grasp.T_obj_grasp for grasp in grasps])
+        hits = np.zeros(len(items), dtype=bool)
+        for width in np.unique(widths):  # one query per opening (image candidates share one)
+            rows = widths == width
+            hits[rows] = checker.collides(frames[rows], width)
+            hits[rows] |= checker.table_collides(frames[rows], T_world_obj, width)
         out = []
-        for grasp, (_, _, _, w), value in zip(grasps, items, values, strict=True):
+        for value, hit in zip(values, hits, strict=True):
             robust = bool(value > FC_THRESHOLD)
-            T_exec = grasp.T_obj_grasp[None]
-            hit = bool(checker.collides(T_exec, w)[0]) or bool(
-                checker.table_collides(T_exec, T_world_obj, w)[0]
-            )
             if hit:
                 out.append((False, "collision", float(value), robust))
             else:
@@ -249,7 +247,7 @@ class HeapJudge:
         T = np.linalg.inv(T_world_grasp)  # (P, 4, 4)
         found: list[list[str]] = [[] for _ in range(len(T))]
         for key in self.world.keys:
-            local = np.einsum("pij,mj->pmi", T[:, :3, :3], self._clouds[key])
+            local = np.einsum("pij,mj->pmi", T[:, :3, :3], self.obstacles.cloud(key))
             local += T[:, None, :3, 3]
             box = (np.abs(local[..., 0]) < half_x) & (np.abs(local[..., 1]) < half_y)
             box &= (local[..., 2] > z_low) & (local[..., 2] < z_high)

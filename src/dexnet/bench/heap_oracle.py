@@ -123,6 +123,7 @@ class _Obstacles:
         # soup, which the physics collides and which stand up to ~3 mm outside a non-convex
         # mesh where their hulls bridge a concavity
         self.items = [(world.object(k).mesh, world.pose(k), k, False) for k in world.keys]
+        self._meshes = {k: (mesh, T) for mesh, T, k, _ in self.items}
         walls = world.bin_mesh()
         if walls is not None:
             self.items.append((walls, np.eye(4), None, False))
@@ -216,21 +217,26 @@ class _Obstacles:
         return hit
 
     def _neighbour_clouds(self, skip: str):
-        """(M, 3) world points of every object but ``skip``, computed once per object.
+        """(M, 3) world points of every object but ``skip`` (:meth:`cloud`)."""
+        for _, _, key, is_parts in self.items:
+            if key is None or key == skip or is_parts:
+                continue
+            yield self.cloud(key)
+
+    def cloud(self, key: str) -> np.ndarray:
+        """(M, 3) world points of object ``key``, computed once.
 
         :data:`PINCH_SAMPLES` surface samples (fixed seed), the mesh vertices and the
         vertices of the convex parts the physics collides.
         """
         import trimesh
 
-        for mesh, T_world_mesh, key, is_parts in self.items:
-            if key is None or key == skip or is_parts:
-                continue
-            if key not in self._clouds:
-                points, _ = trimesh.sample.sample_surface(mesh, PINCH_SAMPLES, seed=0)
-                points = np.vstack([points, mesh.vertices, self.parts[key][0].vertices])
-                self._clouds[key] = points @ T_world_mesh[:3, :3].T + T_world_mesh[:3, 3]
-            yield self._clouds[key]
+        if key not in self._clouds:
+            mesh, T_world_mesh = self._meshes[key]
+            points, _ = trimesh.sample.sample_surface(mesh, PINCH_SAMPLES, seed=0)
+            points = np.vstack([points, mesh.vertices, self.parts[key][0].vertices])
+            self._clouds[key] = points @ T_world_mesh[:3, :3].T + T_world_mesh[:3, 3]
+        return self._clouds[key]
 
     def housing_collides(self, apexes: np.ndarray, approaches: np.ndarray, skip: str):
         """(N,) bool: the swept suction housing (world apexes, approaches) touches an obstacle.

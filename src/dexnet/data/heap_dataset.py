@@ -136,7 +136,7 @@ def heap_episode(config: HeapDatasetConfig, episode: int) -> tuple[dict, dict, l
         for g in GRIPPERS:
             if step_rows[g] is not None:
                 rows[g].append(step_rows[g])
-        explore = srng.random() < config.epsilon and plans
+        explore = srng.random() < config.epsilon and bool(plans)
         chosen = plans[int(srng.integers(len(plans)))] if explore else supervisor.plan
         state = {
             "step": step,
@@ -188,20 +188,20 @@ def _label_step(world, camera, config, rng, episode, step):
                 observation, g.max_width, AntipodalSamplerConfig(), rng,
                 num_grasps=config.jaw_candidates, gripper=g,
             )  # fmt: skip
-            batches["parallel_jaw"] = jaws.grasps
+            batches["parallel_jaw"] = jaws
             poses = grasp_poses(jaws, intr)
             plans += [BenchPlan("parallel_jaw", T, None, g.max_width) for T in poses]
         if config.suction_candidates:
             cups = suction_candidates(
                 observation, SuctionSamplerConfig(), rng, num_grasps=config.suction_candidates
             )
-            batches["suction"] = cups.grasps
+            batches["suction"] = cups
             plans += [BenchPlan("suction", T, None) for T in grasp_poses(cups, intr)]
-    mixed = _mixing(supervisor.plan, intr, noisy.shape, config)
+    mixed = _mixing(supervisor.plan, intr, noisy.shape, config, g.max_width)
     judge = HeapJudge(world, camera.T_world_camera)
     every = plans + [p for p, _ in mixed]
     verdicts = judge.judge_many(every, rng)
-    reasons = {g: {} for g in GRIPPERS}
+    reasons = {kind: {} for kind in GRIPPERS}
     for plan, verdict in zip(every, verdicts, strict=True):
         counts = reasons[plan.kind]
         counts[verdict.reason] = counts.get(verdict.reason, 0) + 1
@@ -216,8 +216,9 @@ def _label_step(world, camera, config, rng, episode, step):
     return step_rows, plans, supervisor, image_id, reasons
 
 
-def _mixing(plan, intrinsics, shape, config):
-    """The supervisor's grasp as an image grasp [(BenchPlan, image batch)], when it is one."""
+def _mixing(plan, intrinsics, shape, config, opening: float):
+    """The supervisor's grasp as an image candidate [(BenchPlan, candidates)], when it is one."""
+    from dexnet.policy.candidates import ParallelJawCandidates, SuctionCandidates
     from dexnet.render.image_grasps import in_image, project_grasps, project_suction_grasps
 
     if plan.declined or plan.pose is None:
@@ -227,42 +228,32 @@ def _mixing(plan, intrinsics, shape, config):
     if plan.kind == "suction":
         batch = project_suction_grasps(T[None, :3, 3], T[None, :3, 2], np.eye(4), intrinsics)
         ok = batch.approach_angles[0] < 0.5 * np.pi
+        candidates = SuctionCandidates(batch)
     else:
         if np.arccos(np.clip(T[2, 2], -1.0, 1.0)) > MIXING_MAX_TILT:
             return []
-        width = plan.width_m or 0.05
+        width = plan.width_m or opening
         batch = project_grasps(None, np.eye(4), intrinsics, centers=T[None, :3, 3],
                                axes=T[None, :3, 0], widths=np.array([width]))  # fmt: skip
         ok = True
+        candidates = ParallelJawCandidates(batch, opening)
     if not (ok and in_image(batch.centers, shape, margin)[0]):
         return []
-    return [(plan, batch)]
+    return [(plan, candidates)]
 
 
 def _rows(gripper, depth, batch, extra, verdicts, world, config, image_id):
     """One step's rows of one gripper (None when it has none)."""
     from dexnet.data.schema import schema_for
-    from dexnet.render.image_grasps import ImageGraspBatch, ImageSuctionGraspBatch
     from dexnet.render.thumbnails import grasp_thumbnails, suction_thumbnails
 
     parts = ([batch] if batch is not None and len(batch) else []) + list(extra)
     if not parts:
         return None
+    grasps = type(parts[0]).concatenate(parts).grasps  # the candidates' own concatenation
     if gripper == "parallel_jaw":
-        grasps = ImageGraspBatch(
-            np.concatenate([b.centers for b in parts]),
-            np.concatenate([b.angles for b in parts]),
-            np.concatenate([b.depths for b in parts]),
-            np.concatenate([b.widths for b in parts]),
-        )
         thumbs = grasp_thumbnails(depth, grasps, config.thumbnail)
     else:
-        grasps = ImageSuctionGraspBatch(
-            np.concatenate([b.centers for b in parts]),
-            np.concatenate([b.angles for b in parts]),
-            np.concatenate([b.approach_angles for b in parts]),
-            np.concatenate([b.depths for b in parts]),
-        )
         thumbs = suction_thumbnails(depth, grasps, config.thumbnail)
     n = len(verdicts)
     sampled = n - len(extra)
@@ -366,29 +357,31 @@ def generate_heap_dataset(
         pool.close()
     summary = {"failed": failed}
     (out / "states").mkdir(exist_ok=True)
+    schemas = {g: schema_for(g, config.thumbnail.size) for g in GRIPPERS}
+    writers = {}
     for gripper in GRIPPERS:
-        root = out / gripper
-        if root.exists():
-            shutil.rmtree(root)
-        schema = schema_for(gripper, config.thumbnail.size)
+        if (out / gripper).exists():  # packed again from the units: they are the record
+            shutil.rmtree(out / gripper)
         metadata = {
             "fingerprint": fp, "kind": gripper, "gripper": gripper, "seed": config.seed,
             "config": config.model_dump(mode="json"), "dexnet": dexnet.__version__,
             "heap": True, "failures": {str(k): v for k, v in failed.items()},
             "objects": [k for group in training_pool() for k in group],
         }  # fmt: skip
-        writer = ShardWriter(root, schema, config.shard_rows, metadata)
-        for episode in range(config.episodes):
-            if episode in failed:
-                continue
-            with np.load(out / "units" / f"episode-{episode:05d}.npz") as unit:
-                rows = {k: unit[f"{gripper}/{k}"] for k in schema}
-                if gripper == GRIPPERS[0]:
-                    (out / "states" / f"episode-{episode:05d}.json").write_text(str(unit["states"]))
-            if len(rows["labels"]):
-                writer.append(rows)
+        writers[gripper] = ShardWriter(out / gripper, schemas[gripper], config.shard_rows, metadata)
+    for episode in range(config.episodes):
+        if episode in failed:
+            continue
+        name = f"episode-{episode:05d}"
+        with np.load(out / "units" / f"{name}.npz") as unit:
+            (out / "states" / f"{name}.json").write_text(str(unit["states"]))
+            for gripper, writer in writers.items():
+                rows = {k: unit[f"{gripper}/{k}"] for k in schemas[gripper]}
+                if len(rows["labels"]):
+                    writer.append(rows)
+    for gripper, writer in writers.items():
         writer.close(complete=not failed)
-        dataset = TrainingDataset(root, allow_incomplete=bool(failed))
+        dataset = TrainingDataset(out / gripper, allow_incomplete=bool(failed))
         labels = dataset.read("labels") if len(dataset) else np.zeros(0)
         summary[gripper] = {
             "rows": len(dataset),
