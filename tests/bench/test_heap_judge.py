@@ -15,24 +15,6 @@ DOWN = np.diag([1.0, -1.0, -1.0])  # a grasp frame whose z (approach) points dow
 QUARTER = np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])
 
 
-def _world_with(boxes):
-    import trimesh
-
-    from dexnet.bench.settings import bench_objects, bench_sim
-    from dexnet.objects import make_object
-    from dexnet.sim import PhysicsWorld
-
-    world = PhysicsWorld(bench_sim(), bin=True)
-    config = bench_objects().model_copy(update={"frame": "none", "rescale": "none"})
-    keys = []
-    for i, (extents, center) in enumerate(boxes):
-        obj = make_object(trimesh.creation.box(extents), f"box{i}", config)
-        keys.append(world.add_object(obj))
-        world.place_object(keys[-1], make_transform(np.eye(3), center))
-    world.settle()
-    return world, keys
-
-
 def _jaw(R, center, width=None):
     pose = np.linalg.inv(T_CAMERA) @ make_transform(R, center)
     return BenchPlan("parallel_jaw", pose, None, width)
@@ -44,10 +26,10 @@ def _cup(point):
 
 
 @pytest.fixture(scope="module")
-def pair():
+def pair(world_with):
     # a 2 cm cube with a 2 cm cube 3 cm away along x (inside a 5 cm opening across x),
     # and a lone 2 cm cube far along −y
-    return _world_with([
+    return world_with([
         ([0.02, 0.02, 0.02], [0.0, 0.0, 0.0101]),
         ([0.02, 0.02, 0.02], [0.03, 0.0, 0.0101]),
         ([0.02, 0.02, 0.02], [0.0, -0.09, 0.0101]),
@@ -80,9 +62,9 @@ def test_two_objects_between_the_jaws_and_empty_space_are_not_successes(pair):
     )
 
 
-def test_a_finger_coming_down_on_a_neighbour_is_a_collision():
+def test_a_finger_coming_down_on_a_neighbour_is_a_collision(world_with):
     # a 2 cm target beside a 4 cm tall block whose face is 1 mm outside the 2 cm opening
-    world, (target, _tall) = _world_with([
+    world, (target, _tall) = world_with([
         ([0.02, 0.02, 0.02], [0.0, 0.0, 0.0101]),
         ([0.02, 0.04, 0.04], [0.022, 0.0, 0.0201]),
     ])  # fmt: skip
@@ -90,7 +72,7 @@ def test_a_finger_coming_down_on_a_neighbour_is_a_collision():
     center = world.pose(target)[:3, 3] + [0.0, 0.0, 0.006]
     verdict = judge.judge(_jaw(DOWN, center, width=0.022), np.random.default_rng(0))
     assert (verdict.success, verdict.reason, verdict.target) == (False, "collision", target)
-    alone, (only,) = _world_with([([0.02, 0.02, 0.02], [0.0, 0.0, 0.0101])])
+    alone, (only,) = world_with([([0.02, 0.02, 0.02], [0.0, 0.0, 0.0101])])
     same = HeapJudge(alone, T_CAMERA).judge(
         _jaw(DOWN, alone.pose(only)[:3, 3] + [0.0, 0.0, 0.006], width=0.022),
         np.random.default_rng(0),
@@ -98,8 +80,8 @@ def test_a_finger_coming_down_on_a_neighbour_is_a_collision():
     assert same.target == only and same.reason != "collision"  # the neighbour's doing
 
 
-def test_suction_on_a_tile_top_succeeds_and_a_neighbour_in_the_lips_path_does_not():
-    world, (tile, _cube) = _world_with([
+def test_suction_on_a_tile_top_succeeds_and_a_neighbour_in_the_lips_path_does_not(world_with):
+    world, (tile, _cube) = world_with([
         ([0.04, 0.04, 0.02], [0.0, 0.0, 0.0101]),
         ([0.02, 0.02, 0.02], [0.031, 0.0, 0.0101]),
     ])  # fmt: skip

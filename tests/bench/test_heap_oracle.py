@@ -73,31 +73,8 @@ def test_oracle_clears_a_small_heap(tmp_path, bench_objects):
     assert all(a["object"] == a["target"] for a in attempts if a["success"])
 
 
-def _world_with(boxes):
-    """A world (with the bin) holding boxes ``[(extents, center xyz)]``, settled.
-
-    The boxes weigh what the benchmarks' objects would (their volume at the bench density).
-    """
-    import trimesh
-
-    from dexnet.bench.settings import bench_objects, bench_sim
-    from dexnet.geometry import make_transform
-    from dexnet.objects import make_object
-    from dexnet.sim import PhysicsWorld
-
-    world = PhysicsWorld(bench_sim(), bin=True)
-    config = bench_objects().model_copy(update={"frame": "none", "rescale": "none"})
-    keys = []
-    for i, (extents, center) in enumerate(boxes):
-        obj = make_object(trimesh.creation.box(extents), f"box{i}", config)
-        keys.append(world.add_object(obj))
-        world.place_object(keys[-1], make_transform(np.eye(3), center))
-    world.settle()
-    return world, keys
-
-
-def test_an_object_with_another_on_top_is_pinned_and_neighbours_are_not():
-    world, (plate, block, _beside) = _world_with([
+def test_an_object_with_another_on_top_is_pinned_and_neighbours_are_not(world_with):
+    world, (plate, block, _beside) = world_with([
         ([0.12, 0.1, 0.02], [0.0, 0.0, 0.0101]),
         ([0.04, 0.04, 0.03], [0.0, 0.0, 0.0352]),
         ([0.04, 0.04, 0.03], [0.12, 0.0, 0.0151]),
@@ -108,19 +85,21 @@ def test_an_object_with_another_on_top_is_pinned_and_neighbours_are_not():
     assert pinned_objects(world) == set()
 
 
-def test_composite_supervisor_takes_suction_where_jaws_cannot_and_jaws_where_suction_cannot():
+def test_composite_supervisor_takes_suction_where_jaws_cannot_and_jaws_where_suction_cannot(
+    world_with,
+):
     # a 9 × 9 × 2.5 cm tile lying flat: wider than the 5 cm jaws from above, flat for the cup
     T_camera = np.eye(4)
     T_camera[:3, :3] = np.diag([1.0, -1.0, -1.0])  # looking down
     T_camera[2, 3] = 0.6
-    world, (tile,) = _world_with([([0.09, 0.09, 0.025], [0.0, 0.0, 0.0126])])
+    world, (tile,) = world_with([([0.09, 0.09, 0.025], [0.0, 0.0, 0.0126])])
     rng = np.random.default_rng(0)
     assert plan_heap_oracle("parallel_jaw", world, T_camera, rng, num_samples=20).plan.declined
     pick = plan_heap_oracle("composite", world, T_camera, rng, num_samples=20)
     assert (pick.plan.kind, pick.key) == ("suction", tile) and pick.plan.q > 0.5
     # a 12 mm wide, 2 cm tall rod: no point where the 15 mm lip reaches round, an easy
     # pinch for the jaws
-    world, (rod,) = _world_with([([0.1, 0.012, 0.02], [0.0, 0.0, 0.0101])])
+    world, (rod,) = world_with([([0.1, 0.012, 0.02], [0.0, 0.0, 0.0101])])
     assert plan_heap_oracle("suction", world, T_camera, rng, num_samples=20).plan.declined
     pick = plan_heap_oracle("composite", world, T_camera, rng, num_samples=20)
     assert (pick.plan.kind, pick.key) == ("parallel_jaw", rod) and pick.plan.q > 0
@@ -132,12 +111,12 @@ def test_unknown_supervisor_kind_is_refused(heap):
         plan_heap_oracle("vacuum", world, camera.T_world_camera, np.random.default_rng(0))
 
 
-def test_supervisor_searches_down_the_heap_when_the_top_objects_have_no_good_grasp():
+def test_supervisor_searches_down_the_heap_when_the_top_objects_have_no_good_grasp(world_with):
     T_camera = np.eye(4)
     T_camera[:3, :3] = np.diag([1.0, -1.0, -1.0])
     T_camera[2, 3] = 0.6
     # the tile is higher (2.5 cm) but too wide for the jaws; the 2 cm rod beside it is easy
-    world, (tile, rod) = _world_with([
+    world, (tile, rod) = world_with([
         ([0.09, 0.09, 0.025], [-0.07, 0.0, 0.0126]),
         ([0.1, 0.012, 0.02], [0.07, 0.0, 0.0101]),
     ])  # fmt: skip
@@ -151,13 +130,13 @@ def test_supervisor_searches_down_the_heap_when_the_top_objects_have_no_good_gra
     assert deeper.key == rod and not deeper.plan.declined
 
 
-def test_a_neighbour_between_the_open_jaws_is_a_pinch_and_one_beside_them_is_not():
+def test_a_neighbour_between_the_open_jaws_is_a_pinch_and_one_beside_them_is_not(world_with):
     from dexnet.bench.heap_oracle import _Obstacles
     from dexnet.geometry import make_transform
 
     # 2 cm cubes 3 cm apart (centers) along x: the neighbour's near half is inside the
     # 5 cm opening of jaws that close along x on the target
-    world, (target, _near) = _world_with([
+    world, (target, _near) = world_with([
         ([0.02, 0.02, 0.02], [0.0, 0.0, 0.0101]),
         ([0.02, 0.02, 0.02], [0.03, 0.0, 0.0101]),
     ])  # fmt: skip
@@ -172,11 +151,11 @@ def test_a_neighbour_between_the_open_jaws_is_a_pinch_and_one_beside_them_is_not
     assert hit.tolist() == [True, False]
 
 
-def test_a_neighbour_in_the_cups_path_blocks_suction_and_one_clear_of_it_does_not():
+def test_a_neighbour_in_the_cups_path_blocks_suction_and_one_clear_of_it_does_not(world_with):
     from dexnet.bench.heap_oracle import _Obstacles
 
     # a 4 × 4 × 2 cm tile with a 2 cm cube beside it, 2.6 cm between centers along x
-    world, (tile, _cube) = _world_with([
+    world, (tile, _cube) = world_with([
         ([0.04, 0.04, 0.02], [0.0, 0.0, 0.0101]),
         ([0.02, 0.02, 0.02], [0.031, 0.0, 0.0101]),
     ])  # fmt: skip
@@ -232,11 +211,11 @@ def test_jaw_check_meets_the_convex_parts_the_physics_collides_not_only_the_mesh
     assert hit.tolist() == [True, False]
 
 
-def test_the_lip_must_reach_round_the_targets_parts_within_the_press():
+def test_the_lip_must_reach_round_the_targets_parts_within_the_press(world_with):
     from dexnet.bench.heap_oracle import _Obstacles
     from dexnet.geometry import rotation_from_axis_angle
 
-    world, (tile,) = _world_with([([0.06, 0.06, 0.02], [0.0, 0.0, 0.0101])])
+    world, (tile,) = world_with([([0.06, 0.06, 0.02], [0.0, 0.0, 0.0101])])
     obstacles = _Obstacles(world, world.parallel_jaw, world.suction)
     assert obstacles.press == pytest.approx(0.002) and world.suction.radius == pytest.approx(0.0075)
     top = world.pose(tile)[:3, 3] + [0.0, 0.0, 0.01]
