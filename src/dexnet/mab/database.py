@@ -328,40 +328,18 @@ def build_database(
     ConfigError
         ``root`` holds a database made with another config.
     """
-    from dexnet.data.executors import TaskFailure, get_executor
-
     root = Path(root)
     config = config or PriorDatabaseConfig()
-    config_path = root / "config.json"
-    if config_path.is_file():
-        existing = PriorDatabaseConfig.read(config_path)
-        if existing != config:
-            raise ConfigError(
-                f"{root} was built with another config ({existing.model_dump()}); "
-                "use a new directory or the same settings"
-            )
-    root.mkdir(parents=True, exist_ok=True)
-    config_path.write_text(config.model_dump_json(indent=1) + "\n")
+    _open(root, config, "was built with another config; use a new directory or the same settings")
     failures_path = root / "failures.json"
     failures = json.loads(failures_path.read_text()) if failures_path.is_file() else {}
     todo = [
         k for k in keys if not (root / "objects" / _file_name(k)).is_file() and k not in failures
     ]
     reused = len(keys) - len(todo)
-    built = 0
-    pool = get_executor(executor, workers)
     task = partial(_label_and_save, config_json=config.model_dump_json(), root=str(root))
-    try:
-        for done, (key, result) in enumerate(pool.map(task, todo), start=1):
-            if isinstance(result, TaskFailure):
-                failures[key] = result.error
-                failures_path.write_text(json.dumps(dict(sorted(failures.items())), indent=1))
-            else:
-                built += 1
-            if progress is not None:
-                progress(reused + done, len(keys))
-    finally:
-        pool.close()
+    built = _run_objects(task, todo, reused, len(keys), failures, failures_path, executor, workers,
+                         progress)  # fmt: skip
     return BuildReport(
         built=built, reused=reused, failed={k: failures[k] for k in keys if k in failures}
     )
@@ -412,39 +390,59 @@ def refeature_database(
     executor, workers, progress
         As :func:`build_database`.
     """
-    from dexnet.data.executors import TaskFailure, get_executor
-
     source, root = Path(source), Path(root)
     if source.resolve() == root.resolve():
         raise ConfigError("refeature into a new directory: the source stays as it is")
     old = PriorDatabase(source)
     config = old.config.model_copy(update={"projection": projection})
     config = PriorDatabaseConfig.model_validate(config.model_dump())
-    config_path = root / "config.json"
-    if config_path.is_file() and PriorDatabaseConfig.read(config_path) != config:
-        raise ConfigError(f"{root} holds a database with another config; use a new directory")
-    root.mkdir(parents=True, exist_ok=True)
-    config_path.write_text(config.model_dump_json(indent=1) + "\n")
+    _open(root, config, "holds a database with another config; use a new directory")
     failures = old.failures()
     keys = old.keys()
     todo = [k for k in keys if not (root / "objects" / _file_name(k)).is_file()]
-    reused, built = len(keys) - len(todo), 0
+    reused = len(keys) - len(todo)
     task = partial(
         _refeature_and_save,
         source=str(source),
         config_json=config.model_dump_json(),
         root=str(root),
     )
+    failures_path = root / "failures.json"
+    failures_path.write_text(json.dumps(dict(sorted(failures.items())), indent=1))
+    built = _run_objects(task, todo, reused, len(keys), failures, failures_path, executor, workers,
+                         progress)  # fmt: skip
+    return BuildReport(built=built, reused=reused, failed=failures)
+
+
+def _open(root: Path, config: PriorDatabaseConfig, mismatch: str) -> None:
+    """Create ``root`` with ``config``, or check that it holds a database with that config."""
+    config_path = root / "config.json"
+    if config_path.is_file():
+        existing = PriorDatabaseConfig.read(config_path)
+        if existing != config:
+            raise ConfigError(f"{root} {mismatch} (it has {existing.model_dump()})")
+    root.mkdir(parents=True, exist_ok=True)
+    config_path.write_text(config.model_dump_json(indent=1) + "\n")
+
+
+def _run_objects(task, todo, reused, total, failures, failures_path, executor, workers, progress):
+    """Run ``task`` on every key of ``todo``; failures recorded (and written) as they come.
+
+    Returns the number of objects done.
+    """
+    from dexnet.data.executors import TaskFailure, get_executor
+
+    built = 0
     pool = get_executor(executor, workers)
     try:
         for done, (key, result) in enumerate(pool.map(task, todo), start=1):
             if isinstance(result, TaskFailure):
                 failures[key] = result.error
+                failures_path.write_text(json.dumps(dict(sorted(failures.items())), indent=1))
             else:
                 built += 1
             if progress is not None:
-                progress(reused + done, len(keys))
+                progress(reused + done, total)
     finally:
         pool.close()
-        (root / "failures.json").write_text(json.dumps(dict(sorted(failures.items())), indent=1))
-    return BuildReport(built=built, reused=reused, failed=failures)
+    return built
