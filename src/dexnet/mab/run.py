@@ -89,10 +89,15 @@ def _candidates(out: Path, key: str, config: BanditStudyConfig, labelling):
             "draws": config.truth_draws,
             "seed": config.seed,
         }
-        for name in ("sigma_translation", "sigma_rotation", "sigma_friction"):
-            update[name] = getattr(labelling, name) * config.uncertainty_scale
-        label_object(key, labelling.model_copy(update=update)).save(path)
+        scaled = _with_uncertainty(labelling, config.uncertainty_scale)
+        label_object(key, scaled.model_copy(update=update)).save(path)
     return LabelledGrasps.load(path)
+
+
+def _with_uncertainty(labelling, scale: float):
+    """``labelling`` (a PriorDatabaseConfig) with σ_t, σ_r, σ_γ × ``scale``."""
+    names = ("sigma_translation", "sigma_rotation", "sigma_friction")
+    return labelling.model_copy(update={n: getattr(labelling, n) * scale for n in names})
 
 
 def embed_keys(keys: list[str], views_root: Path, index) -> np.ndarray:
@@ -179,11 +184,17 @@ def select_study_bandwidths(
                 for c, psi in zip(candidates, psis, strict=True)
             ]
             for update in UPDATES:
-                kernels = [
-                    _self_kernel(c.features, bandwidths) if update == "correlated" else None
-                    for c in candidates
-                ]
-                jobs.append((truths, beliefs, kernels, config.model_dump_json()))
+                # the workers build the correlated updates' kernels from the features
+                features = [c.features for c in candidates] if update == "correlated" else None
+                jobs.append(
+                    (
+                        truths,
+                        beliefs,
+                        features,
+                        bandwidths.model_dump_json(),
+                        config.model_dump_json(),
+                    )
+                )
                 settings.append(
                     {
                         "prior_cap": cap,
@@ -229,10 +240,16 @@ def select_study_bandwidths(
 
 def _simulate(item):
     """One validation setting's simulated bandit runs: ``item`` = (number, job), a task."""
+    from dexnet.mab.kernel import KernelBandwidths
     from dexnet.mab.tune import simulated_curve
 
-    _, (truths, beliefs, kernels, config_json) = item
+    _, (truths, beliefs, features, bandwidths_json, config_json) = item
     config = BanditStudyConfig.model_validate_json(config_json)
+    if features is None:
+        kernels = [None] * len(truths)
+    else:
+        bandwidths = KernelBandwidths.model_validate_json(bandwidths_json)
+        kernels = [_self_kernel(f, bandwidths) for f in features]
     return simulated_curve(
         truths,
         beliefs,
@@ -299,17 +316,10 @@ def _study_object(
         priors[name] = prior
         neighbors[name] = prior.neighbors
     obj = dexnet.objects.load(key, labelling.objects)
-    kernel = _self_kernel(candidates.features, bandwidths)
-    if choice["update"] == "independent":
-        kernel = None
+    correlated = choice["update"] == "correlated"
+    kernel = _self_kernel(candidates.features, bandwidths) if correlated else None
     gripper = ParallelJawGripper.yumi()
-    scale = config.uncertainty_scale
-    uncertainty = labelling.model_copy(
-        update={
-            n: getattr(labelling, n) * scale
-            for n in ("sigma_translation", "sigma_rotation", "sigma_friction")
-        }
-    ).uncertainty()
+    uncertainty = _with_uncertainty(labelling, config.uncertainty_scale).uncertainty()
     rows: dict[str, list] = {}
     for trial in range(config.trials):
         result = run_methods(candidates, obj, gripper, uncertainty, priors, kernel, config, trial)
