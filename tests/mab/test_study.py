@@ -86,31 +86,21 @@ def test_a_prior_that_knows_the_best_arm_reports_it_before_any_pull():
     obj = dexnet.objects.load(key, SMALL.objects)
     kernel = grasp_kernel(candidates.features, candidates.features, KernelBandwidths())
     config = BanditStudyConfig(iterations=300, recorded=10)
-    results = run_methods(
-        candidates,
-        obj,
-        ParallelJawGripper.yumi(),
-        SMALL.uncertainty(),
-        {"dexnet-oracle": ObjectPrior(BetaBelief(alpha, beta), [])},
-        kernel,
-        config,
-        trial=0,
-    )
+
+    def trial():
+        prior = {"dexnet-oracle": ObjectPrior(BetaBelief(alpha, beta), [])}
+        return run_methods(
+            candidates, obj, ParallelJawGripper.yumi(), SMALL.uncertainty(), prior, kernel,
+            config, trial=0,
+        )  # fmt: skip
+
+    results = trial()
     assert set(results) == {"uniform", "thompson", "dexnet-oracle"}
     R = len(record_iterations(300, 10))
     assert all(len(v) == 1 + R for v in results.values())
     assert results["dexnet-oracle"][0] == 1.0  # the prior's own choice is the best arm
     assert all(((0 <= v) & (v <= 1)).all() for v in results.values())
-    again = run_methods(
-        candidates,
-        obj,
-        ParallelJawGripper.yumi(),
-        SMALL.uncertainty(),
-        {"dexnet-oracle": ObjectPrior(BetaBelief(alpha, beta), [])},
-        kernel,
-        config,
-        trial=0,
-    )
+    again = trial()
     for name in results:
         np.testing.assert_array_equal(results[name], again[name])
 

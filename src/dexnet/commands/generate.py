@@ -55,6 +55,15 @@ def _run_with_progress(label: str, func, **kwargs):
         return func(progress=progress, **kwargs)
 
 
+def _counting(func):
+    """``func`` whose ``progress(done, total)`` feeds :func:`_run_with_progress`'s bar."""
+
+    def run(progress, **kwargs):
+        return func(progress=lambda done, total: progress("", done, total), **kwargs)
+
+    return run
+
+
 def _report(summary, what: str, failures_are_fatal: bool) -> None:
     """Print the counts; failures once per distinct cause; exit 1 when the stage is unusable.
 
@@ -165,9 +174,7 @@ def generate_heap_dataset_command(
     )  # fmt: skip
     summary = _run_with_progress(
         "episodes",
-        lambda progress, **kw: generate_heap_dataset(
-            progress=lambda done, total: progress("", done, total), **kw
-        ),
+        _counting(generate_heap_dataset),
         out=out,
         config=config,
         executor=executor,
@@ -202,9 +209,7 @@ def generate_heap_prepare_command(
 
     summary = _run_with_progress(
         "objects",
-        lambda progress, **kw: prepare_heap_objects(
-            progress=lambda done, total: progress("", done, total), **kw
-        ),
+        _counting(prepare_heap_objects),
         executor=executor,
         workers=workers,
         limit=limit,
