@@ -79,3 +79,23 @@ def test_a_model_identity_does_not_depend_on_where_the_model_lies(tmp_path):
     data = weights.read_bytes()
     weights.write_bytes(data[:-1] + bytes([data[-1] ^ 1]))  # other weights, same place
     assert _model_identity(moved) != _model_identity(shipped)
+
+
+def test_heap_policies_use_the_shipped_heap_models_and_say_which_is_missing(tmp_path, monkeypatch):
+    """dexnet-4.0 runs the heap-trained pair; without it the note names the missing folder."""
+    import shutil
+
+    from dexnet.bench.policies import resolve_policies
+    from dexnet.policy.defaults import DEFAULT_MODELS, models_dir
+
+    shipped = models_dir() / DEFAULT_MODELS["parallel_jaw"]
+    monkeypatch.setenv("DEXNET_MODELS", str(tmp_path))
+    shutil.copytree(shipped, tmp_path / DEFAULT_MODELS["heap_parallel_jaw"])
+    policies, notes = resolve_policies(["dexnet-4.0-pj", "dexnet-4.0", "dexnet-2.1"])
+    assert [p.name for p in policies] == ["dexnet-4.0-pj"]
+    assert f"pj_heap={DEFAULT_MODELS['heap_parallel_jaw']}@" in policies[0].identity
+    assert notes == [
+        f"dexnet-4.0: skipped, no shipped model ({tmp_path / DEFAULT_MODELS['heap_suction']})",
+        "dexnet-2.1: skipped, no shipped model "
+        f"({tmp_path / DEFAULT_MODELS['heap_parallel_jaw_2_1']})",
+    ]

@@ -9,14 +9,16 @@ import pytest
 
 from dexnet.data import TrainingDataset
 from dexnet.data.heap_dataset import (
+    HEAP_IMAGE_STRIDE,
     HeapDatasetConfig,
     generate_heap_dataset,
     heap_episode,
+    load_heap_objects,
     prepare_heap_objects,
     sample_training_heap,
     training_pool,
 )
-from dexnet.errors import DatasetError
+from dexnet.errors import DatasetError, InvalidMeshError
 from dexnet.objects.splits import _is_heldout
 
 TINY = HeapDatasetConfig(
@@ -33,6 +35,33 @@ def test_heaps_draw_training_objects_only_from_both_sources():
     builtin, urdfs = training_pool()
     assert not any(_is_heldout(k) for k in builtin)
     assert all(int(k.rsplit("/", 1)[1]) < 800 for k in urdfs)
+
+
+def test_a_smaller_urdf_pool_keeps_the_first_urdfs_and_every_builtin():
+    builtin, urdfs = training_pool(urdf_pool=25)
+    assert builtin == training_pool()[0]
+    assert urdfs == training_pool()[1][:25]
+    keys = sample_training_heap(200, np.random.default_rng(0), urdf_pool=25)
+    assert {k for k in keys if k.startswith("pybullet/")} <= set(urdfs)
+
+
+def test_a_mesh_that_fails_to_load_is_replaced_by_the_next_draw(monkeypatch):
+    from dexnet import objects
+
+    keys = sample_training_heap(12, np.random.default_rng(3), urdf_pool=4)
+    broken = keys[1]
+    assert keys.count(broken) < 12 - 5
+    real_load = objects.load
+
+    def load(key, config=None):
+        if key == broken:
+            raise InvalidMeshError(f"{key}: NaN vertices")
+        return real_load(key, config)
+
+    monkeypatch.setattr(objects, "load", load)
+    config = HeapDatasetConfig(num_objects=5, urdf_pool=4)
+    loaded = load_heap_objects(config, np.random.default_rng(3))
+    assert [o.key for o in loaded] == [k for k in keys if k != broken][:5]
 
 
 @pytest.fixture(scope="module")
@@ -89,8 +118,40 @@ def test_generation_resumes_and_gives_the_same_bytes_on_two_workers(tmp_path):
     assert "| gripper | rows | positive |" in (tmp_path / "a" / "card.md").read_text()
     with pytest.raises(DatasetError, match="another config"):
         generate_heap_dataset(tmp_path / "a", TINY.model_copy(update={"epsilon": 0.5}), "inline")
+    # fewer episodes of the same settings reuse the units: the first episode's rows, no rerun
+    (tmp_path / "a" / "units" / "episode-00001.npz").unlink()
+    one = generate_heap_dataset(tmp_path / "a", TINY.model_copy(update={"episodes": 1}), "inline")
+    assert not (tmp_path / "a" / "units" / "episode-00001.npz").exists()
+    first_rows = int(np.sum(TrainingDataset(tmp_path / "b" / "suction").read("image_ids") < 1000))
+    assert one["suction"]["rows"] == first_rows
+    assert len(list((tmp_path / "a" / "states").glob("*.json"))) == 1
 
 
 def test_preparing_decomposes_training_objects_and_reports_failures_per_object():
     summary = prepare_heap_objects("inline", limit=2)
     assert summary == {"decomposed": 2, "failed": {}}
+
+
+def _tiny_dataset(root, heap: bool):
+    from dexnet.data.dataset import ShardWriter
+    from dexnet.data.schema import schema_for
+
+    schema = schema_for("suction", 32)
+    n = 12
+    rows = {k: np.zeros((n, *s.shape), s.dtype) for k, s in schema.items()}
+    rows["image_ids"] = np.array([e * HEAP_IMAGE_STRIDE + s for e in range(4) for s in range(3)])
+    rows["object_ids"] = np.array([-1, 0, 1] * 4)  # -1: no object contacted
+    writer = ShardWriter(root, schema, 5, {"heap": heap, "kind": "suction"})
+    writer.append(rows)
+    writer.close(complete=True)
+    return TrainingDataset(root)
+
+
+def test_a_heap_wise_split_keeps_each_rollout_on_one_side(tmp_path):
+    dataset = _tiny_dataset(tmp_path / "heap", heap=True)
+    train, val = dataset.split("heap", val_fraction=0.5, seed=0)
+    episodes = dataset.read("image_ids") // HEAP_IMAGE_STRIDE
+    assert len(train) == len(val) == 6
+    assert not set(episodes[train]) & set(episodes[val])
+    with pytest.raises(DatasetError, match="needs a heap dataset"):
+        _tiny_dataset(tmp_path / "single", heap=False).split("heap")

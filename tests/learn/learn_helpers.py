@@ -29,7 +29,15 @@ def bar_thumbnails(rng, n, size=32):
 
 
 def write_bars(
-    root, n=600, gripper="parallel_jaw", size=32, seed=0, shard_rows=128, num_objects=8, nan_rows=0
+    root,
+    n=600,
+    gripper="parallel_jaw",
+    size=32,
+    seed=0,
+    shard_rows=128,
+    num_objects=8,
+    nan_rows=0,
+    metadata=None,
 ):
     """A dataset of bars; parallel jaw: positive when the bar crosses the grasp axis nearly
     perpendicularly and is narrow; suction: positive when the center is well inside the bar
@@ -65,9 +73,8 @@ def write_bars(
     if nan_rows:
         rows["depth_images"][:nan_rows, 0, 0] = np.nan
     objects = [f"synthetic/bar-{i:02d}" for i in range(num_objects)]
-    writer = ShardWriter(
-        root, schema, shard_rows, {"fingerprint": f"bars-{seed}-{n}", "objects": objects}
-    )
+    metadata = {"fingerprint": f"bars-{seed}-{n}", "objects": objects, **(metadata or {})}
+    writer = ShardWriter(root, schema, shard_rows, metadata)
     writer.append(rows)
     writer.close()
     return TrainingDataset(root)

@@ -109,6 +109,9 @@ def test_bad_inputs_fail_before_training(tmp_path, pj_dataset, quick_config):
         train(single, quick_config, out)
     with pytest.raises(DatasetError, match="holds only label 0"):
         train(pj_dataset, quick_config.model_copy(update={"label_threshold": 1.0}), out)
+    test_heaps = write_bars(tmp_path / "test", n=200, metadata={"held_out_objects": True})
+    with pytest.raises(DatasetError, match="would leak the test split"):
+        train(test_heaps, quick_config, out)
     assert not out.exists()
 
 

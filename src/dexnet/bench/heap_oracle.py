@@ -337,6 +337,7 @@ def plan_heap_oracle(
     max_objects: int = 3,
     calibration=None,
     search_objects: int = 10,
+    collect: list | None = None,
 ) -> HeapPick:
     """Plan with full state in a heap (see the module docstring).
 
@@ -358,6 +359,10 @@ def plan_heap_oracle(
     search_objects : int
         When none of the ``max_objects`` top objects has a positive grasp and is unpinned,
         the next objects down the heap are tried one by one, up to this many in all.
+    collect : list, optional
+        Receives every collision-free candidate the search scored, as ``(gripper, key,
+        metric, T_camera_grasp, width)`` (the heap datasets' supervisor mixing, 8.2.4);
+        the plan does not depend on it.
 
     Returns
     -------
@@ -380,8 +385,12 @@ def plan_heap_oracle(
         if n >= max_objects and best is not None and best[0][0]:
             break  # a positive grasp on an unpinned object among those tried
         for gripper in kinds:
-            found = _best_candidate(gripper, world.object(key), world.pose(key), obstacles, key,
-                                    rng, num_samples)  # fmt: skip
+            scored = _scored_candidates(gripper, world.object(key), world.pose(key), obstacles,
+                                        key, rng, num_samples)  # fmt: skip
+            if collect is not None:
+                T_camera_world = invert_transform(T_world_camera)
+                collect += [(gripper, key, m, T_camera_world @ T, w) for m, _, T, w in scored]
+            found = best_candidate(scored, gripper)
             if found is None:
                 continue
             positive, q, T_world_grasp, width = found
@@ -397,14 +406,12 @@ def plan_heap_oracle(
     return HeapPick(_timed(BenchPlan(gripper, pose, q, width), start), key)
 
 
-def _best_candidate(gripper, obj, T_world_obj, obstacles, key, rng, num_samples):
-    """:func:`~dexnet.bench.oracle.best_candidate` of the candidates that clear the heap."""
+def _scored_candidates(gripper, obj, T_world_obj, obstacles, key, rng, num_samples):
+    """The scored candidates of one gripper on one object that clear the heap (world frame)."""
     if gripper == "suction":
-        found = _suction_candidates(obj, T_world_obj, obstacles, key, rng,
-                                    SUCTION_SAMPLE_FACTOR * num_samples)  # fmt: skip
-    else:
-        found = _jaw_candidates(obj, T_world_obj, obstacles, key, rng, num_samples)
-    return best_candidate(found, gripper)
+        return _suction_candidates(obj, T_world_obj, obstacles, key, rng,
+                                   SUCTION_SAMPLE_FACTOR * num_samples)  # fmt: skip
+    return _jaw_candidates(obj, T_world_obj, obstacles, key, rng, num_samples)
 
 
 def _timed(plan: BenchPlan, start: float) -> BenchPlan:

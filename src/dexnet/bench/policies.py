@@ -15,6 +15,11 @@ gqcnn-pj-fc           fully-convolutional parallel-jaw GQ-CNN           ``model_
 gqcnn-suction         CEM on the suction GQ-CNN                         ``model_suction``
 gqcnn-suction-ranking sample, rank by the suction GQ-CNN                ``model_suction``
 composite-gqcnn       best of the two CEM policies [8.3.4]              both models
+dexnet-2.0            ``gqcnn-pj`` under its thesis name                ``model_pj``
+dexnet-2.1            CEM, pj model fine-tuned on heap rollouts [5.2]   shipped
+dexnet-4.0-pj         CEM, pj model trained on heap rollouts [8.3]      shipped
+dexnet-4.0-suction    CEM, suction model trained on heap rollouts       shipped
+dexnet-4.0            best of the two heap-trained CEM policies [8.3.4] shipped
 oracle                best robust antipodal grasp on the true mesh      --
 oracle-suction        best robust suction grasp on the true mesh        --
 oracle-composite      the better of the two oracles by q [8.3.4]        --
@@ -26,7 +31,9 @@ against the whole heap, unpinned objects first).
 
 A GQ-CNN policy uses the model given (``model_pj`` / ``model_suction``, the ``--model-*``
 flags) or else the shipped default model (:mod:`dexnet.policy.defaults`; ``gqcnn-pj-fc``:
-the shipped dense model); without either it is skipped with a note. A model directory's
+the shipped dense model); without either it is skipped with a note. The heap-trained
+``dexnet-2.1`` / ``dexnet-4.0*`` policies always use the shipped heap models (``models/``
+or ``$DEXNET_MODELS``). A model directory's
 identity (part of the record fingerprint) is its path and a digest of its files, so retrained
 weights are never mixed with old records; so are the policy's settings (sampler, gripper,
 policy and heuristic configs), so a changed default re-runs the policies it affects.
@@ -57,6 +64,11 @@ BENCH_POLICIES: dict[str, tuple[str, dict, tuple[str, ...]]] = {
     "gqcnn-suction": ("cem", {}, ("suction",)),
     "gqcnn-suction-ranking": ("ranking", {}, ("suction",)),
     "composite-gqcnn": ("composite", {}, ("pj", "suction")),
+    "dexnet-2.0": ("cem", {}, ("pj",)),
+    "dexnet-2.1": ("cem", {}, ("pj_2_1",)),
+    "dexnet-4.0-pj": ("cem", {}, ("pj_heap",)),
+    "dexnet-4.0-suction": ("cem", {}, ("suction_heap",)),
+    "dexnet-4.0": ("composite", {}, ("pj_heap", "suction_heap")),
     "oracle": ("oracle", {"kind": "parallel_jaw"}, ()),
     "oracle-suction": ("oracle", {"kind": "suction"}, ()),
     "oracle-composite": ("oracle", {"kind": "composite"}, ()),
@@ -115,8 +127,17 @@ class BenchPolicy:
         return (kinds.pop() if kinds else "parallel_jaw").replace("_", " ")
 
 
-#: model slot → gripper name of :mod:`dexnet.policy.defaults`
-_GRIPPERS = {"pj": "parallel_jaw", "suction": "suction", "pj_dense": "dense"}
+#: model slot → role of :data:`dexnet.policy.defaults.DEFAULT_MODELS`
+_GRIPPERS = {
+    "pj": "parallel_jaw",
+    "suction": "suction",
+    "pj_dense": "dense",
+    "pj_heap": "heap_parallel_jaw",
+    "suction_heap": "heap_suction",
+    "pj_2_1": "heap_parallel_jaw_2_1",
+}
+#: the flag that gives a slot's model, for the skip note
+_FLAGS = {"pj": "--model-pj", "suction": "--model-suction", "pj_dense": "--model-pj"}
 
 
 def resolve_policies(
@@ -144,10 +165,11 @@ def resolve_policies(
         An unknown bench name (the message lists the known ones).
     """
     from dexnet import policy as P
-    from dexnet.policy.defaults import default_model_path
+    from dexnet.policy.defaults import DEFAULT_MODELS, default_model_path, models_dir
 
     # the FC policy runs the given parallel-jaw model, else the shipped dense model
-    models = {"pj": model_pj, "suction": model_suction, "pj_dense": model_pj}
+    models = dict.fromkeys(_GRIPPERS)
+    models.update(pj=model_pj, suction=model_suction, pj_dense=model_pj)
     for slot, gripper in _GRIPPERS.items():
         if models[slot] is None:
             models[slot] = default_model_path(gripper)
@@ -164,8 +186,10 @@ def resolve_policies(
         registry, options, needs = BENCH_POLICIES[name]
         missing = [m for m in needs if models[m] is None]
         if missing:
-            flags = ", ".join(f"--model-{m.split('_')[0]}" for m in missing)
-            notes.append(f"{name}: skipped, no model given ({flags}) and no shipped model")
+            given = [_FLAGS[m] for m in missing if m in _FLAGS]
+            shipped = [str(models_dir() / DEFAULT_MODELS[_GRIPPERS[m]]) for m in missing]
+            how = f"no model given ({', '.join(given)}) and " if given else ""
+            notes.append(f"{name}: skipped, {how}no shipped model ({', '.join(shipped)})")
             continue
         for m in needs:
             if m not in loaded:

@@ -153,6 +153,15 @@ def generate_heap_dataset_command(
     epsilon: Annotated[float, typer.Option(help="P(a random candidate is executed).")] = 0.1,
     jaw_candidates: Annotated[int, typer.Option(help="Image jaw candidates per step.")] = 300,
     suction_candidates: Annotated[int, typer.Option(help="Image cup candidates per step.")] = 300,
+    supervisor_mixing: Annotated[
+        int, typer.Option(help="Supervisor candidates per gripper added each step.")
+    ] = 30,
+    objects: Annotated[
+        str, typer.Option(help="'training', or 'test' (held-out objects: a test set).")
+    ] = "training",
+    urdf_pool: Annotated[
+        int | None, typer.Option(help="Draw random_urdfs below this number only (all: 800).")
+    ] = None,
     backend: Annotated[str, typer.Option(help="Render backend.")] = "auto",
     seed: Annotated[int, typer.Option(help="Global seed.")] = 0,
     executor: ExecutorOption = "local",
@@ -170,6 +179,7 @@ def generate_heap_dataset_command(
     config = HeapDatasetConfig(
         episodes=episodes, num_objects=num_objects, epsilon=epsilon,
         jaw_candidates=jaw_candidates, suction_candidates=suction_candidates,
+        supervisor_mixing=supervisor_mixing, objects=objects, urdf_pool=urdf_pool,
         backend=backend, seed=seed,
     )  # fmt: skip
     summary = _run_with_progress(
@@ -194,6 +204,9 @@ def generate_heap_dataset_command(
 @generate_app.command("heap-prepare")
 @friendly_errors
 def generate_heap_prepare_command(
+    urdf_pool: Annotated[
+        int | None, typer.Option(help="random_urdfs below this number only (all: 800).")
+    ] = None,
     limit: Annotated[int | None, typer.Option(help="Only the first LIMIT objects.")] = None,
     executor: ExecutorOption = "local",
     workers: WorkersOption = None,
@@ -212,6 +225,7 @@ def generate_heap_prepare_command(
         _counting(prepare_heap_objects),
         executor=executor,
         workers=workers,
+        urdf_pool=urdf_pool,
         limit=limit,
     )
     console.print(f"{summary['decomposed']} objects decomposed (cached)")

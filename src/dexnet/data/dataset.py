@@ -356,13 +356,16 @@ class TrainingDataset:
         return digest.hexdigest()
 
     def split(self, by: str = "object", val_fraction: float = 0.2, seed: int = 0):
-        """Train/validation row indices, split image-, stable-pose- or object-wise.
+        """Train/validation row indices, split image-, stable-pose-, object- or heap-wise.
 
         Parameters
         ----------
-        by : {"image", "pose", "object"}
-            Group rows by ``image_ids``, (``object_ids``, ``pose_ids``) or ``object_ids`` and
-            assign whole groups to one side (object-wise measures generalization).
+        by : {"image", "pose", "object", "heap"}
+            Group rows by ``image_ids``, (``object_ids``, ``pose_ids``), ``object_ids`` or the
+            heap (episode) of a heap dataset, ``image_ids // HEAP_IMAGE_STRIDE``, and assign
+            whole groups to one side (object-wise measures generalization; heap-wise keeps
+            the correlated steps of a rollout together, and its rows of objects contacted by
+            no grasp, ``object_ids`` -1, are not one giant group).
         val_fraction : float
             Fraction of groups held out.
         seed : int
@@ -377,8 +380,17 @@ class TrainingDataset:
             groups = self.read("object_ids").astype(np.int64) * 100_000 + self.read("pose_ids")
         elif by == "object":
             groups = self.read("object_ids")
+        elif by == "heap":
+            from dexnet.data.heap_dataset import HEAP_IMAGE_STRIDE
+
+            if not self.metadata.get("heap"):
+                raise DatasetError(
+                    f"{self.root}: a heap-wise split needs a heap dataset "
+                    "(`dexnet generate heap-dataset`); use 'object', 'pose' or 'image'"
+                )
+            groups = self.read("image_ids") // HEAP_IMAGE_STRIDE
         else:
-            raise DatasetError(f"split must be 'image', 'pose' or 'object', got {by!r}")
+            raise DatasetError(f"split must be 'image', 'pose', 'object' or 'heap', got {by!r}")
         unique = np.unique(groups)
         if len(unique) < 2:
             raise DatasetError(f"a {by}-wise split needs at least 2 groups, found {len(unique)}")

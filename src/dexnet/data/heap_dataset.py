@@ -2,14 +2,16 @@
 
 Dex-Net 2.1 and 4.0 learn from heaps (thesis 5.2, 8.3). Episode ``e`` drops ``num_objects``
 training objects into the bin (``derive_rng(seed, "heap-dataset", e)``: builtin families
-and random_urdfs 000-799 drawn alike, never a held-out object) and fixes a camera (the bin
-benchmark's camera model). Each step
+and random_urdfs 000-799 drawn alike, never a held-out object; a *test* dataset,
+``objects='test'``, draws the held-out groups instead and training refuses it) and fixes a
+camera (the bin benchmark's camera model). Each step
 
 1. renders the heap with sensor noise (the benchmark's noise) and its object mask;
 2. samples candidates *from the image*, as the policies do: antipodal pairs of depth edges
    for the parallel jaws and mask points with plane-fit approaches for the cup
-   (:mod:`dexnet.policy.sampling`), and adds the supervisor's own grasp when it approaches
-   along the optical axis (jaws) or faces the camera (cup): "mixing" (8.3.2);
+   (:mod:`dexnet.policy.sampling`), and adds the supervisor's grasps (its executed one and
+   the best-scored of its search, ``supervisor_mixing`` per gripper) that approach along
+   the optical axis (jaws) or face the camera (cup): "mixing" (8.2.4);
 3. labels every candidate with full state (:class:`~dexnet.bench.heap_judge.HeapJudge`: one
    object contacted, collision-free in the heap, seal, robust quality above the gripper's
    threshold: the gripper-agnostic reward of 8.3.1);
@@ -33,6 +35,7 @@ import os
 import shutil
 from functools import partial
 from pathlib import Path
+from typing import Literal
 
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
@@ -43,6 +46,8 @@ __all__ = [
     "HeapDatasetConfig",
     "generate_heap_dataset",
     "heap_episode",
+    "heap_groups",
+    "load_heap_objects",
     "prepare_heap_objects",
     "sample_training_heap",
     "training_pool",
@@ -50,6 +55,8 @@ __all__ = [
 ]
 
 GRIPPERS = ("parallel_jaw", "suction")
+#: A heap row's ``image_ids`` is ``episode * HEAP_IMAGE_STRIDE + step`` (steps < 1000).
+HEAP_IMAGE_STRIDE = 1000
 #: The supervisor's jaw grasp joins the candidates when its approach is within this angle
 #: of the optical axis (the image grasps are 4-DOF, approaching along it), rad.
 MIXING_MAX_TILT = np.deg2rad(10.0)
@@ -71,12 +78,32 @@ class HeapDatasetConfig(BaseModel):
     epsilon: float = Field(
         0.1, ge=0, le=1, description="Noise injection: P(a random candidate is executed) [5.2]."
     )
-    max_steps: int | None = Field(None, ge=1, description="Default 2 × num_objects + 5.")
+    max_steps: int | None = Field(
+        None, ge=1, lt=HEAP_IMAGE_STRIDE, description="Default 2 × num_objects + 5."
+    )
     jaw_candidates: int = Field(
         300, ge=0, description="Image antipodal candidates per step (more amortize the supervisor)."
     )
     suction_candidates: int = Field(300, ge=0, description="Image suction candidates per step.")
     supervisor_samples: int = Field(30, ge=1, description="Grasp axes the supervisor samples.")
+    supervisor_mixing: int = Field(
+        30, ge=0,
+        description="Per step and gripper, the supervisor's best-scored candidates that join "
+        "the image candidates, besides its executed grasp (8.2.4 mixes supervisor actions "
+        "into the candidates; image candidates alone are ~2 % positive for the cup).",
+    )  # fmt: skip
+    objects: Literal["training", "test"] = Field(
+        "training",
+        description="'training': builtin families and random_urdfs 000-799 drawn alike; "
+        "'test': the held-out groups (revolve built-ins, random_urdfs 800-999, household "
+        "models) drawn alike, for test datasets only, never for training.",
+    )
+    urdf_pool: int | None = Field(
+        None, ge=1, le=800,
+        description="Draw random_urdfs from 000 to urdf_pool - 1 only (None: all 800); the "
+        "builtin families are always whole. A smaller pool needs fewer decompositions "
+        "(`dexnet generate heap-prepare --urdf-pool N`).",
+    )  # fmt: skip
     camera: CameraSamplingConfig = Field(default_factory=CameraSamplingConfig.dexnet_2_1)
     noise: NoiseConfig = Field(
         default_factory=lambda: _bench_noise(),
@@ -89,20 +116,27 @@ class HeapDatasetConfig(BaseModel):
 
     def step_limit(self) -> int:
         """Steps per episode at most."""
-        return self.max_steps or 2 * self.num_objects + 5
+        return min(self.max_steps or 2 * self.num_objects + 5, HEAP_IMAGE_STRIDE - 1)
 
 
-def training_pool() -> tuple[list[str], list[str]]:
-    """The training objects heaps draw from: (builtin, random_urdfs 000-799) keys."""
+def training_pool(urdf_pool: int | None = None) -> tuple[list[str], list[str]]:
+    """The training objects heaps draw from: (builtin, random_urdfs 000-799) keys.
+
+    ``urdf_pool`` keeps the random_urdfs below that number only.
+    """
     from dexnet.objects.splits import training_keys
 
     urdfs = [k for k in training_keys("pybullet") if k.startswith("pybullet/random_urdfs/")]
+    if urdf_pool is not None:
+        urdfs = [k for k in urdfs if int(k.rsplit("/", 1)[1]) < urdf_pool]
     return training_keys("builtin"), urdfs
 
 
-def sample_training_heap(count: int, rng: np.random.Generator) -> list[str]:
+def sample_training_heap(
+    count: int, rng: np.random.Generator, urdf_pool: int | None = None
+) -> list[str]:
     """``count`` training keys: each object draws builtin or random_urdfs alike, then a key."""
-    groups = list(training_pool())
+    groups = list(training_pool(urdf_pool))
     out = []
     for _ in range(count):
         group = groups[int(rng.integers(len(groups)))]
@@ -110,19 +144,62 @@ def sample_training_heap(count: int, rng: np.random.Generator) -> list[str]:
     return out
 
 
+#: Draws of a heap's objects before giving up when the pool's meshes fail to load.
+MAX_HEAP_DRAWS = 10
+
+
+def heap_groups(config: HeapDatasetConfig) -> list[list[str]]:
+    """The object groups a heap of ``config`` draws from (a group, then a key, per object)."""
+    if config.objects == "test":
+        from dexnet.objects.splits import heldout_groups
+
+        return [keys for keys in heldout_groups().values() if keys]
+    return list(training_pool(config.urdf_pool))
+
+
+def load_heap_objects(config: HeapDatasetConfig, rng: np.random.Generator) -> list:
+    """The ``num_objects`` objects of a heap, drawing again for any mesh that fails to load.
+
+    A few pool meshes are broken (random_urdfs/168 has NaN vertices): the draw that lands
+    on one is replaced by the next draw from the same generator, so the heap stays a
+    function of the seed.
+
+    Raises
+    ------
+    InvalidMeshError
+        When ``MAX_HEAP_DRAWS`` draws in a row fail for one object.
+    """
+    from dexnet import objects
+    from dexnet.bench.settings import bench_objects
+    from dexnet.errors import InvalidMeshError
+
+    groups = heap_groups(config)
+    loaded = []
+    while len(loaded) < config.num_objects:
+        for attempt in range(MAX_HEAP_DRAWS):
+            group = groups[int(rng.integers(len(groups)))]
+            key = group[int(rng.integers(len(group)))]
+            try:
+                loaded.append(objects.load(key, bench_objects()))
+                break
+            except InvalidMeshError:
+                if attempt == MAX_HEAP_DRAWS - 1:
+                    raise
+    return loaded
+
+
 def heap_episode(config: HeapDatasetConfig, episode: int) -> tuple[dict, dict, list]:
     """Roll out one episode: (parallel-jaw rows, suction rows, per-step states)."""
-    from dexnet import objects, render
+    from dexnet import render
     from dexnet.bench.bin import Planned, execute_attempt
-    from dexnet.bench.settings import bench_objects, bench_sim
+    from dexnet.bench.settings import bench_sim
     from dexnet.data.seeding import derive_rng
     from dexnet.sim import PhysicsWorld, drop_heap
     from dexnet.sim.config import TrialConfig
 
     rng = derive_rng(config.seed, "heap-dataset", episode)
-    keys = sample_training_heap(config.num_objects, rng)
     world = PhysicsWorld(config=bench_sim(trial=TrialConfig(jaw_shake=False)), bin=True)
-    drop_heap([objects.load(k, bench_objects()) for k in keys], rng, world=world)
+    drop_heap(load_heap_objects(config, rng), rng, world=world)
     camera = render.sample_cameras(rng, 1, config.camera)[0]
     rows = {g: [] for g in GRIPPERS}
     states = []
@@ -175,9 +252,10 @@ def _label_step(world, camera, config, rng, episode, step):
     noisy = render.add_noise(depth, rng, config.noise)
     mask = labels >= render.LABEL_FIRST_OBJECT
     intr = camera.intrinsics
-    image_id = episode * 1000 + step
+    image_id = episode * HEAP_IMAGE_STRIDE + step
+    scored = []
     supervisor = plan_heap_oracle(
-        "composite", world, camera.T_world_camera, rng, config.supervisor_samples
+        "composite", world, camera.T_world_camera, rng, config.supervisor_samples, collect=scored
     )
     batches, plans = {}, []
     g = world.parallel_jaw
@@ -197,7 +275,7 @@ def _label_step(world, camera, config, rng, episode, step):
             )
             batches["suction"] = cups
             plans += [BenchPlan("suction", T, None) for T in grasp_poses(cups, intr)]
-    mixed = _mixing(supervisor.plan, intr, noisy.shape, config, g.max_width)
+    mixed = _mixing(supervisor.plan, scored, intr, noisy.shape, config, g.max_width)
     judge = HeapJudge(world, camera.T_world_camera)
     every = plans + [p for p, _ in mixed]
     verdicts = judge.judge_many(every, rng)
@@ -216,13 +294,40 @@ def _label_step(world, camera, config, rng, episode, step):
     return step_rows, plans, supervisor, image_id, reasons
 
 
-def _mixing(plan, intrinsics, shape, config, opening: float):
-    """The supervisor's grasp as an image candidate [(BenchPlan, candidates)], when it is one."""
+def _mixing(supervisor, scored, intrinsics, shape, config, opening: float):
+    """The supervisor's grasps as image candidates [(BenchPlan, candidates)] (8.2.4).
+
+    Its executed plan first, then per gripper the ``supervisor_mixing`` best-scored
+    candidates of its search (``scored``: ``(gripper, key, metric, T_camera_grasp, width)``),
+    each kept when it is an image grasp: a jaw grasp approaching within ``MIXING_MAX_TILT``
+    of the optical axis, a cup facing the camera, the center inside the image.
+    """
+    from dexnet.bench.judge import BenchPlan
+
+    plans = []
+    if not supervisor.declined and supervisor.pose is not None:
+        plans.append(supervisor)
+    for gripper in GRIPPERS:
+        mine = [c for c in scored if c[0] == gripper]
+        order = sorted(range(len(mine)), key=lambda i: -mine[i][2])[: config.supervisor_mixing]
+        for i in order:
+            _, _, _, T, width = mine[i]
+            if plans and plans[0].kind == gripper and np.array_equal(T, plans[0].pose):
+                continue  # the executed grasp, already first
+            plans.append(BenchPlan(gripper, T, None, width if gripper == "parallel_jaw" else None))
+    out = []
+    for plan in plans:
+        candidates = _image_candidate(plan, intrinsics, shape, config, opening)
+        if candidates is not None:
+            out.append((plan, candidates))
+    return out
+
+
+def _image_candidate(plan, intrinsics, shape, config, opening: float):
+    """``plan`` as a one-grasp candidate batch of the image, or None if it is not one."""
     from dexnet.policy.candidates import ParallelJawCandidates, SuctionCandidates
     from dexnet.render.image_grasps import in_image, project_grasps, project_suction_grasps
 
-    if plan.declined or plan.pose is None:
-        return []
     T = np.asarray(plan.pose)
     margin = 0.5 * config.thumbnail.crop_size
     if plan.kind == "suction":
@@ -231,15 +336,15 @@ def _mixing(plan, intrinsics, shape, config, opening: float):
         candidates = SuctionCandidates(batch)
     else:
         if np.arccos(np.clip(T[2, 2], -1.0, 1.0)) > MIXING_MAX_TILT:
-            return []
+            return None
         width = plan.width_m or opening
         batch = project_grasps(None, np.eye(4), intrinsics, centers=T[None, :3, 3],
                                axes=T[None, :3, 0], widths=np.array([width]))  # fmt: skip
         ok = True
         candidates = ParallelJawCandidates(batch, opening)
     if not (ok and in_image(batch.centers, shape, margin)[0]):
-        return []
-    return [(plan, candidates)]
+        return None
+    return candidates
 
 
 def _rows(gripper, depth, batch, extra, verdicts, world, config, image_id):
@@ -257,7 +362,7 @@ def _rows(gripper, depth, batch, extra, verdicts, world, config, image_id):
         thumbs = suction_thumbnails(depth, grasps, config.thumbnail)
     n = len(verdicts)
     sampled = n - len(extra)
-    pool = _pool_index()
+    pool = _pool_index(config)
     rows = {
         "depth_images": thumbs[..., None],
         "grasp_depths": grasps.depths,
@@ -283,10 +388,20 @@ def _rows(gripper, depth, batch, extra, verdicts, world, config, image_id):
     return {k: np.asarray(v).astype(schema[k].dtype) for k, v in rows.items()}
 
 
-def _pool_index() -> dict[str, int]:
-    """Key → its index in metadata['objects'] (the training pool, builtin then random_urdfs)."""
-    builtin, urdfs = training_pool()
-    return {k: i for i, k in enumerate(builtin + urdfs)}
+def pool_keys(config: HeapDatasetConfig) -> list[str]:
+    """metadata['objects'] of a heap dataset: every key its heaps may hold, in group order.
+
+    The whole training pool (builtin then random_urdfs 000-799, whatever ``urdf_pool``), or
+    the held-out groups for ``objects='test'``; ``object_ids`` index this list.
+    """
+    if config.objects == "test":
+        return [k for keys in heap_groups(config) for k in keys]
+    return [k for group in training_pool() for k in group]
+
+
+def _pool_index(config: HeapDatasetConfig) -> dict[str, int]:
+    """Key → its index in :func:`pool_keys`."""
+    return {k: i for i, k in enumerate(pool_keys(config))}
 
 
 def _concat(blocks, gripper, config):
@@ -338,10 +453,15 @@ def generate_heap_dataset(
     out = Path(out).resolve()
     (out / "units").mkdir(parents=True, exist_ok=True)
     fp = fingerprint(config)
+    # an episode does not depend on how many there are: a run with more (or fewer) episodes
+    # reuses the units of the same settings, so a dataset grows without redoing them
+    units_fp = fingerprint(config.model_copy(update={"episodes": 1}))
     stamp = out / "config.json"
-    if stamp.is_file() and json.loads(stamp.read_text())["fingerprint"] != fp:
+    if stamp.is_file() and json.loads(stamp.read_text()).get("units") != units_fp:
         raise DatasetError(f"{out} holds a heap dataset made with another config; use a new folder")
-    stamp.write_text(json.dumps({"fingerprint": fp, "config": config.model_dump(mode="json")}))
+    stamp.write_text(
+        json.dumps({"fingerprint": fp, "units": units_fp, "config": config.model_dump(mode="json")})
+    )
     for leftover in (out / "units").glob("*.tmp.npz"):
         leftover.unlink()
     task = partial(_episode_task, out=str(out), config_json=config.model_dump_json())
@@ -356,7 +476,9 @@ def generate_heap_dataset(
     finally:
         pool.close()
     summary = {"failed": failed}
-    (out / "states").mkdir(exist_ok=True)
+    if (out / "states").exists():  # written again from the units, as the datasets are
+        shutil.rmtree(out / "states")
+    (out / "states").mkdir()
     schemas = {g: schema_for(g, config.thumbnail.size) for g in GRIPPERS}
     writers = {}
     for gripper in GRIPPERS:
@@ -366,7 +488,7 @@ def generate_heap_dataset(
             "fingerprint": fp, "kind": gripper, "gripper": gripper, "seed": config.seed,
             "config": config.model_dump(mode="json"), "dexnet": dexnet.__version__,
             "heap": True, "failures": {str(k): v for k, v in failed.items()},
-            "objects": [k for group in training_pool() for k in group],
+            "objects": pool_keys(config), "held_out_objects": config.objects == "test",
         }  # fmt: skip
         writers[gripper] = ShardWriter(out / gripper, schemas[gripper], config.shard_rows, metadata)
     for episode in range(config.episodes):
@@ -451,12 +573,17 @@ def _prepare_one(key: str) -> int:
 
 
 def prepare_heap_objects(
-    executor: str = "local", workers: int | None = None, progress=None, limit: int | None = None
+    executor: str = "local",
+    workers: int | None = None,
+    progress=None,
+    urdf_pool: int | None = None,
+    limit: int | None = None,
 ) -> dict:
     """Decompose every training object of the heaps once (CoACD, cached on disk).
 
     A heap world decomposes each new object into the convex parts the physics collides
-    (~15 s an object); done once here, rollouts never wait for it.
+    (~15 s an object); done once here, rollouts never wait for it. ``urdf_pool`` as in
+    :class:`HeapDatasetConfig`; ``limit`` keeps the first objects only (builtins first).
 
     Returns
     -------
@@ -465,7 +592,7 @@ def prepare_heap_objects(
     """
     from dexnet.data.executors import TaskFailure, get_executor
 
-    keys = [k for group in training_pool() for k in group][:limit]
+    keys = [k for group in training_pool(urdf_pool) for k in group][:limit]
     failed, done = {}, 0
     pool = get_executor(executor, workers)
     try:

@@ -41,10 +41,11 @@ class TrainingConfig(BaseModel):
     lr_decay_epochs: float = Field(
         0.5, gt=0, description="Epochs between learning-rate decays [8.3.3: 0.5]."
     )
-    split: Literal["object", "pose", "image"] = Field(
+    split: Literal["object", "pose", "image", "heap"] = Field(
         "object",
         description="Held-out groups. The thesis reports image-wise splits [4.4.2, 8.3.3]; "
-        "object-wise is the default because it measures generalization to new objects.",
+        "object-wise is the default because it measures generalization to new objects; "
+        "'heap' holds out whole rollouts of a heap dataset.",
     )
     val_fraction: float = Field(0.2, gt=0, lt=1, description="Held-out fraction [4.4.2: 20%].")
     symmetries: Literal["auto", "all", "mirror", "none"] = Field(

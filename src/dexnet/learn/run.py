@@ -85,11 +85,17 @@ def prepare_run(
     Raises
     ------
     DatasetError
-        Fields that do not fit, an empty split, a single class, non-finite inputs.
+        Fields that do not fit, an empty split, a single class, non-finite inputs, a test
+        dataset of held-out objects.
     ModelError
         A fine-tuning base model of another architecture.
     """
     architecture = config.resolved_architecture()
+    if dataset.metadata.get("held_out_objects"):
+        raise DatasetError(
+            f"{dataset.root}: a test dataset of held-out objects (objects='test'); "
+            "training on it would leak the test split: evaluate on it instead"
+        )
     check_dataset(dataset, architecture, config.label_threshold)
     train_idx, val_idx = _split(dataset, config)
     train_labels = labels_of(dataset, train_idx, config.label_threshold)

@@ -17,11 +17,17 @@ from pathlib import Path
 __all__ = ["DEFAULT_MODELS", "default_model_path", "models_dir"]
 
 #: Model directory name per role: per-grasp parallel jaw and suction, and the dense
-#: (fully-convolutional) parallel-jaw model.
+#: (fully-convolutional) parallel-jaw model, trained on single objects (Dex-Net 2.0/3.0
+#: style); the heap-trained models (Dex-Net 4.0: parallel jaw and suction trained on
+#: supervisor rollouts in heaps; Dex-Net 2.1: the single-object parallel-jaw model with its
+#: fully connected layers fine-tuned on heap rollouts).
 DEFAULT_MODELS = {
     "parallel_jaw": "fc-gqcnn-4.0-pj-32-wide-sub",
     "suction": "fc-gqcnn-4.0-suction-32-sub",
     "dense": "fc-gqcnn-4.0-pj-32",
+    "heap_parallel_jaw": "dexnet-4.0-pj",
+    "heap_suction": "dexnet-4.0-suction",
+    "heap_parallel_jaw_2_1": "dexnet-2.1-pj",
 }
 
 

@@ -1,0 +1,10 @@
+# Dex-Net 2.1 (thesis 5.2.2): the shipped single-object parallel-jaw GQ-CNN with its
+# convolutions frozen and its fully connected layers fine-tuned on heap rollouts; held out:
+# whole rollouts.
+training:
+  architecture: fc-gqcnn-4.0-pj-32-wide-sub
+  init_model: models/fc-gqcnn-4.0-pj-32-wide-sub
+  freeze_conv: true
+  split: heap
+  epochs: 10
+  lr_decay_rate: 0.86
