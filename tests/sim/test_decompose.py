@@ -65,3 +65,18 @@ def test_hull_method_never_decomposes():
     mesh = dexnet.objects.load("builtin/union-00").mesh
     shape = collision_shape(mesh, DecompositionConfig(method="hull"))
     assert shape.method == "hull" and len(shape.parts) == 1
+
+
+def test_a_decomposition_that_times_out_is_not_waited_for_twice(tmp_path):
+    """A CoACD run stopped by the timeout gives the hull and is remembered, not retried."""
+    mesh = dexnet.objects.load("builtin/union-00").mesh
+    config = DecompositionConfig(cache_dir=tmp_path, min_faces=4, timeout=0.01)
+    first = collision_shape(mesh, config)
+    assert first.method == "hull" and "took over" in first.reason and first.seconds > 0
+    (marker,) = tmp_path.glob("*.failed.json")
+    again = collision_shape(mesh, config)
+    assert again.method == "hull" and "before" in again.reason and again.seconds == 0.0
+    np.testing.assert_array_equal(again.parts[0], first.parts[0])
+    marker.unlink()  # the documented retry: delete the marker
+    retried = collision_shape(mesh, config.model_copy(update={"timeout": 300.0}))
+    assert retried.method == "coacd" and len(retried.parts) >= 2

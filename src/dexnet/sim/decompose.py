@@ -132,12 +132,21 @@ def _cached_coacd(mesh: trimesh.Trimesh, config: DecompositionConfig) -> Collisi
             return CollisionShape(tuple(parts), "coacd", f"CoACD, {len(parts)} parts (cached)")
         except (OSError, ValueError, KeyError) as exc:
             log.warning("%s: unreadable decomposition cache entry (%s); recomputing", path, exc)
+    failed = path.with_suffix(".failed.json")
+    hull = np.asarray(mesh.convex_hull.vertices, dtype=np.float64)
+    if failed.is_file():  # CoACD failed on this mesh before: do not wait for it again
+        why = json.loads(failed.read_text()).get("reason", "failed")
+        return CollisionShape((hull,), "hull", f"convex hull: CoACD {why} before (cached; "
+                              f"delete {failed} to retry)")  # fmt: skip
     start = time.perf_counter()
-    parts = _run_coacd(mesh, config)
+    parts, why = _run_coacd(mesh, config)
     seconds = time.perf_counter() - start
     if parts is None:
-        hull = np.asarray(mesh.convex_hull.vertices, dtype=np.float64)
-        return CollisionShape((hull,), "hull", "convex hull: CoACD failed (see log)", seconds)
+        directory.mkdir(parents=True, exist_ok=True)
+        tmp = failed.with_name(f"{failed.name}.{os.getpid()}.tmp")
+        tmp.write_text(json.dumps({"reason": why, "seconds": seconds}))
+        os.replace(tmp, failed)
+        return CollisionShape((hull,), "hull", f"convex hull: CoACD {why} (see log)", seconds)
     directory.mkdir(parents=True, exist_ok=True)
     offsets = np.cumsum([0] + [len(p) for p in parts])
     tmp = path.with_name(f"{path.stem}.{os.getpid()}.tmp.npz")
@@ -159,8 +168,15 @@ np.savez(sys.argv[3], *[np.asarray(v, dtype=np.float64) for v, _ in parts])
 """
 
 
-def _run_coacd(mesh: trimesh.Trimesh, config: DecompositionConfig) -> list[np.ndarray] | None:
-    """CoACD parts of ``mesh`` (vertex arrays), or None if CoACD fails or times out."""
+def _run_coacd(
+    mesh: trimesh.Trimesh, config: DecompositionConfig
+) -> tuple[list[np.ndarray] | None, str]:
+    """CoACD parts of ``mesh`` (vertex arrays) and "", or None and why it failed or timed out.
+
+    A failure is remembered next to the cache entry (``<key>.failed.json``): the mesh gets
+    its convex hull at once from then on (a 300 s timeout would otherwise be paid again by
+    every heap holding it); deleting that file retries.
+    """
     try:
         import coacd  # noqa: F401  (checked here; it runs in the child)
     except ImportError as exc:
@@ -190,14 +206,14 @@ def _run_coacd(mesh: trimesh.Trimesh, config: DecompositionConfig) -> list[np.nd
             subprocess.run(command, check=True, capture_output=True, timeout=config.timeout)
         except subprocess.TimeoutExpired:
             log.warning("CoACD took over %.0f s; using the convex hull", config.timeout)
-            return None
+            return None, f"took over {config.timeout:.0f} s"
         except subprocess.CalledProcessError as exc:
             log.warning("CoACD failed (%s); using the convex hull", exc.stderr.decode()[-200:])
-            return None
+            return None, f"failed (exit status {exc.returncode})"
         with np.load(target) as data:
             parts = [data[name] for name in sorted(data.files, key=lambda n: int(n[4:]))]
     parts = [p for p in parts if len(p) >= 4]
     if not parts:
         log.warning("CoACD returned no usable parts; using the convex hull")
-        return None
-    return parts
+        return None, "returned no usable parts"
+    return parts, ""
