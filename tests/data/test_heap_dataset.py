@@ -114,8 +114,10 @@ def test_generation_resumes_and_gives_the_same_bytes_on_two_workers(tmp_path):
         assert card[gripper]["rows"] == len(labels) == sum(card[gripper]["reasons"].values())
         assert card[gripper]["positive_rate"] == pytest.approx(labels.mean())
         assert card[gripper]["reasons"]["ok"] == labels.sum()  # a positive is an "ok" label
+        mixed = TrainingDataset(tmp_path / "a" / gripper).read("grasp_ids") == -1
+        assert card[gripper]["supervisor_rows"] == mixed.sum()
     assert sum(r["attempts"] for r in card["executed"].values()) == card["steps"]
-    assert "| gripper | rows | positive |" in (tmp_path / "a" / "card.md").read_text()
+    assert "| gripper | rows | positive | supervisor" in (tmp_path / "a" / "card.md").read_text()
     with pytest.raises(DatasetError, match="another config"):
         generate_heap_dataset(tmp_path / "a", TINY.model_copy(update={"epsilon": 0.5}), "inline")
     # fewer episodes of the same settings reuse the units: the first episode's rows, no rerun

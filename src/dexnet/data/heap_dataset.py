@@ -137,11 +137,13 @@ def sample_training_heap(
 ) -> list[str]:
     """``count`` training keys: each object draws builtin or random_urdfs alike, then a key."""
     groups = list(training_pool(urdf_pool))
-    out = []
-    for _ in range(count):
-        group = groups[int(rng.integers(len(groups)))]
-        out.append(group[int(rng.integers(len(group)))])
-    return out
+    return [_draw_key(groups, rng) for _ in range(count)]
+
+
+def _draw_key(groups: list[list[str]], rng: np.random.Generator) -> str:
+    """A group uniformly, then a key of it uniformly."""
+    group = groups[int(rng.integers(len(groups)))]
+    return group[int(rng.integers(len(group)))]
 
 
 #: Draws of a heap's objects before giving up when the pool's meshes fail to load.
@@ -177,8 +179,7 @@ def load_heap_objects(config: HeapDatasetConfig, rng: np.random.Generator) -> li
     loaded = []
     while len(loaded) < config.num_objects:
         for attempt in range(MAX_HEAP_DRAWS):
-            group = groups[int(rng.integers(len(groups)))]
-            key = group[int(rng.integers(len(group)))]
+            key = _draw_key(groups, rng)
             try:
                 loaded.append(objects.load(key, bench_objects()))
                 break
@@ -505,9 +506,12 @@ def generate_heap_dataset(
         writer.close(complete=not failed)
         dataset = TrainingDataset(out / gripper, allow_incomplete=bool(failed))
         labels = dataset.read("labels") if len(dataset) else np.zeros(0)
+        mixed = dataset.read("grasp_ids") == -1 if len(dataset) else np.zeros(0, bool)
         summary[gripper] = {
             "rows": len(dataset),
             "positive_rate": float(np.mean(labels)) if len(labels) else float("nan"),
+            "supervisor_rows": int(mixed.sum()),
+            "supervisor_positive_rate": float(np.mean(labels[mixed])) if mixed.any() else None,
         }
     summary["card"] = write_heap_card(out, config, summary)
     return summary
@@ -524,7 +528,8 @@ def write_heap_card(out: Path, config: HeapDatasetConfig, summary: dict) -> dict
     steps = []
     for path in sorted((out / "states").glob("episode-*.json")):
         steps += json.loads(path.read_text())
-    card = {"epsilon": config.epsilon, "episodes": config.episodes, "steps": len(steps)}
+    card = {"epsilon": config.epsilon, "episodes": config.episodes, "steps": len(steps),
+            "objects": config.objects}  # fmt: skip
     for gripper in GRIPPERS:
         counts = {r: 0 for r in HEAP_REASONS}
         for step in steps:
@@ -543,17 +548,26 @@ def write_heap_card(out: Path, config: HeapDatasetConfig, summary: dict) -> dict
         "# Heap dataset", "",
         f"{config.episodes} heaps of {config.num_objects} training objects, ε = "
         f"{config.epsilon:g} (P(a random candidate is executed)), {len(steps)} steps; "
-        f"{config.jaw_candidates} + {config.suction_candidates} image candidates per step and "
-        "the supervisor's grasp; full-state labels (`dexnet.bench.heap_judge`).", "",
-        "| gripper | rows | positive | " + " | ".join(HEAP_REASONS) + " |",
-        "|---|---|---|" + "---|" * len(HEAP_REASONS),
+        f"{config.jaw_candidates} + {config.suction_candidates} image candidates per step, "
+        f"the supervisor's executed grasp and up to {config.supervisor_mixing} of its "
+        "best-scored per gripper (mixing, 8.2.4), where they are image grasps; "
+        f"{'held-out' if config.objects == 'test' else 'training'} objects; full-state "
+        "labels (`dexnet.bench.heap_judge`).", "",
+        "| gripper | rows | positive | supervisor's rows (positive) | "
+        + " | ".join(HEAP_REASONS) + " |",
+        "|---|---|---|---|" + "---|" * len(HEAP_REASONS),
     ]  # fmt: skip
     for gripper in GRIPPERS:
         row = card[gripper]
         total = max(sum(row["reasons"].values()), 1)
         shares = " | ".join(f"{100 * row['reasons'][r] / total:.1f} %" for r in HEAP_REASONS)
+        rate = row.get("supervisor_positive_rate")
+        mixed = (
+            f"{row.get('supervisor_rows', 0)} ({'–' if rate is None else f'{100 * rate:.1f} %'})"
+        )
         lines.append(
-            f"| {gripper} | {row['rows']} | {100 * row['positive_rate']:.1f} % | {shares} |"
+            f"| {gripper} | {row['rows']} | {100 * row['positive_rate']:.1f} % | {mixed} | "
+            f"{shares} |"
         )
     lines += ["", "| executed | attempts | held |", "|---|---|---|"]
     for name, row in sorted(executed.items()):
