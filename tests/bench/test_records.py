@@ -99,3 +99,16 @@ def test_heap_policies_use_the_shipped_heap_models_and_say_which_is_missing(tmp_
         "dexnet-2.1: skipped, no shipped model "
         f"({tmp_path / DEFAULT_MODELS['heap_parallel_jaw_2_1']})",
     ]
+
+
+def test_an_alias_runs_its_entry_and_is_left_out_of_every_policy(monkeypatch, tmp_path):
+    from dexnet.bench.policies import ALIASES, BENCH_POLICIES, resolve_policies
+
+    monkeypatch.setenv("DEXNET_MODELS", str(tmp_path))  # no models: only model-free policies
+    assert ALIASES == {"dexnet-2.0": "gqcnn-pj"}
+    for alias, entry in ALIASES.items():
+        assert BENCH_POLICIES[alias] == BENCH_POLICIES[entry]
+    policies, notes = resolve_policies(None)
+    assert "random" in [p.name for p in policies]
+    assert not any(n.startswith("dexnet-2.0:") for n in notes)
+    assert any(n.startswith("gqcnn-pj:") for n in notes)

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import dexnet.learn as learn
-from dexnet.policy.defaults import DEFAULT_MODELS, models_dir
+from dexnet.policy.defaults import DEFAULT_MODELS, ROLE_GRIPPERS, models_dir
 
 ROOT = Path(__file__).resolve().parents[2] / "models"
 
@@ -17,7 +17,7 @@ def test_shipped_model_loads_and_predicts(role, name, monkeypatch):
     monkeypatch.delenv("DEXNET_MODELS", raising=False)
     assert models_dir() == ROOT
     model = learn.load_model(ROOT / name)
-    gripper = "parallel_jaw" if role == "dense" else role
+    gripper = ROLE_GRIPPERS[role]
     assert model.config.gripper == gripper and model.config.input_size == 32
     if role == "dense":  # exact and one pass per angle in the fully-convolutional policy
         arch = model.config.architecture

@@ -74,6 +74,9 @@ BENCH_POLICIES: dict[str, tuple[str, dict, tuple[str, ...]]] = {
     "oracle-composite": ("oracle", {"kind": "composite"}, ()),
 }
 
+#: Bench names that run another entry under its thesis name (left out of "every policy").
+ALIASES = {"dexnet-2.0": "gqcnn-pj"}
+
 #: Version of the oracles' planning, part of their record identity: bump it when their
 #: choices change (2: the heap supervisor prefers unpinned objects; composite oracle;
 #: 3: it searches further down the heap when the top objects have no positive grasp;
@@ -148,7 +151,7 @@ def resolve_policies(
     Parameters
     ----------
     names : sequence of str or None
-        Bench names; None for all available.
+        Bench names; None for all available (but the :data:`ALIASES`).
     model_pj, model_suction : str, path or model, optional
         GQ-CNN models (paths are loaded with ``dexnet.learn.load_model``); when None, the
         shipped default model of that gripper (:func:`dexnet.policy.defaults.default_model_path`).
@@ -173,7 +176,10 @@ def resolve_policies(
     for slot, gripper in _GRIPPERS.items():
         if models[slot] is None:
             models[slot] = default_model_path(gripper)
-    requested = list(BENCH_POLICIES) if names is None else list(dict.fromkeys(names))
+    if names is None:  # every policy once: not the aliases of another
+        requested = [n for n in BENCH_POLICIES if n not in ALIASES]
+    else:
+        requested = list(dict.fromkeys(names))
     unknown = [n for n in requested if n not in BENCH_POLICIES]
     if unknown:
         raise UnknownNameError(

@@ -14,7 +14,7 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-__all__ = ["DEFAULT_MODELS", "default_model_path", "models_dir"]
+__all__ = ["DEFAULT_MODELS", "ROLE_GRIPPERS", "default_model_path", "models_dir"]
 
 #: Model directory name per role: per-grasp parallel jaw and suction, and the dense
 #: (fully-convolutional) parallel-jaw model, trained on single objects (Dex-Net 2.0/3.0
@@ -28,6 +28,15 @@ DEFAULT_MODELS = {
     "heap_parallel_jaw": "dexnet-4.0-pj",
     "heap_suction": "dexnet-4.0-suction",
     "heap_parallel_jaw_2_1": "dexnet-2.1-pj",
+}
+#: The gripper each role's model scores grasps for.
+ROLE_GRIPPERS = {
+    "parallel_jaw": "parallel_jaw",
+    "suction": "suction",
+    "dense": "parallel_jaw",
+    "heap_parallel_jaw": "parallel_jaw",
+    "heap_suction": "suction",
+    "heap_parallel_jaw_2_1": "parallel_jaw",
 }
 
 
