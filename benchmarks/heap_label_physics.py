@@ -47,7 +47,11 @@ def main() -> None:
     parser.add_argument("--urdf-pool", type=int, default=100, help="As the datasets' pool.")
     parser.add_argument("--backend", default="raycast")
     parser.add_argument("--out", type=Path, default=Path("heap_label_physics.json"))
+    parser.add_argument("--summarize", type=Path, help="Only print the table of saved trials.")
     args = parser.parse_args()
+    if args.summarize is not None:
+        print(summarize(json.loads(args.summarize.read_text())))
+        return
 
     from dexnet import learn, render
     from dexnet.bench.bin import Planned, execute_attempt
@@ -132,10 +136,20 @@ def main() -> None:
             )
     args.out.write_text(json.dumps(trials, indent=1))
     print(f"\n{len(trials)} trials in {time.perf_counter() - start:.0f} s → {args.out}")
-    print(
-        "| gripper | trials | physics success | P(physics | label 1) | P(physics | label 0) "
-        "| AP label | AP robust metric | " + " | ".join(f"AP {n}" for _, n in models) + " |"
-    )
+    print(summarize(trials))
+
+
+def summarize(trials: list[dict]) -> str:
+    """The markdown table of the trials: label precision and each score's AP against physics.
+
+    A score that is NaN (the judge's quality of a grasp that touched nothing) ranks lowest.
+    """
+    names = sorted({k[6:] for r in trials for k in r if k.startswith("model:")})
+    lines = [
+        "| gripper | trials | physics success | P(physics \\| label 1) | P(physics \\| label 0) "
+        "| AP label | AP robust quality | " + " | ".join(f"AP {n}" for n in names) + " |",
+        "|---|---|---|---|---|---|---|" + "---|" * len(names),
+    ]
     for gripper in ("parallel_jaw", "suction"):
         t = [r for r in trials if r["gripper"] == gripper]
         if not t:
@@ -146,18 +160,21 @@ def main() -> None:
             f"{np.mean(phys[lab == v]):.2f} ({np.sum(lab == v)})" if np.any(lab == v) else "–"
             for v in (1, 0)
         ]
-        aps = [_ap(lab.astype(float), phys), _ap(np.array([r["metric"] for r in t]), phys)]
-        for g, name in models:
-            aps.append(
-                _ap(np.array([r[f"model:{name}"] for r in t]), phys)
-                if g == gripper
-                else float("nan")
-            )
-        print(
+        scores = [lab, [r["metric"] for r in t]]
+        scores += [[r.get(f"model:{n}", np.nan) for r in t] for n in names]
+        aps = []
+        for i, score in enumerate(scores):
+            score = np.asarray(score, dtype=float)
+            if i >= 2 and np.isnan(score).all():  # another gripper's model
+                aps.append(float("nan"))
+                continue
+            aps.append(_ap(np.nan_to_num(score, nan=-1.0), phys))
+        lines.append(
             f"| {gripper} | {len(t)} | {phys.mean():.2f} | {cells[0]} | {cells[1]} | "
             + " | ".join("–" if np.isnan(a) else f"{a:.2f}" for a in aps)
             + " |"
         )
+    return "\n".join(lines)
 
 
 if __name__ == "__main__":
