@@ -53,6 +53,22 @@ def test_oracle_grasp_clears_the_whole_heap(heap):
     assert not walls.table_collides(T_world_grasp, np.eye(4), gripper.max_width)[0]
 
 
+def test_collecting_the_scored_candidates_leaves_the_plan_unchanged_and_holds_it(heap):
+    """The heap datasets' mixing reads the supervisor's candidates; the pick must not move."""
+    world, camera = heap
+    T = camera.T_world_camera
+    plain = plan_heap_oracle("composite", world, T, np.random.default_rng(3), num_samples=20)
+    scored = []
+    again = plan_heap_oracle("composite", world, T, np.random.default_rng(3), num_samples=20,
+                             collect=scored)  # fmt: skip
+    np.testing.assert_array_equal(again.plan.pose, plain.plan.pose)
+    assert again.key == plain.key and again.plan.kind == plain.plan.kind
+    assert {g for g, *_ in scored} == {"parallel_jaw", "suction"}
+    assert all(key in world.keys for _, key, *_ in scored)
+    mine = [c for c in scored if c[0] == plain.plan.kind and c[1] == plain.key]
+    assert any(np.array_equal(c[3], plain.plan.pose) for c in mine)  # the pick is one of them
+
+
 def test_oracle_suction_approaches_from_above(heap):
     world, camera = heap
     pick = plan_heap_oracle("suction", world, camera.T_world_camera, np.random.default_rng(0),
