@@ -381,6 +381,7 @@ def plan_heap_oracle(
         calibration = default_calibration()
     best = None  # (rank, q, gripper, T_world_grasp, width, key)
     order = top_objects(world, max(max_objects, search_objects))
+    T_camera_world = invert_transform(T_world_camera)
     for n, key in enumerate(order):
         if n >= max_objects and best is not None and best[0][0]:
             break  # a positive grasp on an unpinned object among those tried
@@ -388,7 +389,6 @@ def plan_heap_oracle(
             scored = _scored_candidates(gripper, world.object(key), world.pose(key), obstacles,
                                         key, rng, num_samples)  # fmt: skip
             if collect is not None:
-                T_camera_world = invert_transform(T_world_camera)
                 collect += [(gripper, key, m, T_camera_world @ T, w) for m, _, T, w in scored]
             found = best_candidate(scored, gripper)
             if found is None:
@@ -402,7 +402,7 @@ def plan_heap_oracle(
         plan = BenchPlan(kinds[0], None, None, declined=True)
         return HeapPick(_timed(plan, start), None)
     _, q, gripper, T_world_grasp, width, key = best
-    pose = invert_transform(T_world_camera) @ T_world_grasp
+    pose = T_camera_world @ T_world_grasp
     return HeapPick(_timed(BenchPlan(gripper, pose, q, width), start), key)
 
 
