@@ -43,7 +43,7 @@ def test_round_trip_and_bad_files(tmp_path):
     with pytest.raises(ValueError, match="not a monotone step function"):
         load_calibration(path)
     path.write_text("{")
-    with pytest.raises(ValueError, match="cannot read the supervisor calibration"):
+    with pytest.raises(ValueError, match="cannot read the calibration"):
         load_calibration(path)
     with pytest.raises(ValueError, match="without a finite q"):
         fit_calibration([("suction", None, True)])

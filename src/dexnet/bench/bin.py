@@ -213,6 +213,9 @@ def execute_attempt(world, camera, planned: Planned, rng) -> dict:
               "detail": planned.error, "outcome": "declined", "trial_outcome": "declined",
               "phase": None, "collision_with": None, "collided": None, "escaped": [],
               "object": None, "target": planned.target, "touched": None}  # fmt: skip
+    q_raw = getattr(planned.action, "q_raw", None)
+    if q_raw is not None:  # a calibrated composite: q is the calibrated probability
+        record["q_raw"] = float(q_raw)
     if plan.declined or plan.pose is None:
         return record
     outcome = judge_physics(world, plan, camera.T_world_camera)

@@ -37,6 +37,8 @@ or ``$DEXNET_MODELS``). A model directory's
 identity (part of the record fingerprint) is its path and a digest of its files, so retrained
 weights are never mixed with old records; so are the policy's settings (sampler, gripper,
 policy and heuristic configs), so a changed default re-runs the policies it affects.
+A composite whose models carry a ``calibration.json`` compares calibrated probabilities
+(:mod:`dexnet.policy.calibration`); the calibrations are part of its identity.
 """
 
 from __future__ import annotations
@@ -213,8 +215,19 @@ def resolve_policies(
         except DexnetError as error:  # e.g. a model without predict_image for "fc"
             notes.append(f"{name}: skipped, {error}")
             continue
-        out.append(BenchPolicy(name, policy, None, f"{identity}|settings={_settings(policy)}"))
+        identity += f"|settings={_settings(policy)}"
+        if getattr(policy, "calibrations", None):
+            identity += f"|calibration={_model_calibrations_digest(policy.calibrations)}"
+        out.append(BenchPolicy(name, policy, None, identity))
     return out, notes
+
+
+def _model_calibrations_digest(calibrations) -> str:
+    """Digest of a calibrated composite's member calibrations (a refit re-runs its records)."""
+    import json
+
+    text = json.dumps([c.to_json() for c in calibrations], sort_keys=True)
+    return hashlib.sha256(text.encode()).hexdigest()[:12]
 
 
 def _calibration_digest() -> str:

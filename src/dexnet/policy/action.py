@@ -11,6 +11,8 @@ JSON form (:meth:`GraspAction.to_dict`), shared by ``dexnet plan --json`` and th
 
 Suction grasps have ``"type": "suction"``, ``center_px``, ``angle`` (in-plane direction of
 the approach), ``approach_angle`` (to the optical axis), ``depth`` and ``approach`` (3,).
+A calibrated composite policy reports the calibrated probability as ``"q"`` and the member
+policy's own q as ``"q_raw"``.
 """
 
 from __future__ import annotations
@@ -51,6 +53,9 @@ class GraspAction:
         Seconds per stage and ``"total"``.
     top_k : tuple of GraspAction
         The best actions, this one first (empty on the alternatives themselves).
+    q_raw : float or None
+        The planning policy's own q when a calibrated composite replaced ``q`` by the
+        calibrated probability of success (:mod:`dexnet.policy.calibration`); else None.
     """
 
     grasp: ImageGraspBatch | ImageSuctionGraspBatch
@@ -62,6 +67,7 @@ class GraspAction:
     declined: bool = False
     timing: dict[str, float] = field(default_factory=dict)
     top_k: tuple[GraspAction, ...] = ()
+    q_raw: float | None = None
 
     @property
     def kind(self) -> str:
@@ -111,12 +117,15 @@ class GraspAction:
             "pose": np.asarray(self.pose, dtype=np.float64).tolist(),
             "timing": {k: float(v) for k, v in self.timing.items()},
         }
+        if self.q_raw is not None:
+            out["q_raw"] = float(self.q_raw)
         out["top_k"] = [
             {
                 "grasp": a.grasp_dict(),
                 "pose": np.asarray(a.pose).tolist(),
                 "q": None if a.q is None else float(a.q),
                 "gripper": a.gripper,
+                **({} if a.q_raw is None else {"q_raw": float(a.q_raw)}),
             }
             for a in self.top_k
         ]

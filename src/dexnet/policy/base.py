@@ -152,6 +152,7 @@ class Policy(ABC):
             declined,
             timing,
             tuple(actions),
+            best.q_raw,
         )
 
     def rank(

@@ -5,6 +5,13 @@ per gripper in Dex-Net 4.0) plans independently and the actions are merged by q.
 heuristic members (IGQ and planarity-centroid, whose q both decay with the distance to the
 mask centroid) this is the "Heuristic (Composite)" baseline of 8.4.4: the grasp closer to
 the centroid wins.
+
+The members' q are not on one scale (each network learns its own gripper's labels), so with
+``calibrations`` the merge compares calibrated probabilities of physics success instead
+(:mod:`dexnet.policy.calibration`): each member still ranks its own candidates by its q (a
+calibration is monotone), and each action's q becomes its member's calibrated probability,
+with the member's own value kept as ``q_raw``. The confidence threshold then applies to the
+calibrated probability.
 """
 
 from __future__ import annotations
@@ -14,6 +21,7 @@ from dataclasses import replace
 
 from dexnet.errors import ConfigError
 from dexnet.policy.base import Policy, ScoredCandidates
+from dexnet.policy.calibration import Calibration
 from dexnet.policy.config import PolicyConfig
 
 __all__ = ["CompositePolicy"]
@@ -29,15 +37,46 @@ class CompositePolicy(Policy):
         passed to :meth:`plan`, in order.
     config : PolicyConfig, optional
         Top-k and threshold of the merged result.
+    calibrations : sequence of Calibration, optional
+        One per member, in order: each maps its member's q to P(success) for the member's
+        gripper kinds. All members or none: one scale cannot be half calibrated.
+
+    Raises
+    ------
+    ConfigError
+        No member, a member that is not a Policy, or calibrations that do not match the
+        members one to one.
     """
 
     name = "composite"
 
-    def __init__(self, policies: Sequence[Policy], config: PolicyConfig | None = None) -> None:
+    def __init__(
+        self,
+        policies: Sequence[Policy],
+        config: PolicyConfig | None = None,
+        calibrations: Sequence[Calibration] | None = None,
+    ) -> None:
         super().__init__(config)
         self.policies = tuple(policies)
         if not self.policies or not all(isinstance(p, Policy) for p in self.policies):
             raise ConfigError("a composite policy needs at least one member Policy")
+        if calibrations is not None:
+            calibrations = tuple(calibrations)
+            if len(calibrations) != len(self.policies) or not all(
+                isinstance(c, Calibration) for c in calibrations
+            ):
+                raise ConfigError(
+                    f"a calibrated composite needs one Calibration per member "
+                    f"({len(self.policies)}), got {len(calibrations)}"
+                )
+            for member, calibration in zip(self.policies, calibrations, strict=True):
+                missing = set(member.gripper_names) - set(calibration.curves)
+                if missing:
+                    raise ConfigError(
+                        f"the calibration of member {member.name!r} has no curve for "
+                        f"{', '.join(sorted(missing))} (it has {', '.join(calibration.curves)})"
+                    )
+        self.calibrations = calibrations
         names: dict[str, str] = {}
         for member in self.policies:
             names.update(member.gripper_names)
@@ -61,9 +100,15 @@ class CompositePolicy(Policy):
         return out
 
     def _actions(self, observation, scored, rng) -> list:
-        """Members' actions keep their own policy name (who planned it)."""
+        """Members' actions keep their own policy name (who planned it), calibrated q."""
         actions = super()._actions(observation, scored, rng)
-        owner = next(
-            (p.name for p in self.policies if scored.candidates.kind in p.gripper_names), self.name
-        )
-        return [replace(a, policy=owner) for a in actions] if actions else actions
+        kind = scored.candidates.kind
+        index = next((i for i, p in enumerate(self.policies) if kind in p.gripper_names), None)
+        owner = self.name if index is None else self.policies[index].name
+        if self.calibrations is None or index is None:
+            return [replace(a, policy=owner) for a in actions]
+        calibration = self.calibrations[index]
+        return [
+            replace(a, policy=owner, q=calibration.probability(kind, a.q), q_raw=a.q)
+            for a in actions
+        ]

@@ -8,17 +8,20 @@ Names (aliases in brackets):
 - ``fully-convolutional`` [``fc``, ``fc-gqcnn``]: dense scoring (model ``predict_image``,
   or ``quality="jaw-clearance"``).
 - ``composite``: best of one CEM policy per model (a mapping or sequence of models, one
-  per gripper) [8.3.4]; without models, IGQ + planarity-centroid [8.4.4].
+  per gripper) [8.3.4], by calibrated probability when every model directory holds a
+  ``calibration.json`` (``calibrated``: ``"auto"``, the default, true or false; see
+  :mod:`dexnet.policy.calibration`); without models, IGQ + planarity-centroid [8.4.4].
 - ``igq``, ``planarity-centroid``, ``image-force-closure``: the baselines [4.4.3, 8.4.4,
   5.3.5].
 
 Configuration keywords: ``top_k``, ``confidence_threshold``, ``seed``, ``min_distance_px``
 (:class:`PolicyConfig`); ``sampler``, ``cem``, ``fc``, ``heuristic`` (a config or a dict
 of its fields); ``gripper`` (a gripper object); ``quality`` (a heuristic name or a
-:class:`GraspQualityFunction`); ``kind`` (random policy). Names are looked up, never opened
-as files; a model given as a string or path is loaded with ``dexnet.learn.load_model``, or,
-for the per-grasp policies, from its fresh ``model.onnx`` with onnxruntime
-(:func:`dexnet.policy.onnx_gqcnn.load_onnx_model`), which needs no torch.
+:class:`GraspQualityFunction`); ``kind`` (random policy); ``calibrated`` (composite).
+Names are looked up, never opened as files; a model given as a string or path is loaded
+with ``dexnet.learn.load_model``, or, for the per-grasp policies, from its fresh
+``model.onnx`` with onnxruntime (:func:`dexnet.policy.onnx_gqcnn.load_onnx_model`), which
+needs no torch.
 """
 
 from __future__ import annotations
@@ -50,7 +53,7 @@ _ALIASES = {
     "fc-gqcnn": "fully-convolutional",
 }
 _POLICY_KEYS = set(PolicyConfig.model_fields)
-_SECTIONS = {"sampler", "cem", "fc", "heuristic", "gripper", "quality", "kind"}
+_SECTIONS = {"sampler", "cem", "fc", "heuristic", "gripper", "quality", "kind", "calibrated"}
 _HEURISTICS = ("igq", "image-force-closure", "planarity-centroid", "jaw-clearance")
 
 
@@ -194,6 +197,7 @@ def _fully_convolutional(model, options, config):
 
 
 def _composite(model, options, config):
+    from dexnet.policy.calibration import model_calibration
     from dexnet.policy.cem import CEMPolicy
     from dexnet.policy.composite import CompositePolicy
     from dexnet.policy.quality import GQCNNQuality
@@ -210,13 +214,28 @@ def _composite(model, options, config):
         else (list(model) if isinstance(model, Sequence) else [model])
     )
     cem = _section(CEMConfig, options.get("cem"), "cem")
-    members = []
+    members, calibrations = [], []
     for item in models:
-        quality = GQCNNQuality(_as_model(item))
+        model = _as_model(item)
+        quality = GQCNNQuality(model)
         member = CEMPolicy(quality, cem, None, None, config)
         member.name = f"cem-{quality.gripper}"
         members.append(member)
-    return CompositePolicy(members, config)
+        calibrations.append(model_calibration(item) or model_calibration(model))
+    calibrate = options.get("calibrated", "auto")
+    if calibrate not in ("auto", True, False):
+        raise ConfigError(
+            f"composite option calibrated must be 'auto', true or false, got {calibrate!r}"
+        )
+    have = all(c is not None for c in calibrations)
+    if calibrate is True and not have:
+        lacking = [m.name for m, c in zip(members, calibrations, strict=True) if c is None]
+        raise ConfigError(
+            f"calibrated composite: no calibration.json beside the model of {', '.join(lacking)}"
+            " (fit one with benchmarks/model_calibration.py)"
+        )
+    use = have and calibrate is not False
+    return CompositePolicy(members, config, calibrations if use else None)
 
 
 def _igq(model, options, config):

@@ -1,0 +1,201 @@
+"""Fit each GQ-CNN's q → P(physics success) on bin trials of training objects it never saw.
+
+The composite policy picks the gripper whose best grasp is more likely to succeed [8.3.4];
+the two networks' q are not on one scale, so it compares calibrated probabilities
+(:mod:`dexnet.policy.calibration`). This script runs each single-gripper bench policy
+(default ``dexnet-4.0-pj`` and ``dexnet-4.0-suction``) in the bin on heaps of
+``--num-objects`` objects drawn from random_urdfs of the *training* split outside the heap
+datasets' pool (``--skip-urdfs``: 000-099 by default, the pool of the shipped heap models),
+so neither a held-out test object nor an object of the networks' training data is used. It
+fits the isotonic calibration of every executed attempt's (q, success) and writes it beside
+the policy's model as ``calibration.json``, with a reliability plot and a summary.
+
+    python benchmarks/model_calibration.py [--episodes 8] [--num-objects 15] [--out DIR]
+        [--heldout docs/benchmarks/<date>/heaps/bin-20 ...]
+
+``--heldout`` bench directories (held-out objects) are only *scored*: the expected
+calibration error (ECE) of each policy's attempts there, raw and calibrated. Resumes: the
+bin records of ``--out`` are reused (a calibration does not change a single-gripper
+policy's records: it is monotone and not part of their identity).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+from pathlib import Path
+
+import numpy as np
+
+import dexnet.objects
+from dexnet.bench.bin import BinBenchConfig, run_bin
+from dexnet.bench.policies import resolve_policies
+from dexnet.bench.records import load_records
+from dexnet.data.seeding import derive_rng
+from dexnet.errors import InvalidMeshError
+from dexnet.metrics import calibration_bins
+from dexnet.objects.splits import training_keys
+from dexnet.policy.calibration import CALIBRATION_FILE, Calibration, fit_calibration
+
+DEFAULT_POLICIES = "dexnet-4.0-pj,dexnet-4.0-suction"
+
+
+def unseen_training_pool(size: int, skip_urdfs: int, seed: int) -> list[str]:
+    """``size`` training-split random_urdfs with index ≥ ``skip_urdfs`` that load."""
+    keys = [
+        k
+        for k in training_keys("pybullet")
+        if k.startswith("pybullet/random_urdfs/") and int(k.rsplit("/", 1)[1]) >= skip_urdfs
+    ]
+    rng = derive_rng(seed, "model-calibration-pool")
+    chosen = []
+    for i in rng.permutation(len(keys)):
+        try:  # random_urdfs/168 is an empty mesh
+            dexnet.objects.load(keys[int(i)])
+        except InvalidMeshError:
+            continue
+        chosen.append(keys[int(i)])
+        if len(chosen) == size:
+            break
+    return sorted(chosen)
+
+
+def attempts_of(records: list[dict], policy: str) -> list[tuple[str, float, bool]]:
+    """(gripper, raw q, success) of the executed attempts of ``policy``."""
+    out = []
+    for record in records:
+        if record["policy"] != policy:
+            continue
+        for a in record["attempts"]:
+            q = a.get("q_raw", a["q"])
+            if not a["declined"] and q is not None:
+                out.append((a["gripper"], float(q), bool(a["success"])))
+    return out
+
+
+def ece(calibration: Calibration | None, attempts) -> float:
+    """Expected calibration error (10 bins) of raw q (None) or calibrated probabilities."""
+    if not attempts:
+        return float("nan")
+    grippers, q, success = zip(*attempts, strict=True)
+    scores = [
+        qi if calibration is None else calibration.probability(g, qi)
+        for g, qi in zip(grippers, q, strict=True)
+    ]
+    return calibration_bins(np.array(success), np.array(scores))["expected_calibration_error"]
+
+
+def model_path(bench_policy) -> Path:
+    """The model directory of a single-gripper GQ-CNN bench policy."""
+    quality = getattr(bench_policy.policy, "quality", None)
+    path = getattr(getattr(quality, "model", None), "path", None)
+    if path is None:
+        raise SystemExit(f"{bench_policy.name}: not a single-gripper GQ-CNN policy with a model")
+    return Path(path)
+
+
+def plot(summary: list[dict], curves: dict[str, dict], path: Path) -> None:
+    """Reliability diagrams: raw and calibrated, training-pool fit and held-out attempts."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, len(summary), figsize=(4.5 * len(summary), 4.2), squeeze=False)
+    for ax, row in zip(axes[0], summary, strict=True):
+        ax.plot([0, 1], [0, 1], color="0.7", lw=1)
+        for label, bins in curves[row["policy"]].items():
+            keep = bins["count"] > 0
+            ax.plot(bins["mean_predicted"][keep], bins["fraction_positive"][keep], "o-",
+                    label=f"{label} (ECE {bins['expected_calibration_error']:.3f})")  # fmt: skip
+        ax.set(xlim=(0, 1), ylim=(0, 1), xlabel="predicted P(success)",
+               ylabel="physics success rate", title=row["policy"])  # fmt: skip
+        ax.legend(fontsize=7, loc="upper left")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--policies", default=DEFAULT_POLICIES, help="Comma-separated.")
+    parser.add_argument("--episodes", type=int, default=8)
+    parser.add_argument("--num-objects", type=int, default=15)
+    parser.add_argument("--pool", type=int, default=40, help="Training objects to draw from.")
+    parser.add_argument("--skip-urdfs", type=int, default=100,
+                        help="random_urdfs below this index: the heap models' data.")  # fmt: skip
+    parser.add_argument("--bin-width", type=float, default=0.1)
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--out", type=Path, default=Path("bench-model-calibration"))
+    parser.add_argument("--heldout", type=Path, nargs="*", default=[],
+                        help="Bench directories of held-out objects, scored only.")  # fmt: skip
+    parser.add_argument("--dry-run", action="store_true", help="Do not write calibration.json.")
+    args = parser.parse_args()
+    names = [n.strip() for n in args.policies.split(",") if n.strip()]
+    bench, notes = resolve_policies(names)
+    if notes:
+        raise SystemExit("; ".join(notes))
+    paths = {bp.name: model_path(bp) for bp in bench}
+    pool = unseen_training_pool(args.pool, args.skip_urdfs, args.seed)
+    config = BinBenchConfig(
+        episodes=args.episodes, num_objects=args.num_objects, objects=tuple(pool), seed=args.seed
+    )
+    start = time.perf_counter()
+    result = run_bin(args.out, config, names,
+                     progress=lambda d, t: print(f"  {d}/{t} heaps", flush=True))  # fmt: skip
+    heldout = [r for d in args.heldout for r in load_records(d / "episodes.jsonl")]
+    summary, curves = [], {}
+    for name in names:
+        fit_on = attempts_of(result.records, name)
+        source = (f"python benchmarks/model_calibration.py --policies {name} --episodes "
+                  f"{args.episodes} --num-objects {args.num_objects} --pool {args.pool} "
+                  f"--skip-urdfs {args.skip_urdfs} --seed {args.seed}: {len(fit_on)} bin "
+                  f"attempts on heaps of training objects outside the model's data")  # fmt: skip
+        calibration = fit_calibration(fit_on, source, bin_width=args.bin_width)
+        test = attempts_of(heldout, name)
+        row = {
+            "policy": name,
+            "model": paths[name].name,
+            "attempts": len(fit_on),
+            "success": float(np.mean([s for *_, s in fit_on])) if fit_on else float("nan"),
+            "ece_fit_raw": ece(None, fit_on),
+            "ece_fit_calibrated": ece(calibration, fit_on),
+            "heldout_attempts": len(test),
+            "ece_heldout_raw": ece(None, test),
+            "ece_heldout_calibrated": ece(calibration, test),
+            "curve": calibration.to_json()["curves"],
+        }
+        summary.append(row)
+
+        def bins(cal, attempts):
+            g, q, s = zip(*attempts, strict=True)
+            p = q if cal is None else [cal.probability(gi, qi) for gi, qi in zip(g, q, strict=True)]
+            return calibration_bins(np.array(s), np.array(p))
+
+        curves[name] = {
+            "fit, raw": bins(None, fit_on),
+            "fit, calibrated": bins(calibration, fit_on),
+        }
+        if test:
+            curves[name]["held out, raw"] = bins(None, test)
+            curves[name]["held out, calibrated"] = bins(calibration, test)
+        if not args.dry_run:
+            target = paths[name] / CALIBRATION_FILE
+            target.write_text(json.dumps(calibration.to_json(), indent=1) + "\n")
+            print(f"{name}: {len(fit_on)} attempts -> {target}")
+    plot(summary, curves, args.out / "reliability.png")
+    (args.out / "calibration_summary.json").write_text(json.dumps(summary, indent=1) + "\n")
+    print(f"{time.perf_counter() - start:.0f} s; pool {len(pool)} objects; "
+          f"plot {args.out / 'reliability.png'}")  # fmt: skip
+    print("| policy | model | fit attempts | success | ECE fit raw → cal | held-out attempts "
+          "| ECE held-out raw → cal |")  # fmt: skip
+    print("|---|---|---|---|---|---|---|")
+    for r in summary:
+        print(f"| {r['policy']} | {r['model']} | {r['attempts']} | {r['success']:.2f} | "
+              f"{r['ece_fit_raw']:.3f} → {r['ece_fit_calibrated']:.3f} | {r['heldout_attempts']}"
+              f" | {r['ece_heldout_raw']:.3f} → {r['ece_heldout_calibrated']:.3f} |")  # fmt: skip
+
+
+if __name__ == "__main__":
+    main()
