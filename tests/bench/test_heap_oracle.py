@@ -246,3 +246,19 @@ def test_the_lip_must_reach_round_the_targets_parts_within_the_press(world_with)
     assert obstacles.lip_misses_parts(points, approaches, tile).tolist() == [
         False, False, True, True,
     ]  # fmt: skip
+
+
+def test_the_bounding_sphere_pruning_never_drops_a_point_within_reach():
+    from dexnet.bench.heap_oracle import _Obstacles
+
+    rng = np.random.default_rng(3)
+    obstacles = _Obstacles.__new__(_Obstacles)  # only the cloud cache is needed
+    obstacles._clouds = {"a": rng.normal(0.0, 0.02, (500, 3)) + [0.1, 0.0, 0.05]}
+    obstacles._spheres = {}
+    origins = rng.uniform(-0.1, 0.3, (4000, 3))
+    for reach in (0.005, 0.02, 0.06):
+        near = obstacles.near("a", origins, reach)
+        gaps = np.linalg.norm(origins[:, None] - obstacles._clouds["a"][None], axis=2)
+        within = (gaps <= reach).any(axis=1)
+        assert np.all(near[within])  # every origin with a point in reach is kept
+        assert 0 < near.sum() < len(origins)  # and the test prunes some

@@ -29,7 +29,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from dexnet.bench.heap_oracle import PINCH_MARGIN, _Obstacles
+from dexnet.bench.heap_oracle import PINCH_MARGIN, CheckerCache, _Obstacles
 from dexnet.bench.judge import BenchPlan
 from dexnet.geometry import invert_transform
 
@@ -75,12 +75,15 @@ class HeapJudge:
         The settled heap; not changed.
     T_world_camera : (4, 4) float
         The camera the plans' poses are in (world = table frame, z up).
+    checkers : dexnet.bench.heap_oracle.CheckerCache, optional
+        Collision checkers shared with the supervisor and the episode's other states
+        (the labels do not depend on it).
     """
 
-    def __init__(self, world, T_world_camera: np.ndarray):
+    def __init__(self, world, T_world_camera: np.ndarray, checkers: CheckerCache | None = None):
         self.world = world
         self.T_world_camera = np.asarray(T_world_camera, dtype=np.float64)
-        self.obstacles = _Obstacles(world, world.parallel_jaw, world.suction)
+        self.obstacles = _Obstacles(world, world.parallel_jaw, world.suction, checkers)
 
     def judge(self, plan: BenchPlan, rng: np.random.Generator) -> HeapVerdict:
         """The label of one plan (declined or pose-less plans: ``missed``)."""
@@ -244,14 +247,20 @@ class HeapJudge:
         half_y = 0.5 * g.finger_width + PINCH_MARGIN
         z_low = finger.center[2] - 0.5 * finger.size[2]
         z_high = finger.center[2] + 0.5 * finger.size[2]
-        T = np.linalg.inv(T_world_grasp)  # (P, 4, 4)
-        found: list[list[str]] = [[] for _ in range(len(T))]
+        T_all = np.linalg.inv(T_world_grasp)  # (P, 4, 4)
+        reach = float(np.sqrt(half_x.max(initial=0.0) ** 2 + half_y**2 + max(z_low**2, z_high**2)))
+        found: list[list[str]] = [[] for _ in range(len(T_all))]
         for key in self.world.keys:
+            near = np.flatnonzero(self.obstacles.near(key, T_world_grasp[:, :3, 3], reach))
+            if not len(near):
+                continue
+            T = T_all[near]
             local = np.einsum("pij,mj->pmi", T[:, :3, :3], self.obstacles.cloud(key))
             local += T[:, None, :3, 3]
-            box = (np.abs(local[..., 0]) < half_x) & (np.abs(local[..., 1]) < half_y)
+            hx = half_x[near]
+            box = (np.abs(local[..., 0]) < hx) & (np.abs(local[..., 1]) < half_y)
             box &= (local[..., 2] > z_low) & (local[..., 2] < z_high)
-            for p in np.flatnonzero(box.any(axis=1)):
+            for p in near[box.any(axis=1)]:
                 found[p].append(key)
         return found
 

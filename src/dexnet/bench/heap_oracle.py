@@ -46,6 +46,7 @@ from dexnet.geometry import invert_transform
 __all__ = [
     "KINDS",
     "SUCTION_SAMPLE_FACTOR",
+    "CheckerCache",
     "HeapPick",
     "pinned_objects",
     "plan_heap_oracle",
@@ -113,11 +114,26 @@ CUP_MARGIN = 0.0022
 CUP_REACH = 0.003
 
 
+class CheckerCache:
+    """Collision checkers of meshes, kept across the heap states of one episode.
+
+    A checker (an FCL BVH of one mesh, in the mesh's frame) depends only on its mesh and
+    gripper, not on the mesh's pose, so consecutive states of a heap, and the supervisor and
+    the judge of one state, can share them. Keyed by the mesh object (its id, the mesh
+    held so the id stays its own); use one cache per world, whose grippers do not change.
+    """
+
+    def __init__(self) -> None:
+        self.jaw: dict[int, tuple[object, object]] = {}
+        self.cup: dict[int, tuple[object, object]] = {}
+
+
 class _Obstacles:
     """Everything in the bin (meshes at their world poses, the bin walls), checkers cached."""
 
-    def __init__(self, world, parallel_jaw, suction):
+    def __init__(self, world, parallel_jaw, suction, checkers: CheckerCache | None = None):
         self.parallel_jaw, self.suction = parallel_jaw, suction
+        self.checkers = checkers if checkers is not None else CheckerCache()
         # (mesh, T_world_mesh, owner key or None for the bin walls, is the physics' parts):
         # every object's mesh, the walls, and every object's convex parts as one triangle
         # soup, which the physics collides and which stand up to ~3 mm outside a non-convex
@@ -131,26 +147,27 @@ class _Obstacles:
         self.items += [(mesh, T, k, True) for k, (mesh, T) in self.parts.items()]
         self.press = world.config.trial.suction_press
         self.lip_elements = world.config.physics.suction_cup.lip_elements
-        self._jaw: dict[int, object] = {}
-        self._cup: dict[int, object] = {}
         self._clouds: dict[str, np.ndarray] = {}  # world points of each object
+        self._spheres: dict[str, tuple[np.ndarray, float]] = {}  # their bounding spheres
 
     def _collides(self, n: int, skip: str, checkers: dict, make, query) -> np.ndarray:
         """(n,) bool: ``query(checker, T_mesh_world, todo)`` hits any item.
 
         The ``skip`` object's mesh is left out (its own checks are the sampler's), its
-        convex parts are not. ``make(mesh)`` builds an item's checker, cached by index.
+        convex parts are not. ``make(mesh)`` builds a mesh's checker, cached by mesh
+        (:class:`CheckerCache`).
         """
         hit = np.zeros(n, dtype=bool)
-        for i, (mesh, T_world_mesh, key, is_parts) in enumerate(self.items):
+        for mesh, T_world_mesh, key, is_parts in self.items:
             if hit.all():
                 break
             if key == skip and not is_parts:
                 continue
-            if i not in checkers:
-                checkers[i] = make(mesh)
+            entry = checkers.get(id(mesh))
+            if entry is None or entry[0] is not mesh:
+                entry = checkers[id(mesh)] = (mesh, make(mesh))
             todo = ~hit
-            hit[todo] = query(checkers[i], invert_transform(T_world_mesh), todo)
+            hit[todo] = query(entry[1], invert_transform(T_world_mesh), todo)
         return hit
 
     def jaw_collides(self, T_world_grasp: np.ndarray, width: float, skip: str) -> np.ndarray:
@@ -168,7 +185,7 @@ class _Obstacles:
         def query(checker, T_mesh_world, todo):
             return checker.collides(T_mesh_world @ T_world_grasp[todo], width)
 
-        return self._collides(len(T_world_grasp), skip, self._jaw, make, query)
+        return self._collides(len(T_world_grasp), skip, self.checkers.jaw, make, query)
 
     def pinches_neighbour(self, T_world_grasp: np.ndarray, skip: str) -> np.ndarray:
         """(N,) bool: another object reaches into the space the closing jaws sweep.
@@ -185,13 +202,18 @@ class _Obstacles:
         z_low = finger.center[2] - 0.5 * finger.size[2]
         z_high = finger.center[2] + 0.5 * finger.size[2]
         T_grasp_world = np.linalg.inv(T_world_grasp)  # (N, 4, 4)
+        reach = float(np.sqrt(half_x**2 + half_y**2 + max(z_low**2, z_high**2)))
         hit = np.zeros(len(T_world_grasp), dtype=bool)
-        for cloud in self._neighbour_clouds(skip):
-            local = np.einsum("nij,mj->nmi", T_grasp_world[:, :3, :3], cloud)
-            local += T_grasp_world[:, None, :3, 3]
+        for key in self._neighbour_keys(skip):
+            near = self.near(key, T_world_grasp[:, :3, 3], reach)
+            if not near.any():
+                continue
+            T = T_grasp_world[near]
+            local = np.einsum("nij,mj->nmi", T[:, :3, :3], self.cloud(key))
+            local += T[:, None, :3, 3]
             inside = (np.abs(local[..., 0]) < half_x) & (np.abs(local[..., 1]) < half_y)
             inside &= (local[..., 2] > z_low) & (local[..., 2] < z_high)
-            hit |= inside.any(axis=1)
+            hit[near] |= inside.any(axis=1)
         return hit
 
     def cup_touches_neighbour(
@@ -207,21 +229,43 @@ class _Obstacles:
         """
         cup = self.suction
         radius = cup.radius + CUP_MARGIN
+        reach = float(np.hypot(max(cup.height, CUP_REACH), radius))
+        points = np.asarray(points, dtype=np.float64)
+        approaches = np.asarray(approaches, dtype=np.float64)
         hit = np.zeros(len(points), dtype=bool)
-        for cloud in self._neighbour_clouds(skip):
-            offset = cloud[None, :, :] - points[:, None, :]  # (N, M, 3)
-            along = np.einsum("nmi,ni->nm", offset, approaches)
-            radial = np.linalg.norm(offset - along[..., None] * approaches[:, None, :], axis=2)
+        for key in self._neighbour_keys(skip):
+            near = self.near(key, points, reach)
+            if not near.any():
+                continue
+            a = approaches[near]
+            offset = self.cloud(key)[None, :, :] - points[near][:, None, :]  # (n, M, 3)
+            along = np.einsum("nmi,ni->nm", offset, a)
+            radial = np.linalg.norm(offset - along[..., None] * a[:, None, :], axis=2)
             inside = (along > -cup.height) & (along < CUP_REACH) & (radial < radius)
-            hit |= inside.any(axis=1)
+            hit[near] |= inside.any(axis=1)
         return hit
 
-    def _neighbour_clouds(self, skip: str):
-        """(M, 3) world points of every object but ``skip`` (:meth:`cloud`)."""
+    def _neighbour_keys(self, skip: str):
+        """Every object key but ``skip``, in heap order."""
         for _, _, key, is_parts in self.items:
             if key is None or key == skip or is_parts:
                 continue
-            yield self.cloud(key)
+            yield key
+
+    def near(self, key: str, origins: np.ndarray, reach: float) -> np.ndarray:
+        """(N,) bool: a point of ``key``'s :meth:`cloud` may lie within ``reach`` (m) of an origin.
+
+        Exact pruning for the point-in-region tests: a region that lies within ``reach`` of
+        its origin can hold a cloud point only when the origin is within ``reach`` plus the
+        cloud's bounding-sphere radius of the sphere's center (1 µm slack for rounding).
+        """
+        if key not in self._spheres:
+            cloud = self.cloud(key)
+            center = 0.5 * (cloud.min(axis=0) + cloud.max(axis=0))
+            self._spheres[key] = (center, float(np.linalg.norm(cloud - center, axis=1).max()))
+        center, radius = self._spheres[key]
+        distance = np.linalg.norm(np.asarray(origins, dtype=np.float64) - center, axis=-1)
+        return distance <= reach + radius + 1e-6
 
     def cloud(self, key: str) -> np.ndarray:
         """(M, 3) world points of object ``key``, computed once.
@@ -252,7 +296,7 @@ class _Obstacles:
             R, t = T_mesh_world[:3, :3], T_mesh_world[:3, 3]
             return checker.collides(apexes[todo] @ R.T + t, approaches[todo] @ R.T)
 
-        return self._collides(len(apexes), skip, self._cup, make, query)
+        return self._collides(len(apexes), skip, self.checkers.cup, make, query)
 
     def lip_misses_parts(self, points: np.ndarray, approaches: np.ndarray, key: str):
         """(N,) bool: the cup's lip cannot reach round the target's convex parts.
@@ -338,6 +382,7 @@ def plan_heap_oracle(
     calibration=None,
     search_objects: int = 10,
     collect: list | None = None,
+    checkers: CheckerCache | None = None,
 ) -> HeapPick:
     """Plan with full state in a heap (see the module docstring).
 
@@ -363,6 +408,9 @@ def plan_heap_oracle(
         Receives every collision-free candidate the search scored, as ``(gripper, key,
         metric, T_camera_grasp, width)`` (the heap datasets' supervisor mixing, 8.2.4);
         the plan does not depend on it.
+    checkers : CheckerCache, optional
+        Collision checkers to reuse and fill (one per episode); the plan does not depend
+        on it.
 
     Returns
     -------
@@ -372,7 +420,7 @@ def plan_heap_oracle(
     if kind not in KINDS:
         raise ValueError(f"unknown supervisor kind {kind!r}; expected one of {KINDS}")
     start = time.perf_counter()
-    obstacles = _Obstacles(world, world.parallel_jaw, world.suction)
+    obstacles = _Obstacles(world, world.parallel_jaw, world.suction, checkers)
     kinds = ("parallel_jaw", "suction") if kind == "composite" else (kind,)
     pinned = pinned_objects(world)
     if calibration is None:

@@ -193,6 +193,7 @@ def heap_episode(config: HeapDatasetConfig, episode: int) -> tuple[dict, dict, l
     """Roll out one episode: (parallel-jaw rows, suction rows, per-step states)."""
     from dexnet import render
     from dexnet.bench.bin import Planned, execute_attempt
+    from dexnet.bench.heap_oracle import CheckerCache
     from dexnet.bench.settings import bench_sim
     from dexnet.data.seeding import derive_rng
     from dexnet.sim import PhysicsWorld, drop_heap
@@ -204,12 +205,13 @@ def heap_episode(config: HeapDatasetConfig, episode: int) -> tuple[dict, dict, l
     camera = render.sample_cameras(rng, 1, config.camera)[0]
     rows = {g: [] for g in GRIPPERS}
     states = []
+    checkers = CheckerCache()  # the meshes' collision checkers, for every state
     for step in range(config.step_limit()):
         if not world.keys:
             break
         srng = derive_rng(config.seed, "heap-dataset", episode, step)
         step_rows, plans, supervisor, image_id, reasons = _label_step(
-            world, camera, config, srng, episode, step
+            world, camera, config, srng, episode, step, checkers
         )
         for g in GRIPPERS:
             if step_rows[g] is not None:
@@ -238,8 +240,12 @@ def heap_episode(config: HeapDatasetConfig, episode: int) -> tuple[dict, dict, l
     )
 
 
-def _label_step(world, camera, config, rng, episode, step):
-    """Render, sample, label and cut the thumbnails of one step."""
+def _label_step(world, camera, config, rng, episode, step, checkers=None):
+    """Render, sample, label and cut the thumbnails of one step.
+
+    ``checkers``: a :class:`~dexnet.bench.heap_oracle.CheckerCache` shared by the
+    supervisor, the judge and the episode's states (the labels do not depend on it).
+    """
     from dexnet import render
     from dexnet.bench.heap_judge import HeapJudge
     from dexnet.bench.heap_oracle import plan_heap_oracle
@@ -256,8 +262,9 @@ def _label_step(world, camera, config, rng, episode, step):
     image_id = episode * HEAP_IMAGE_STRIDE + step
     scored = []
     supervisor = plan_heap_oracle(
-        "composite", world, camera.T_world_camera, rng, config.supervisor_samples, collect=scored
-    )
+        "composite", world, camera.T_world_camera, rng, config.supervisor_samples,
+        collect=scored, checkers=checkers,
+    )  # fmt: skip
     batches, plans = {}, []
     g = world.parallel_jaw
     if mask.any():
@@ -277,7 +284,7 @@ def _label_step(world, camera, config, rng, episode, step):
             batches["suction"] = cups
             plans += [BenchPlan("suction", T, None) for T in grasp_poses(cups, intr)]
     mixed = _mixing(supervisor.plan, scored, intr, noisy.shape, config, g.max_width)
-    judge = HeapJudge(world, camera.T_world_camera)
+    judge = HeapJudge(world, camera.T_world_camera, checkers)
     every = plans + [p for p, _ in mixed]
     verdicts = judge.judge_many(every, rng)
     reasons = {kind: {} for kind in GRIPPERS}
