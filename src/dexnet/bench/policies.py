@@ -18,6 +18,7 @@ composite-gqcnn       best of the two CEM policies [8.3.4]              both mod
 dexnet-2.0            ``gqcnn-pj`` under its thesis name                ``model_pj``
 dexnet-2.1            CEM, pj model fine-tuned on heap rollouts [5.2]   shipped
 dexnet-4.0-pj         CEM, pj model trained on heap rollouts [8.3]      shipped
+dexnet-4.0-pj-ranking sample, rank by the heap-trained pj model          shipped
 dexnet-4.0-suction    CEM, suction model trained on heap rollouts       shipped
 dexnet-4.0            best of the two heap-trained CEM policies [8.3.4] shipped
 oracle                best robust antipodal grasp on the true mesh      --
@@ -69,6 +70,7 @@ BENCH_POLICIES: dict[str, tuple[str, dict, tuple[str, ...]]] = {
     "dexnet-2.0": ("cem", {}, ("pj",)),
     "dexnet-2.1": ("cem", {}, ("pj_2_1",)),
     "dexnet-4.0-pj": ("cem", {}, ("pj_heap",)),
+    "dexnet-4.0-pj-ranking": ("ranking", {}, ("pj_heap",)),
     "dexnet-4.0-suction": ("cem", {}, ("suction_heap",)),
     "dexnet-4.0": ("composite", {}, ("pj_heap", "suction_heap")),
     "oracle": ("oracle", {"kind": "parallel_jaw"}, ()),
