@@ -1,5 +1,6 @@
 import json
 
+import numpy as np
 import pytest
 
 from dexnet.bench.records import RecordLog, load_records
@@ -112,3 +113,43 @@ def test_an_alias_runs_its_entry_and_is_left_out_of_every_policy(monkeypatch, tm
     assert "random" in [p.name for p in policies]
     assert not any(n.startswith("dexnet-2.0:") for n in notes)
     assert any(n.startswith("gqcnn-pj:") for n in notes)
+
+
+def test_a_calibrated_composite_reruns_when_its_calibration_changes(tmp_path, monkeypatch):
+    """The models' calibration.json enters dexnet-4.0's identity, not the single grippers'."""
+    import shutil
+
+    from dexnet.bench.policies import resolve_policies
+    from dexnet.policy.calibration import CALIBRATION_FILE, Calibration
+    from dexnet.policy.defaults import DEFAULT_MODELS, models_dir
+
+    shipped = {"heap_parallel_jaw": models_dir() / DEFAULT_MODELS["parallel_jaw"],
+               "heap_suction": models_dir() / DEFAULT_MODELS["suction"]}  # fmt: skip
+    monkeypatch.setenv("DEXNET_MODELS", str(tmp_path))
+    for role, source in shipped.items():
+        target = tmp_path / DEFAULT_MODELS[role]
+        shutil.copytree(source, target)
+        (target / CALIBRATION_FILE).unlink(missing_ok=True)
+
+    def identities():
+        policies, notes = resolve_policies(["dexnet-4.0-pj", "dexnet-4.0"])
+        assert not notes
+        return {p.name: p.identity for p in policies}, policies
+
+    bare, _ = identities()
+    assert "calibration=" not in bare["dexnet-4.0"]
+    for role, kind, p in (
+        ("heap_parallel_jaw", "parallel_jaw", 0.8),
+        ("heap_suction", "suction", 0.3),
+    ):
+        cal = Calibration({kind: (np.array([0.0]), np.array([p]))})
+        (tmp_path / DEFAULT_MODELS[role] / CALIBRATION_FILE).write_text(json.dumps(cal.to_json()))
+    first, policies = identities()
+    assert "calibration=" in first["dexnet-4.0"] and first["dexnet-4.0-pj"] == bare["dexnet-4.0-pj"]
+    assert policies[1].policy.calibrations is not None
+    cal = Calibration({"suction": (np.array([0.0]), np.array([0.4]))})
+    (tmp_path / DEFAULT_MODELS["heap_suction"] / CALIBRATION_FILE).write_text(
+        json.dumps(cal.to_json())
+    )
+    second, _ = identities()
+    assert second["dexnet-4.0"] != first["dexnet-4.0"]
