@@ -28,14 +28,12 @@ from pathlib import Path
 
 import numpy as np
 
-import dexnet.objects
 from dexnet.bench.bin import BinBenchConfig, run_bin
 from dexnet.bench.policies import resolve_policies
 from dexnet.bench.records import load_records
 from dexnet.data.seeding import derive_rng
-from dexnet.errors import InvalidMeshError
 from dexnet.metrics import calibration_bins
-from dexnet.objects.splits import training_keys
+from dexnet.objects.splits import sample_loadable, training_keys
 from dexnet.policy.calibration import CALIBRATION_FILE, Calibration, fit_calibration
 
 DEFAULT_POLICIES = "dexnet-4.0-pj,dexnet-4.0-suction"
@@ -48,17 +46,7 @@ def unseen_training_pool(size: int, skip_urdfs: int, seed: int) -> list[str]:
         for k in training_keys("pybullet")
         if k.startswith("pybullet/random_urdfs/") and int(k.rsplit("/", 1)[1]) >= skip_urdfs
     ]
-    rng = derive_rng(seed, "model-calibration-pool")
-    chosen = []
-    for i in rng.permutation(len(keys)):
-        try:  # random_urdfs/168 is an empty mesh
-            dexnet.objects.load(keys[int(i)])
-        except InvalidMeshError:
-            continue
-        chosen.append(keys[int(i)])
-        if len(chosen) == size:
-            break
-    return sorted(chosen)
+    return sorted(sample_loadable(keys, size, derive_rng(seed, "model-calibration-pool")))
 
 
 def attempts_of(records: list[dict], policy: str) -> list[tuple[str, float, bool]]:

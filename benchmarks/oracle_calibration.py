@@ -23,12 +23,10 @@ from pathlib import Path
 
 import numpy as np
 
-import dexnet.objects
 from dexnet.bench.bin import BinBenchConfig, run_bin
 from dexnet.bench.calibration import DEFAULT_CALIBRATION, fit_calibration
 from dexnet.data.seeding import derive_rng
-from dexnet.errors import InvalidMeshError
-from dexnet.objects.splits import training_keys
+from dexnet.objects.splits import sample_loadable, training_keys
 
 
 def training_pool(size: int, seed: int) -> list[str]:
@@ -38,19 +36,7 @@ def training_pool(size: int, seed: int) -> list[str]:
     urdfs = [k for k in training_keys("pybullet") if k.startswith("pybullet/random_urdfs/")]
     half = size // 2
 
-    def pick(keys: list[str], n: int) -> list[str]:
-        chosen = []
-        for i in rng.permutation(len(keys)):
-            try:  # random_urdfs/168 is an empty mesh
-                dexnet.objects.load(keys[int(i)])
-            except InvalidMeshError:
-                continue
-            chosen.append(keys[int(i)])
-            if len(chosen) == n:
-                break
-        return chosen
-
-    return sorted(pick(builtin, half) + pick(urdfs, size - half))
+    return sorted(sample_loadable(builtin, half, rng) + sample_loadable(urdfs, size - half, rng))
 
 
 def main() -> None:

@@ -64,3 +64,15 @@ def test_basic_class_is_the_held_out_prisms_and_leaves_the_other_splits_unchange
         mesh = read_raw(key).mesh
         hull = trimesh.convex.convex_hull(mesh)
         assert abs(hull.volume - mesh.volume) <= 1e-6 * mesh.volume, key
+
+
+def test_sample_loadable_skips_broken_meshes_and_is_seeded():
+    import numpy as np
+
+    from dexnet.objects.splits import sample_loadable
+
+    keys = [f"pybullet/random_urdfs/{i:03d}" for i in range(160, 176)]  # 168 has NaN vertices
+    picked = sample_loadable(keys, len(keys), np.random.default_rng(0))
+    assert "pybullet/random_urdfs/168" not in picked and len(picked) == len(keys) - 1
+    again = sample_loadable(keys, 5, np.random.default_rng(0))
+    assert again == picked[:5]  # the same draw order, cut at the count

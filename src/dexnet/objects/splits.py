@@ -27,6 +27,7 @@ __all__ = [
     "heldout_keys",
     "household_keys",
     "sample_heldout",
+    "sample_loadable",
     "training_keys",
 ]
 
@@ -120,6 +121,29 @@ def sample_heldout(source: str, count: int, rng: np.random.Generator) -> list[st
         unused = [k for k in group if k not in out] or group
         out.append(unused[int(rng.integers(len(unused)))])
     return out
+
+
+def sample_loadable(keys: list[str], count: int, rng: np.random.Generator) -> list[str]:
+    """Up to ``count`` of ``keys`` in the order of ``rng.permutation``, skipping broken meshes.
+
+    A key whose mesh fails to load (random_urdfs/168 has NaN vertices) is passed over, so a
+    pool drawn for a benchmark holds only objects a world can take. One permutation of
+    ``len(keys)`` is drawn from ``rng``; fewer than ``count`` keys come back only when too few
+    load.
+    """
+    from dexnet import objects
+    from dexnet.errors import InvalidMeshError
+
+    chosen: list[str] = []
+    for i in rng.permutation(len(keys)):
+        if len(chosen) == count:
+            break
+        try:
+            objects.load(keys[int(i)])
+        except InvalidMeshError:
+            continue
+        chosen.append(keys[int(i)])
+    return chosen
 
 
 def household_keys() -> list[str]:
