@@ -96,7 +96,7 @@ def test_registry_finds_calibrations_beside_the_models(tmp_path, box_scene):
 def test_a_corrupt_calibration_file_is_an_error_not_ignored(tmp_path):
     model = _model_dir(tmp_path, "pj", "parallel_jaw")
     (model.path / CALIBRATION_FILE).write_text("{not json")
-    with pytest.raises(ValueError, match="cannot read the calibration"):
+    with pytest.raises(ConfigError, match="cannot read the calibration"):
         model_calibration(model)
     assert model_calibration(object()) is None
     assert model_calibration(tmp_path / "missing") is None

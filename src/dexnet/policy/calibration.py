@@ -24,6 +24,8 @@ from pathlib import Path
 
 import numpy as np
 
+from dexnet.errors import ConfigError
+
 __all__ = [
     "CALIBRATION_FILE",
     "Calibration",
@@ -102,16 +104,21 @@ def fit_calibration(
     -------
     Calibration
         Curves whose q are the lower edges of the occupied bins.
+
+    Raises
+    ------
+    ConfigError
+        ``bin_width`` outside (0, 1], or an attempt without a finite q.
     """
     from scipy.optimize import isotonic_regression
 
     if not 0 < bin_width <= 1:
-        raise ValueError(f"bin_width must be in (0, 1], got {bin_width}")
+        raise ConfigError(f"bin_width must be in (0, 1], got {bin_width}")
     bins = int(np.ceil(1.0 / bin_width - 1e-9))
     by_gripper: dict[str, list[tuple[float, float]]] = {}
     for gripper, q, success in attempts:
         if q is None or not np.isfinite(q):
-            raise ValueError(f"a {gripper} attempt without a finite q cannot be calibrated")
+            raise ConfigError(f"a {gripper} attempt without a finite q cannot be calibrated")
         by_gripper.setdefault(gripper, []).append((float(q), float(bool(success))))
     curves, counts = {}, {}
     for gripper, pairs in sorted(by_gripper.items()):
@@ -131,8 +138,9 @@ def load_calibration(path: str | Path) -> Calibration:
 
     Raises
     ------
-    ValueError
-        Unreadable JSON, missing fields, or a curve that is not a monotone step function.
+    ConfigError
+        Unreadable JSON, missing fields, or a curve that is not a monotone step function
+        (a ``ValueError``, as every dexnet configuration error).
     """
     path = Path(path)
     try:
@@ -142,10 +150,10 @@ def load_calibration(path: str | Path) -> Calibration:
             for g, c in data["curves"].items()
         }
     except (OSError, ValueError, KeyError, TypeError) as error:
-        raise ValueError(f"cannot read the calibration {path}: {error}") from error
+        raise ConfigError(f"cannot read the calibration {path}: {error}") from error
     for g, (x, p) in curves.items():
         if len(x) == 0 or len(x) != len(p) or np.any(np.diff(x) <= 0) or np.any(np.diff(p) < 0):
-            raise ValueError(f"calibration {path}: the {g} curve is not a monotone step function")
+            raise ConfigError(f"calibration {path}: the {g} curve is not a monotone step function")
     return Calibration(curves, dict(data.get("counts", {})), str(data.get("source", "")))
 
 
@@ -160,7 +168,7 @@ def model_calibration(model) -> Calibration | None:
 
     Raises
     ------
-    ValueError
+    ConfigError
         The directory holds a ``calibration.json`` that cannot be read.
     """
     path = getattr(model, "path", model)
