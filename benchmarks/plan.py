@@ -1,10 +1,13 @@
 """Planning speed on 640×480 depth images: ranking (1000 candidates), CEM, fully-convolutional.
 
 Targets (issue 8, 2 cores, shipped models): ranking ≤ 150 ms, CEM ≤ 300 ms, FC ≤ 100 ms per
-plan. With ``--model PATH`` (and ``--fc-model PATH`` for a fully-convolutional model) the
-GQ-CNN scores the grasps; without, the geometric jaw-clearance HEURISTIC stands in (it reads
-the same thumbnails, so sampling, thumbnail extraction and CEM bookkeeping are timed, but
-network inference is not) and every line says so. Ranking and CEM score with the model
+plan; with ``--suction-model PATH`` also the composite of the two CEM policies (``--model``
+and the suction model, calibrated when both directories hold a ``calibration.json``),
+≤ 500 ms (issue 17). With ``--model PATH`` (and ``--fc-model PATH`` for a
+fully-convolutional model) the GQ-CNN scores the grasps; without, the geometric
+jaw-clearance HEURISTIC stands in (it reads the same thumbnails, so sampling, thumbnail
+extraction and CEM bookkeeping are timed, but network inference is not) and every line
+says so. Ranking and CEM score with the model
 directory's model.onnx on onnxruntime when it is fresh, as the policies do (``--torch``: with
 the torch model); the fully-convolutional policy always runs on torch.
 
@@ -12,6 +15,8 @@ the torch model); the fully-convolutional policy always runs on torch.
     python benchmarks/plan.py --model models/fc-gqcnn-4.0-pj-32-wide-sub \
         --fc-model models/fc-gqcnn-4.0-pj-32
     python benchmarks/plan.py --untrained gqcnn-4.0-pj-32 --untrained-fc fc-gqcnn-4.0-pj-32
+    python benchmarks/plan.py --model models/dexnet-4.0-pj --suction-model \
+        models/dexnet-4.0-suction --fc-model models/fc-gqcnn-4.0-pj-32
 
 ``--untrained ARCH`` builds a dexnet.learn GQCNN of a registered architecture with fresh
 weights: its q are meaningless but its inference time is that of a trained model.
@@ -31,7 +36,7 @@ import dexnet.policy as P
 from dexnet.geometry import CameraIntrinsics, camera_pose_from_spherical
 from dexnet.render import Camera, render
 
-TARGETS_MS = {"ranking": 150.0, "cem": 300.0, "fully-convolutional": 100.0}
+TARGETS_MS = {"ranking": 150.0, "cem": 300.0, "fully-convolutional": 100.0, "composite": 500.0}
 FIXTURE = Path("/work/shared/fixtures/original-dexnet")
 
 
@@ -139,6 +144,9 @@ def main() -> None:
     parser.add_argument("--fc-model", type=Path, help="fully-convolutional GQ-CNN model")
     parser.add_argument("--untrained", help="architecture name: fresh-weight GQCNN (timing)")
     parser.add_argument("--untrained-fc", help="architecture name of an FC GQCNN (timing)")
+    parser.add_argument(
+        "--suction-model", type=Path, help="suction GQ-CNN: also time the composite (--model)"
+    )
     parser.add_argument("--repeat", type=int, default=20)
     parser.add_argument(
         "--torch", action="store_true", help="score ranking/CEM with torch, not model.onnx"
@@ -161,8 +169,16 @@ def main() -> None:
         f"{'scene':22s} {'policy':20s} {'cands':>6s} {'median ms':>10s} {'p90 ms':>8s} "
         f"{'target':>7s} {'ratio':>6s}  scored by"
     )
+    timed = policies(model, fc_model)
+    if args.suction_model is not None:
+        if args.model is None:
+            parser.error("--suction-model needs --model (the composite's parallel-jaw member)")
+        composite = P.load("composite", [args.model, args.suction_model])
+        how = "calibrated" if composite.calibrations else "raw q"
+        timed.append(("composite", composite,
+                      f"models {args.model.name} + {args.suction_model.name} ({how})"))  # fmt: skip
     for scene_name, observation in scenes:
-        for name, policy, label in policies(model, fc_model):
+        for name, policy, label in timed:
             times, _ = time_plan(policy, observation, args.repeat)
             median = statistics.median(times)
             p90 = float(np.percentile(times, 90))
