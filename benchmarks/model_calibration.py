@@ -62,16 +62,24 @@ def attempts_of(records: list[dict], policy: str) -> list[tuple[str, float, bool
     return out
 
 
-def ece(calibration: Calibration | None, attempts) -> float:
-    """Expected calibration error (10 bins) of raw q (None) or calibrated probabilities."""
+def reliability(calibration: Calibration | None, attempts) -> dict | None:
+    """Reliability bins (10) of raw q (``calibration`` None) or of calibrated probabilities.
+
+    :func:`~dexnet.metrics.calibration_bins` of the attempts; None without attempts.
+    """
     if not attempts:
-        return float("nan")
+        return None
     grippers, q, success = zip(*attempts, strict=True)
-    scores = [
-        qi if calibration is None else calibration.probability(g, qi)
-        for g, qi in zip(grippers, q, strict=True)
-    ]
-    return calibration_bins(np.array(success), np.array(scores))["expected_calibration_error"]
+    scores = q if calibration is None else [
+        calibration.probability(g, qi) for g, qi in zip(grippers, q, strict=True)
+    ]  # fmt: skip
+    return calibration_bins(np.array(success), np.array(scores))
+
+
+def ece(calibration: Calibration | None, attempts) -> float:
+    """Expected calibration error of :func:`reliability` (NaN without attempts)."""
+    bins = reliability(calibration, attempts)
+    return float("nan") if bins is None else bins["expected_calibration_error"]
 
 
 def model_path(bench_policy) -> Path:
@@ -156,18 +164,16 @@ def main() -> None:
         }
         summary.append(row)
 
-        def bins(cal, attempts):
-            g, q, s = zip(*attempts, strict=True)
-            p = q if cal is None else [cal.probability(gi, qi) for gi, qi in zip(g, q, strict=True)]
-            return calibration_bins(np.array(s), np.array(p))
-
         curves[name] = {
-            "fit, raw": bins(None, fit_on),
-            "fit, calibrated": bins(calibration, fit_on),
+            label: bins
+            for label, bins in (
+                ("fit, raw", reliability(None, fit_on)),
+                ("fit, calibrated", reliability(calibration, fit_on)),
+                ("held out, raw", reliability(None, test)),
+                ("held out, calibrated", reliability(calibration, test)),
+            )
+            if bins is not None
         }
-        if test:
-            curves[name]["held out, raw"] = bins(None, test)
-            curves[name]["held out, calibrated"] = bins(calibration, test)
         if not args.dry_run:
             target = paths[name] / CALIBRATION_FILE
             target.write_text(json.dumps(calibration.to_json(), indent=1) + "\n")

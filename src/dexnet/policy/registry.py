@@ -221,7 +221,7 @@ def _composite(model, options, config):
         member = CEMPolicy(quality, cem, None, None, config)
         member.name = f"cem-{quality.gripper}"
         members.append(member)
-        calibrations.append(model_calibration(item) or model_calibration(model))
+        calibrations.append(model_calibration(model))  # beside its directory, if any
     calibrate = options.get("calibrated", "auto")
     if calibrate not in ("auto", True, False):
         raise ConfigError(
