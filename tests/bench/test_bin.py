@@ -3,6 +3,9 @@
 from __future__ import annotations
 
 import csv
+import itertools
+
+import pytest
 
 from dexnet.bench.bin import (
     BIN_COLUMNS,
@@ -80,3 +83,89 @@ def test_the_thesis_stop_rule_counts_failures_in_a_row_on_one_object():
     assert attempt_object(touched[0]) == "a" and _failed_on_one_object(touched, 5)
     declined = [attempt(False)] * 5  # touched nothing: not one object
     assert not _failed_on_one_object(declined, 5)
+
+
+def test_the_bin_scale_sees_a_pick_and_nothing_else(world_with):
+    import numpy as np
+
+    from dexnet.sim import bin_scale, picked_by_scale
+
+    world, keys = world_with([([0.03, 0.08, 0.04], [0.0, 0.0, 0.03]),
+                              ([0.03, 0.03, 0.03], [0.08, 0.0, 0.03])])  # fmt: skip
+    masses = [world.object_mass(k) for k in keys]
+    assert bin_scale(world) == pytest.approx(sum(masses))
+    assert masses[1] == pytest.approx(0.03**3 * 1000.0)  # the bench density
+    rng = np.random.default_rng(0)
+    readings = [bin_scale(world, rng) for _ in range(200)]
+    assert not any(picked_by_scale(a, b) for a, b in itertools.pairwise(readings))
+    full = bin_scale(world, rng)
+    world.remove_object(keys[1])  # the lighter box, 27 g
+    assert picked_by_scale(full, bin_scale(world, rng))
+
+
+def test_a_memory_policy_learns_each_outcome_from_the_scale(bench_objects):
+    from dexnet import policy as P
+    from dexnet.bench.bin import build_heap, run_attempt, start_episode
+    from dexnet.bench.policies import BenchPolicy
+
+    config = _config(bench_objects)
+    bp = BenchPolicy("igq-memory", P.MemoryPolicy(P.load("igq")), None, "igq-memory")
+    world, camera, snapshot = build_heap(config, 0)
+    world.restore(snapshot)
+    bp.policy.memory.failures.append("stale")  # a previous heap's
+    start_episode(bp)
+    assert bp.policy.memory.failures == []
+    outcomes = []
+    for attempt in range(3):
+        if not world.keys:
+            break
+        record = run_attempt(world, camera, bp, config, 0, attempt)
+        if record["declined"]:
+            assert "memory" not in record
+            continue
+        memory = record["memory"]
+        if record["outcome"] != "left_bin":  # (re-dropped, or taken out of the world)
+            assert memory["observed_success"] == record["success"]
+        assert memory["stored"] == (not memory["observed_success"])
+        outcomes.append(memory["observed_success"])
+    assert bp.policy.memory.attempts == len(outcomes) > 0
+    assert len(bp.policy.memory.failures) <= outcomes.count(False)
+
+
+def test_repeated_failures_count_runs_on_one_object_and_gripper():
+    from dexnet.bench.bin import repeated_failures
+
+    def a(success, touched, gripper="parallel_jaw", declined=False):
+        return {"success": success, "touched": touched, "gripper": gripper, "declined": declined}
+
+    run = [a(False, "x"), a(False, "x"), a(False, "x"), a(False, "x", "suction"),
+           a(False, "y", "suction"), a(True, "y"), a(False, "y"), a(False, None),
+           a(False, None), a(False, "z"), a(False, None, declined=True), a(False, "z")]  # fmt: skip
+    assert repeated_failures(run) == 2  # x, x after x; a gripper, object or decline breaks it
+
+
+def test_a_memory_policy_pushes_before_grasping_after_a_run_of_failures(bench_objects):
+    import numpy as np
+
+    from dexnet import policy as P
+    from dexnet.bench.bin import build_heap, plan_attempt, run_attempt, start_episode
+    from dexnet.bench.policies import BenchPolicy
+
+    config = _config(bench_objects)
+    memory = P.MemoryPolicy(P.load("igq"), P.MemoryConfig(push_after=3))
+    bp = BenchPolicy("igq-memory", memory, None, "igq-memory")
+    world, camera, snapshot = build_heap(config, 0)
+    world.restore(snapshot)
+    start_episode(bp)
+    planned = plan_attempt(world, camera, bp, np.random.default_rng(0), config)
+    for _ in range(4):  # four failures observed on the planned object
+        bp.policy.record(planned.observation, planned.action, success=False)
+    assert bp.policy.wants_push()
+    pushes: list = []
+    record = run_attempt(world, camera, bp, config, 0, 0, pushes)
+    (push,) = pushes
+    assert push["attempt"] == 0 and push["push"] is not None and push["planning_time"] > 0
+    assert push["touched"], "the push met nothing"
+    assert push["max_moved"] > 0.01 and push["moved"]
+    assert not bp.policy.wants_push()
+    assert (record["outcome"] in OUTCOMES and "memory" in record) or record["declined"]

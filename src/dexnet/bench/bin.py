@@ -48,7 +48,17 @@ from dexnet.errors import DexnetError
 from dexnet.render.config import CameraSamplingConfig
 from dexnet.sim.config import SimConfig, TrialConfig
 
-__all__ = ["BIN_COLUMNS", "REASON_COLUMNS", "BinBenchConfig", "BinResult", "run_bin"]
+__all__ = [
+    "BIN_COLUMNS",
+    "REASON_COLUMNS",
+    "BinBenchConfig",
+    "BinResult",
+    "push_step",
+    "repeated_failures",
+    "run_attempt",
+    "run_bin",
+    "start_episode",
+]
 
 EPISODES_FILE = "episodes.jsonl"
 #: Columns of the bin benchmark's ``reasons.csv`` (one row per policy and outcome).
@@ -159,6 +169,8 @@ class Planned:
         The noisy depth image the policy saw, meters (image policies).
     mask : (H, W) bool or None
         Its object mask.
+    observation : Observation or None
+        What the policy planned on (image policies, when it could be built).
     """
 
     plan: BenchPlan
@@ -167,6 +179,7 @@ class Planned:
     action: object = None
     depth: object = None
     mask: object = None
+    observation: object = None
 
 
 def plan_attempt(world, camera, bp, rng, config: BinBenchConfig) -> Planned:
@@ -187,15 +200,16 @@ def plan_attempt(world, camera, bp, rng, config: BinBenchConfig) -> Planned:
     noisy = render.add_noise(depth, rng, config.noise)
     mask = labels >= render.LABEL_FIRST_OBJECT
     start = time.perf_counter()
+    observation = None
     try:
         observation = Observation.create(noisy, camera.intrinsics, mask, camera.T_world_camera)
         action = bp.policy.plan(observation, rng=rng)
         plan = BenchPlan.from_action(action, time.perf_counter() - start)
-        return Planned(plan, "", None, action, noisy, mask)
+        return Planned(plan, "", None, action, noisy, mask, observation)
     except DexnetError as exc:
         seconds = time.perf_counter() - start
         plan = BenchPlan(bp.kind, None, None, declined=True, planning_time=seconds)
-        return Planned(plan, str(exc), None, None, noisy, mask)
+        return Planned(plan, str(exc), None, None, noisy, mask, observation)
 
 
 def execute_attempt(world, camera, planned: Planned, rng) -> dict:
@@ -236,8 +250,80 @@ def execute_attempt(world, camera, planned: Planned, rng) -> dict:
     return record
 
 
-def _attempt(world, camera, bp, rng, config: BinBenchConfig) -> dict:
-    return execute_attempt(world, camera, plan_attempt(world, camera, bp, rng, config), rng)
+def run_attempt(
+    world, camera, bp, config: BinBenchConfig, episode: int, attempt: int,
+    pushes: list | None = None,
+) -> dict:  # fmt: skip
+    """Plan and execute attempt ``attempt`` of an episode; a memory policy learns the outcome.
+
+    A policy with failure memory (:class:`dexnet.policy.MemoryPolicy`) is told what the
+    robot observed, the bin's scale before and after (:func:`dexnet.sim.bin_scale`, its
+    own generator), never the simulator's verdict; its record gets ``"memory"``: pixels
+    masked per gripper at planning, the observed success and whether a failure was stored.
+    When it asks for a push first (:meth:`~dexnet.policy.MemoryPolicy.wants_push`), the push
+    is planned on a fresh image and executed (:func:`push_step`) and its record appended to
+    ``pushes``; a push is not a grasp attempt (success rates count grasps), but picks per
+    hour charge it the motion time and its planning.
+    """
+    from dexnet.sim import bin_scale, picked_by_scale
+
+    remembers = callable(getattr(bp.policy, "record", None))
+    if remembers and bp.policy.wants_push():
+        pushed = push_step(world, camera, bp, config, episode, attempt)
+        if pushes is not None:
+            pushes.append(pushed)
+    rng = attempt_rng(config, episode, bp.name, attempt)
+    scale = derive_rng(config.seed, "bench-bin-scale", episode, bp.name, attempt)
+    before = bin_scale(world, scale) if remembers else 0.0
+    planned = plan_attempt(world, camera, bp, rng, config)
+    record = execute_attempt(world, camera, planned, rng)
+    if remembers and planned.action is not None and not planned.plan.declined:
+        picked = picked_by_scale(before, bin_scale(world, scale))
+        stored = bp.policy.record(planned.observation, planned.action, picked)
+        record["memory"] = {"masked": dict(bp.policy.last_masked), "observed_success": picked,
+                            "stored": stored}  # fmt: skip
+    return record
+
+
+def push_step(world, camera, bp, config: BinBenchConfig, episode: int, attempt: int) -> dict:
+    """Render, plan the memory policy's push and execute it (before grasp ``attempt``).
+
+    The record: ``attempt``, ``planning_time``, the push (world frame) or None when no
+    segment matched a failure, and what it did: objects touched, the largest planar
+    displacement of an object, which objects moved more than 5 mm, any that escaped.
+    """
+    from dexnet import render
+    from dexnet.policy import Observation
+    from dexnet.sim import redrop_escaped
+    from dexnet.sim.heap import escaped
+    from dexnet.sim.push import execute_push
+
+    rng = derive_rng(config.seed, "bench-bin-push", episode, bp.name, attempt)
+    depth, labels = render.render(world.scene(), camera, backend=config.backend)
+    noisy = render.add_noise(depth, rng, config.noise)
+    mask = labels >= render.LABEL_FIRST_OBJECT
+    start = time.perf_counter()
+    observation = Observation.create(noisy, camera.intrinsics, mask, camera.T_world_camera)
+    push = bp.policy.plan_push(observation)
+    record = {"attempt": attempt, "planning_time": time.perf_counter() - start, "push": None,
+              "touched": [], "max_moved": 0.0, "moved": [], "escaped": [],
+              "blocked": None}  # fmt: skip
+    if push is None:
+        return record
+    outcome = execute_push(world, push.start, push.end)
+    record.update(push=push.to_dict(), touched=list(outcome.contacted_keys),
+                  max_moved=max(outcome.moved.values(), default=0.0),
+                  moved=sorted(k for k, m in outcome.moved.items() if m > 0.005),
+                  blocked=outcome.blocked, escaped=escaped(world))  # fmt: skip
+    redrop_escaped(world, rng)
+    return record
+
+
+def start_episode(bp) -> None:
+    """Before an episode's first attempt: a memory policy forgets the last heap."""
+    reset = getattr(bp.policy, "reset", None)
+    if callable(reset):
+        reset()
 
 
 def attempt_rng(config: BinBenchConfig, episode: int, policy: str, attempt: int):
@@ -269,10 +355,11 @@ def _episode(world, camera, bp, config: BinBenchConfig, episode: int) -> dict:
     failures = 0
     same = config.max_failures_same_object
     stop = "attempt_limit"
+    pushes: list[dict] = []
+    start_episode(bp)
     while world.keys and len(attempts) < config.attempt_limit():
-        rng = attempt_rng(config, episode, bp.name, len(attempts))
         start = time.perf_counter()
-        record = _attempt(world, camera, bp, rng, config)
+        record = run_attempt(world, camera, bp, config, episode, len(attempts), pushes)
         # what the attempt cost this machine: render, plan, execute, settle, re-drop
         record["wall_time"] = time.perf_counter() - start
         attempts.append(record)
@@ -285,7 +372,7 @@ def _episode(world, camera, bp, config: BinBenchConfig, episode: int) -> dict:
             break
     if not world.keys:
         stop = "cleared"
-    return {
+    record = {
         "fingerprint": config.fingerprint(bp.identity),
         "episode": episode,
         "policy": bp.name,
@@ -294,6 +381,27 @@ def _episode(world, camera, bp, config: BinBenchConfig, episode: int) -> dict:
         "stop": stop,
         "attempts": attempts,
     }
+    if pushes:
+        record["pushes"] = pushes
+    return record
+
+
+def repeated_failures(attempts: Sequence[dict]) -> int:
+    """Failed attempts right after a failure on the same object with the same gripper.
+
+    The count the failure memory [8.4.10] is meant to bring down (object as in
+    :func:`attempt_object`; declined attempts break a run).
+    """
+    count, previous = 0, None
+    for a in attempts:
+        if a["success"] or a.get("declined"):
+            previous = None
+            continue
+        key = (attempt_object(a), a.get("gripper"))
+        if key[0] is not None and key == previous:
+            count += 1
+        previous = key
+    return count
 
 
 def summarize_bin(records: Sequence[dict], policies: Sequence[str], motion_time: float):
@@ -305,8 +413,10 @@ def summarize_bin(records: Sequence[dict], policies: Sequence[str], motion_time:
         picks = sum(a["success"] for a in attempts)
         n, objects = len(attempts), sum(r["objects"] for r in eps)
         low, high = wilson_interval(picks, n)
+        pushes = [p for r in eps for p in r.get("pushes", ())]
         planning = sum(a["planning_time"] for a in attempts)
-        hours = (planning + motion_time * n) / 3600.0
+        pushing = sum(p["planning_time"] + motion_time for p in pushes if p["push"] is not None)
+        hours = (planning + motion_time * n + pushing) / 3600.0
         walls = [a["wall_time"] for a in attempts if a.get("wall_time") is not None]
         rows.append({
             "policy": name, "episodes": len(eps), "attempts": n, "picks": picks,
@@ -334,8 +444,9 @@ def run_bin(
     out : str or Path
         Report directory.
     config : BinBenchConfig, optional
-    policies : sequence of str, optional
-        Bench names (oracles plan on the true heap). Default: every available.
+    policies : sequence of str or BenchPolicy, optional
+        Bench names (oracles plan on the true heap), or policies built by the caller (a
+        variant under study: its ``identity`` must tell it apart). Default: every available.
     model_pj, model_suction : str, path or model, optional
     progress : callable, optional
         ``progress(done, total)`` after each (episode, policy).
@@ -344,10 +455,17 @@ def run_bin(
     -------
     BinResult
     """
+    from dexnet.bench.policies import BenchPolicy
+
     config = config or BinBenchConfig()
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    bench, notes = resolve_policies(policies, model_pj, model_suction)
+    if policies is None:
+        bench, notes = resolve_policies(None, model_pj, model_suction)
+    else:
+        names = [p for p in policies if not isinstance(p, BenchPolicy)]
+        bench, notes = resolve_policies(names, model_pj, model_suction)
+        bench += [p for p in policies if isinstance(p, BenchPolicy)]
     records, done = [], 0
     with RecordLog(out / EPISODES_FILE, index_field="episode") as log:
         for e in range(config.episodes):
@@ -392,18 +510,24 @@ def _write_bin_report(out: Path, result: BinResult, config: BinBenchConfig) -> N
         f"{same_rule}{config.max_consecutive_failures} consecutive failures or "
         f"{config.attempt_limit()} attempts; picks per hour charge "
         f"{config.motion_time_s:g} s of motion per attempt plus planning time. Cost is this "
-        "machine's wall time per attempt (render, plan, simulate the grasp, settle the heap).",
+        "machine's wall time per attempt (render, plan, simulate the grasp, settle the heap). "
+        "Repeated failures: failed attempts right after a failure on the same object with "
+        "the same gripper. Pushes (memory policies) are not attempts; picks per hour charge "
+        "each the motion time and its planning.",
         "",
         "| Policy | Attempts | Picks | Success | 95% CI | Cleared | Picks/h | Planning (s) "
-        "| Cost (s/attempt) |",
-        "|---|---|---|---|---|---|---|---|---|",
+        "| Cost (s/attempt) | Repeated failures | Pushes |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
     ]  # fmt: skip
     for r in result.summary:
+        mine = [e for e in result.records if e["policy"] == r["policy"]]
+        repeats = sum(repeated_failures(e["attempts"]) for e in mine)
+        pushes = sum(p["push"] is not None for e in mine for p in e.get("pushes", ()))
         lines.append(
             f"| {r['policy']} | {r['attempts']} | {r['picks']} | {pct(r['success_rate'])} | "
             f"[{pct(r['ci_low'])}, {pct(r['ci_high'])}] | {pct(r['cleared'])} | "
             f"{r['picks_per_hour']:.0f} | {r['planning_time_s']:.3f} | "
-            f"{r['wall_time_s']:.1f} |"
+            f"{r['wall_time_s']:.1f} | {repeats} | {pushes} |"
         )
     rows = reason_rows(result.records, result.policies, nested=True)
     with (out / "reasons.csv").open("w", newline="") as f:

@@ -1,30 +1,33 @@
 """The policies a benchmark compares, by bench name.
 
-===================== ================================================= ==============
-bench name            what                                              needs
-===================== ================================================= ==============
-random                uniform random antipodal grasp (parallel jaw)     --
-random-suction        uniform random suction point                      --
-igq                   IGQ heuristic [4.4.3]                             --
-image-force-closure   random image force-closure pair [5.3.5]           --
-planarity-centroid    planar suction point near the centroid [8.4.4]    --
-composite             best of IGQ and planarity-centroid [8.4.4]        --
-gqcnn-pj              CEM on the parallel-jaw GQ-CNN [Alg. 2]           ``model_pj``
-gqcnn-pj-ranking      sample, rank by the parallel-jaw GQ-CNN [4.3]     ``model_pj``
-gqcnn-pj-fc           fully-convolutional parallel-jaw GQ-CNN           ``model_pj``
-gqcnn-suction         CEM on the suction GQ-CNN                         ``model_suction``
-gqcnn-suction-ranking sample, rank by the suction GQ-CNN                ``model_suction``
-composite-gqcnn       best of the two CEM policies [8.3.4]              both models
-dexnet-2.0            ``gqcnn-pj`` under its thesis name                ``model_pj``
-dexnet-2.1            CEM, pj model fine-tuned on heap rollouts [5.2]   shipped
-dexnet-4.0-pj         CEM, pj model trained on heap rollouts [8.3]      shipped
-dexnet-4.0-pj-ranking sample, rank by the heap-trained pj model          shipped
-dexnet-4.0-suction    CEM, suction model trained on heap rollouts       shipped
-dexnet-4.0            best of the two heap-trained CEM policies [8.3.4] shipped
-oracle                best robust antipodal grasp on the true mesh      --
-oracle-suction        best robust suction grasp on the true mesh        --
-oracle-composite      the better of the two oracles by q [8.3.4]        --
-===================== ================================================= ==============
+====================== ================================================= =================
+bench name             what                                              needs
+====================== ================================================= =================
+random                 uniform random antipodal grasp (parallel jaw)     --
+random-suction         uniform random suction point                      --
+igq                    IGQ heuristic [4.4.3]                             --
+image-force-closure    random image force-closure pair [5.3.5]           --
+planarity-centroid     planar suction point near the centroid [8.4.4]    --
+composite              best of IGQ and planarity-centroid [8.4.4]        --
+gqcnn-pj               CEM on the parallel-jaw GQ-CNN [Alg. 2]           ``model_pj``
+gqcnn-pj-ranking       sample, rank by the parallel-jaw GQ-CNN [4.3]     ``model_pj``
+gqcnn-pj-fc            fully-convolutional parallel-jaw GQ-CNN           ``model_pj``
+gqcnn-suction          CEM on the suction GQ-CNN                         ``model_suction``
+gqcnn-suction-ranking  sample, rank by the suction GQ-CNN                ``model_suction``
+composite-gqcnn        best of the two CEM policies [8.3.4]              both models
+dexnet-2.0             ``gqcnn-pj`` under its thesis name                ``model_pj``
+dexnet-2.1             CEM, pj model fine-tuned on heap rollouts [5.2]   shipped
+dexnet-4.0-pj          CEM, pj model trained on heap rollouts [8.3]      shipped
+dexnet-4.0-pj-ranking  sample, rank by the heap-trained pj model         shipped
+dexnet-4.0-suction     CEM, suction model trained on heap rollouts       shipped
+dexnet-4.0             best of the two heap-trained CEM policies [8.3.4] shipped
+dexnet-4.0-memory      ``dexnet-4.0`` with failure memory [8.4.10]       shipped
+dexnet-4.0-memory-push ``dexnet-4.0-memory``, pushes after 3 failures    shipped
+dexnet-4.0-pj-memory   ``dexnet-4.0-pj`` with failure memory [8.4.10]    shipped
+oracle                 best robust antipodal grasp on the true mesh      --
+oracle-suction         best robust suction grasp on the true mesh        --
+oracle-composite       the better of the two oracles by q [8.3.4]        --
+====================== ================================================= =================
 
 In a heap the oracles are the full-state supervisor of
 :func:`dexnet.bench.heap_oracle.plan_heap_oracle` (objects on top, collision filtering
@@ -39,7 +42,10 @@ identity (part of the record fingerprint) is its path and a digest of its files,
 weights are never mixed with old records; so are the policy's settings (sampler, gripper,
 policy and heuristic configs), so a changed default re-runs the policies it affects.
 A composite whose models carry a ``calibration.json`` compares calibrated probabilities
-(:mod:`dexnet.policy.calibration`); the calibrations are part of its identity.
+(:mod:`dexnet.policy.calibration`); the calibrations are part of its identity. The
+``-memory`` entries wrap the policy in :class:`dexnet.policy.MemoryPolicy` (failed segments
+masked per gripper; told the outcome by the bin's scale, :func:`dexnet.bench.bin.run_attempt`);
+``-memory-push`` also pushes after more than three failures in a row.
 """
 
 from __future__ import annotations
@@ -73,6 +79,13 @@ BENCH_POLICIES: dict[str, tuple[str, dict, tuple[str, ...]]] = {
     "dexnet-4.0-pj-ranking": ("ranking", {}, ("pj_heap",)),
     "dexnet-4.0-suction": ("cem", {}, ("suction_heap",)),
     "dexnet-4.0": ("composite", {}, ("pj_heap", "suction_heap")),
+    "dexnet-4.0-memory": ("composite", {"memory": {}}, ("pj_heap", "suction_heap")),
+    "dexnet-4.0-memory-push": (
+        "composite",
+        {"memory": {"push_after": 3}},
+        ("pj_heap", "suction_heap"),
+    ),
+    "dexnet-4.0-pj-memory": ("cem", {"memory": {}}, ("pj_heap",)),
     "oracle": ("oracle", {"kind": "parallel_jaw"}, ()),
     "oracle-suction": ("oracle", {"kind": "suction"}, ()),
     "oracle-composite": ("oracle", {"kind": "composite"}, ()),
@@ -267,6 +280,9 @@ def _settings(policy) -> str:
 
 def _build(P, registry: str, models: list, options: dict):
     """The image policy of a bench entry, with explicit models (never registry defaults)."""
+    if "memory" in options:  # MemoryConfig fields
+        inner = _build(P, registry, models, {k: v for k, v in options.items() if k != "memory"})
+        return P.MemoryPolicy(inner, P.MemoryConfig(**options["memory"]))
     if registry == "composite" and not models:
         # the heuristic composite [8.4.4]; the registry's "composite" without a model
         # would pick up the shipped GQ-CNNs instead

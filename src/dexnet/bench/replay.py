@@ -31,6 +31,9 @@ from dexnet.bench.bin import (
     build_heap,
     execute_attempt,
     plan_attempt,
+    push_step,
+    run_attempt,
+    start_episode,
 )
 from dexnet.bench.policies import resolve_policies
 from dexnet.bench.records import load_records
@@ -195,13 +198,16 @@ def replay_attempt(
         )
     world, camera, snapshot = build_heap(config, episode)
     world.restore(snapshot)
+    start_episode(bp)
     for k in range(attempt):
         if not world.keys:
             raise DexnetError(f"episode {episode} of {policy} cleared the bin after {k} attempts")
-        rng = attempt_rng(config, episode, bp.name, k)
-        execute_attempt(world, camera, plan_attempt(world, camera, bp, rng, config), rng)
+        run_attempt(world, camera, bp, config, episode, k)
     if not world.keys:
         raise DexnetError(f"episode {episode} of {policy} cleared the bin after {attempt} attempts")
+    wants_push = getattr(bp.policy, "wants_push", None)
+    if callable(wants_push) and wants_push():  # as run_attempt: the push comes first
+        push_step(world, camera, bp, config, episode, attempt)
     rng = attempt_rng(config, episode, bp.name, attempt)
     planned = plan_attempt(world, camera, bp, rng, config)
     directory = out / "replay" / f"e{episode}-a{attempt}-{bp.name}"

@@ -31,7 +31,10 @@ from dexnet.policy.config import (
     CEMConfig,
     FullyConvolutionalConfig,
     HeuristicConfig,
+    MemoryConfig,
     PolicyConfig,
+    PushConfig,
+    SegmentationConfig,
     SuctionSamplerConfig,
 )
 from dexnet.policy.fully_conv import (
@@ -42,6 +45,7 @@ from dexnet.policy.fully_conv import (
     JawClearanceMap,
 )
 from dexnet.policy.gmm import GaussianMixture, fit_gmm
+from dexnet.policy.memory import FailureMemory, MemoryPolicy
 from dexnet.policy.observation import Observation
 from dexnet.policy.onnx_gqcnn import OnnxGQCNN, load_onnx_model
 from dexnet.policy.quality import (
@@ -71,6 +75,7 @@ __all__ = [
     "CompositePolicy",
     "DenseQualityFunction",
     "DenseScores",
+    "FailureMemory",
     "FullyConvolutionalConfig",
     "FullyConvolutionalPolicy",
     "GQCNNDenseQuality",
@@ -83,6 +88,8 @@ __all__ = [
     "ImageForceClosureQuality",
     "JawClearanceMap",
     "JawClearanceQuality",
+    "MemoryConfig",
+    "MemoryPolicy",
     "ModelContractError",
     "NoGraspFoundError",
     "Observation",
@@ -94,6 +101,7 @@ __all__ = [
     "RandomPolicy",
     "RankingPolicy",
     "ScoredCandidates",
+    "SegmentationConfig",
     "SuctionCandidates",
     "SuctionSamplerConfig",
     "antipodal_candidates",

@@ -17,7 +17,10 @@ __all__ = [
     "CEMConfig",
     "FullyConvolutionalConfig",
     "HeuristicConfig",
+    "MemoryConfig",
     "PolicyConfig",
+    "PushConfig",
+    "SegmentationConfig",
     "SuctionSamplerConfig",
 ]
 
@@ -232,4 +235,69 @@ class FullyConvolutionalConfig(_Model):
         ge=0,
         description="Depth bins run from the mask's nearest depth + this to its farthest "
         "depth, m (orig offset); bins deeper than the jaw-tip surface are dropped per pixel.",
+    )
+
+
+class SegmentationConfig(_Model):
+    """Object segments of a heap image and their matching (:mod:`dexnet.policy.segments`)."""
+
+    smooth_px: float = Field(
+        0.0, ge=0, description="Gaussian smoothing of the depth before edges, px (0: none)."
+    )
+    jump_m: float = Field(
+        0.003, gt=0, description="A depth step between neighbour pixels above this is an edge, m."
+    )
+    min_pixels: int = Field(40, ge=1, description="Smaller components are not segments, px.")
+    max_shift_px: float = Field(
+        25.0, ge=0, description="A remembered segment matches one whose centroid moved ≤ this, px."
+    )
+    max_area_ratio: float = Field(
+        1.6, gt=1, description="...and whose area and principal spreads changed ≤ this factor."
+    )
+    max_depth_change_m: float = Field(
+        0.02, ge=0, description="...and whose mean depth changed ≤ this, m."
+    )
+
+
+class PushConfig(_Model):
+    """Linear pushes that separate an object from its neighbours [8.4.10, 29]."""
+
+    length_m: float = Field(0.06, gt=0, description="How far the push moves past the object, m.")
+    clearance_m: float = Field(
+        0.015, ge=0, description="The fingers start this far behind the object's edge, m."
+    )
+    directions: int = Field(16, ge=1, description="Push directions tried in the table plane.")
+    height_fraction: float = Field(
+        0.5, gt=0, lt=1,
+        description="Fingertips at this fraction of the object's height above the floor.",
+    )  # fmt: skip
+    min_height_m: float = Field(
+        0.008, ge=0, description="...but at least this far above the floor around it, m."
+    )
+    corridor_margin_m: float = Field(
+        0.01, ge=0, description="The swept corridor is the object's width plus this each side, m."
+    )
+    descent_radius_m: float = Field(
+        0.035, gt=0,
+        description="Points above the push height this near the start block the descent, m "
+        "(the closed jaws' palm spans 7 cm across the push).",
+    )  # fmt: skip
+
+
+class MemoryConfig(_Model):
+    """Failure memory around an image policy [8.4.10] (:mod:`dexnet.policy.memory`)."""
+
+    segmentation: SegmentationConfig = Field(default_factory=SegmentationConfig)
+    push: PushConfig = Field(default_factory=PushConfig)
+    push_after: int | None = Field(
+        None, ge=1,
+        description="Push the most-failed segment after more than this many observed "
+        "failures in a row (the thesis: 3 [8.4.10]); None: never push (the default: on heaps "
+        "of training objects pushing did not raise success, docs/deviations.md).",
+    )  # fmt: skip
+    grasp_radius_px: float = Field(
+        10.0, ge=0, description="A grasp off every segment is on the most common one this near."
+    )
+    forget_after: int = Field(
+        8, ge=1, description="A remembered failure is dropped after this many later attempts."
     )

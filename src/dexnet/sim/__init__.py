@@ -40,7 +40,14 @@ from dexnet.sim.config import (
 from dexnet.sim.decompose import CollisionShape, collision_shape
 from dexnet.sim.errors import PhysicsUnavailableError, SimulationError
 from dexnet.sim.execute import execute_grasp
-from dexnet.sim.heap import drop_heap, drop_objects, escaped, redrop_escaped
+from dexnet.sim.heap import (
+    bin_scale,
+    drop_heap,
+    drop_objects,
+    escaped,
+    picked_by_scale,
+    redrop_escaped,
+)
 from dexnet.sim.jaw_trial import execute_parallel_jaw
 from dexnet.sim.outcome import REASONS, GraspOutcome
 from dexnet.sim.settle import SettleResult
@@ -63,6 +70,7 @@ __all__ = [
     "SimulationError",
     "TrialConfig",
     "WorldState",
+    "bin_scale",
     "collision_shape",
     "drop_heap",
     "drop_objects",
@@ -70,5 +78,6 @@ __all__ = [
     "execute_grasp",
     "execute_parallel_jaw",
     "execute_suction",
+    "picked_by_scale",
     "redrop_escaped",
 ]

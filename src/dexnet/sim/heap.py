@@ -20,7 +20,21 @@ from dexnet.sim.config import SimConfig
 from dexnet.sim.contacts import contacts
 from dexnet.sim.world import PhysicsWorld
 
-__all__ = ["drop_heap", "drop_objects", "escaped", "redrop_escaped"]
+__all__ = [
+    "BIN_SCALE_SIGMA",
+    "BIN_SCALE_THRESHOLD",
+    "bin_scale",
+    "drop_heap",
+    "drop_objects",
+    "escaped",
+    "picked_by_scale",
+    "redrop_escaped",
+]
+
+#: Noise of the bin's scale, kg (σ of a reading; a 0.5 g load cell).
+BIN_SCALE_SIGMA = 0.0005
+#: A pick is observed when the bin got lighter by more than this, kg (4 σ).
+BIN_SCALE_THRESHOLD = 0.002
 
 log = logging.getLogger(__name__)
 
@@ -57,6 +71,24 @@ def escaped(world: PhysicsWorld) -> list[str]:
         if outside:
             out.append(key)
     return out
+
+
+def bin_scale(world: PhysicsWorld, rng: np.random.Generator | None = None) -> float:
+    """What a scale under the bin reads: the mass of the objects inside it, kg.
+
+    With ``rng``, the reading has Gaussian noise of σ :data:`BIN_SCALE_SIGMA`. This is the
+    failure detector a robot has without the simulator's ground truth [8.4.10].
+    """
+    out = set(escaped(world))
+    total = sum(world.object_mass(k) for k in world.keys if k not in out)
+    if rng is not None:
+        total += float(rng.normal(0.0, BIN_SCALE_SIGMA))
+    return float(total)
+
+
+def picked_by_scale(before: float, after: float) -> bool:
+    """Whether two :func:`bin_scale` readings show an object taken out of the bin."""
+    return before - after > BIN_SCALE_THRESHOLD
 
 
 def redrop_escaped(world: PhysicsWorld, rng: np.random.Generator) -> list[str]:

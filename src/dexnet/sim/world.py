@@ -190,6 +190,10 @@ class PhysicsWorld:
         """Convex parts used for ``key`` and why (hull or CoACD)."""
         return self._entry(key).shape
 
+    def object_mass(self, key: str) -> float:
+        """The object's mass in the physics world, kg."""
+        return self._entry(key).mass
+
     def friction_coef(self, key: str) -> float:
         """μ of the object's contacts."""
         return self._entry(key).friction_coef
