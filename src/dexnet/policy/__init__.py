@@ -98,6 +98,7 @@ __all__ = [
     "PlanarityCentroidQuality",
     "Policy",
     "PolicyConfig",
+    "PushConfig",
     "RandomPolicy",
     "RankingPolicy",
     "ScoredCandidates",
