@@ -25,7 +25,7 @@ from dexnet.sim.outcome import GraspOutcome
 from dexnet.sim.trials import Trial
 from dexnet.sim.world import PhysicsWorld
 
-__all__ = ["execute_parallel_jaw"]
+__all__ = ["execute_parallel_jaw", "place_jaws"]
 
 
 def execute_parallel_jaw(
@@ -66,13 +66,7 @@ def execute_parallel_jaw(
     pre = T[:3, 3] - gripper.approach_distance * approach
     T_pre = T.copy()
     T_pre[:3, 3] = pre
-    opening = 0.5 * (gripper.max_width - width)
-    teleport(world.data, world.ids.pj_hand, T_pre)
-    for qpos, dof in zip(world.ids.pj_joints, world.ids.pj_finger_dofs, strict=True):
-        world.data.qpos[qpos] = opening
-        world.data.qvel[dof] = 0.0
-    world.data.ctrl[list(world.ids.pj_servos)] = opening
-    world._mujoco.mj_forward(world.model, world.data)
+    place_jaws(world, T_pre, width)
     trial.position = pre
     hit = trial.collision()
     if hit:
@@ -122,6 +116,17 @@ def execute_parallel_jaw(
         return trial.finish(False, "dropped", "not lifted clear of the table", target, slip)
     done = "lift, transport and shake" if shake else "lift and transport"
     return trial.finish(True, "held", f"held after {done}", target, slip)
+
+
+def place_jaws(world: PhysicsWorld, T_world_hand: np.ndarray, width: float) -> None:
+    """Put the jaw hand at rest at ``T_world_hand`` (4, 4), its fingers ``width`` apart (m)."""
+    travel = 0.5 * (world.parallel_jaw.max_width - width)  # each finger's joint value
+    teleport(world.data, world.ids.pj_hand, T_world_hand)
+    for qpos, dof in zip(world.ids.pj_joints, world.ids.pj_finger_dofs, strict=True):
+        world.data.qpos[qpos] = travel
+        world.data.qvel[dof] = 0.0
+    world.data.ctrl[list(world.ids.pj_servos)] = travel
+    world._mujoco.mj_forward(world.model, world.data)
 
 
 def _close(world: PhysicsWorld, trial: Trial, gripper) -> None:

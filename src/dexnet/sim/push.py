@@ -18,8 +18,9 @@ import numpy as np
 
 from dexnet.sim.contacts import owner_name
 from dexnet.sim.errors import SimulationError
-from dexnet.sim.hands import smooth_path, teleport
+from dexnet.sim.hands import smooth_path
 from dexnet.sim.ids import PJ_PARTS
+from dexnet.sim.jaw_trial import place_jaws
 from dexnet.sim.trials import Trial
 from dexnet.sim.world import PhysicsWorld
 
@@ -88,13 +89,7 @@ def execute_push(world: PhysicsWorld, start, end, speed: float = PUSH_SPEED) -> 
     top = start + [0.0, 0.0, PUSH_CLEARANCE]
     T = np.eye(4)
     T[:3, :3], T[:3, 3] = R, top
-    closed = 0.5 * (gripper.max_width - gripper.min_width)
-    teleport(world.data, world.ids.pj_hand, T)
-    for qpos, dof in zip(world.ids.pj_joints, world.ids.pj_finger_dofs, strict=True):
-        world.data.qpos[qpos] = closed
-        world.data.qvel[dof] = 0.0
-    world.data.ctrl[list(world.ids.pj_servos)] = closed
-    world._mujoco.mj_forward(world.model, world.data)
+    place_jaws(world, T, gripper.min_width)  # closed
     trial.position = top.copy()
     blocked = trial.follow(smooth_path(top, start, speed, world.timestep), trial.collision)
     level = trial.position.copy()
