@@ -76,3 +76,17 @@ def test_sample_loadable_skips_broken_meshes_and_is_seeded():
     assert "pybullet/random_urdfs/168" not in picked and len(picked) == len(keys) - 1
     again = sample_loadable(keys, 5, np.random.default_rng(0))
     assert again == picked[:5]  # the same draw order, cut at the count
+
+
+def test_the_adversarial_set_is_held_out_and_a_heap_of_ten_takes_each_once():
+    import numpy as np
+
+    from dexnet.objects.splits import ADVERSARIAL_KEYS, sample_heldout
+
+    keys = heldout_keys("adversarial")
+    assert keys == list(ADVERSARIAL_KEYS) and len(set(keys)) == 10
+    training = {k for source in ("builtin", "pybullet") for k in training_keys(source)}
+    assert not set(keys) & training
+    assert set(keys) <= set(heldout_keys("mixed"))
+    heap = sample_heldout("adversarial", 10, np.random.default_rng(0))
+    assert sorted(heap) == sorted(keys)

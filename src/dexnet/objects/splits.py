@@ -6,10 +6,11 @@ the whole ``revolve`` built-in family (bottles, vases, bowls: household-like sha
 ``random_urdfs`` (800–999) and the named household models of pybullet_data. Everything else
 may be used for training.
 
-Pseudo-sources of :func:`heldout_keys`: ``"basic"`` (the ``prism`` family), ``"household"``
-and ``"mixed"``. The held-out keys of ``"builtin"`` are the ``revolve`` family only, as they
-were before ``prism`` was added, so heaps and tabletop runs of ``builtin`` and ``mixed`` are
-drawn from the same objects as the records made before it.
+Pseudo-sources of :func:`heldout_keys`: ``"basic"`` (the ``prism`` family), ``"household"``,
+``"mixed"`` and ``"adversarial"`` (held-out objects that defeat single-shot policies). The
+held-out keys of ``"builtin"`` are the ``revolve`` family only, as they were before ``prism``
+was added, so heaps and tabletop runs of ``builtin`` and ``mixed`` are drawn from the same
+objects as the records made before it.
 """
 
 from __future__ import annotations
@@ -19,6 +20,8 @@ import numpy as np
 from dexnet.objects.sources.registry import list_keys
 
 __all__ = [
+    "ADVERSARIAL",
+    "ADVERSARIAL_KEYS",
     "BASIC",
     "HELDOUT_BUILTIN_FAMILIES",
     "HOUSEHOLD",
@@ -37,6 +40,24 @@ HOUSEHOLD = "household"
 MIXED = "mixed"
 #: Pseudo-source: the held-out ``prism`` family, the thesis's Basic test class [7.5.1, 8.4.1].
 BASIC = "basic"
+#: Pseudo-source: :data:`ADVERSARIAL_KEYS`, held-out objects that defeat single-shot policies.
+ADVERSARIAL = "adversarial"
+#: Held-out objects on which the heap-trained single-shot policies (bench ``dexnet-4.0``,
+#: ``dexnet-4.0-pj``, ``dexnet-4.0-suction``) held fewer than half of at least 10 executed
+#: picks in the mixed-heap benchmarks of docs/benchmarks/2026-12-18/heaps*/ (success in
+#: brackets): smooth round shapes, heavy blocks and rings [issue 21, cf. 8.4.10].
+ADVERSARIAL_KEYS = (
+    "pybullet/random_urdfs/941",  # 0.14
+    "pybullet/jenga",  # 0.14: a 15 cm, 225 g block
+    "builtin/revolve-00",  # 0.26
+    "pybullet/toy-prism",  # 0.31
+    "pybullet/torus",  # 0.32
+    "builtin/revolve-02",  # 0.37
+    "pybullet/random_urdfs/973",  # 0.40
+    "pybullet/duck",  # 0.42
+    "builtin/revolve-07",  # 0.46
+    "pybullet/random_urdfs/849",  # 0.48
+)
 
 #: Built-in families never used for training.
 HELDOUT_BUILTIN_FAMILIES = ("revolve", "prism")
@@ -67,13 +88,16 @@ def training_keys(source: str = "builtin") -> list[str]:
 def heldout_keys(source: str = "builtin") -> list[str]:
     """Keys of ``source`` reserved for evaluation.
 
-    ``"household"``: :func:`household_keys`; ``"mixed"``: every group of
+    ``"household"``: :func:`household_keys`; ``"adversarial"``: :data:`ADVERSARIAL_KEYS`;
+    ``"mixed"``: every group of
     :func:`heldout_groups`, concatenated; ``"basic"``: the ``prism`` family; ``"builtin"``:
     the ``revolve`` family (``prism`` is held out of training as well, but only ``"basic"``
     draws it).
     """
     if source == HOUSEHOLD:
         return household_keys()
+    if source == ADVERSARIAL:
+        return list(ADVERSARIAL_KEYS)
     if source == MIXED:
         return [k for keys in heldout_groups().values() for k in keys]
     if source == BASIC:
