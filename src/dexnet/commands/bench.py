@@ -56,8 +56,9 @@ SourceOption = Annotated[
         help="Held-out split of an object source (builtin: the revolve family, pybullet), "
         "household: the named pybullet_data models (duck, mug, bunny, toys, ...), mixed: all "
         "of them, each object drawn from revolve built-ins, random_urdfs 800-999 or household "
-        "alike, or basic: the held-out prism built-ins (boxes, cylinders, n-gon prisms), the "
-        "thesis's Basic test class."
+        "alike, basic: the held-out prism built-ins (boxes, cylinders, n-gon prisms), the "
+        "thesis's Basic test class, or adversarial: ten held-out objects that defeat the "
+        "single-shot policies (jenga, torus, duck, ...)."
     ),
 ]
 BackendOption = Annotated[
