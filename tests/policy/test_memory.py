@@ -167,12 +167,11 @@ def test_when_every_segment_failed_the_memory_starts_over():
 def test_the_bench_registry_wraps_heap_policies_in_memory():
     from dexnet.bench.policies import BENCH_POLICIES, _build
 
-    assert BENCH_POLICIES["dexnet-4.0-memory"][1] == {"memory": {}}
-    built = _build(P, "composite", [], {"memory": {}})
+    built = _build(P, "composite", [], BENCH_POLICIES["dexnet-4.0-memory"][1])
     assert isinstance(built, MemoryPolicy) and isinstance(built.inner, P.CompositePolicy)
     assert built.memory.config.push_after is None
     pushing = _build(P, "composite", [], BENCH_POLICIES["dexnet-4.0-memory-push"][1])
-    assert pushing.memory.config.push_after == 3
+    assert pushing.memory.config.push_after == 3 == MemoryConfig().push_after  # the thesis
 
 
 #: Camera 0.7 m above the table looking straight down: world (x, y, z) = (X, -Y, 0.7 - Z).
@@ -232,7 +231,7 @@ def test_after_more_than_three_failures_in_a_row_the_memory_pushes_the_most_fail
     assert not policy.wants_push()  # the run of failures ends with the push
     policy.memory.record(obs, "suction", _center("c"), success=True)
     assert policy.memory.streak == 0
-    never = MemoryPolicy(P.load("igq"))  # the default: no pushes
+    never = MemoryPolicy(P.load("igq"), MemoryConfig(push_after=None))
     for _ in range(6):
         never.memory.record(obs, "parallel_jaw", _center("a"), success=False)
     assert not never.wants_push()

@@ -21,9 +21,9 @@ dexnet-4.0-pj          CEM, pj model trained on heap rollouts [8.3]      shipped
 dexnet-4.0-pj-ranking  sample, rank by the heap-trained pj model         shipped
 dexnet-4.0-suction     CEM, suction model trained on heap rollouts       shipped
 dexnet-4.0             best of the two heap-trained CEM policies [8.3.4] shipped
-dexnet-4.0-memory      ``dexnet-4.0`` with failure memory [8.4.10]       shipped
-dexnet-4.0-memory-push ``dexnet-4.0-memory``, pushes after 3 failures    shipped
-dexnet-4.0-pj-memory   ``dexnet-4.0-pj`` with failure memory [8.4.10]    shipped
+dexnet-4.0-memory      ``dexnet-4.0`` with failure memory, no push       shipped
+dexnet-4.0-memory-push ... and a push after 3 failures in a row [8.4.10] shipped
+dexnet-4.0-pj-memory   ``dexnet-4.0-pj`` with failure memory, no push    shipped
 oracle                 best robust antipodal grasp on the true mesh      --
 oracle-suction         best robust suction grasp on the true mesh        --
 oracle-composite       the better of the two oracles by q [8.3.4]        --
@@ -45,7 +45,8 @@ A composite whose models carry a ``calibration.json`` compares calibrated probab
 (:mod:`dexnet.policy.calibration`); the calibrations are part of its identity. The
 ``-memory`` entries wrap the policy in :class:`dexnet.policy.MemoryPolicy` (failed segments
 masked per gripper; told the outcome by the bin's scale, :func:`dexnet.bench.bin.run_attempt`);
-``-memory-push`` also pushes after more than three failures in a row.
+``-memory-push`` also pushes after more than three failures in a row (the thesis's policy,
+and :class:`dexnet.policy.MemoryConfig`'s default).
 """
 
 from __future__ import annotations
@@ -79,13 +80,17 @@ BENCH_POLICIES: dict[str, tuple[str, dict, tuple[str, ...]]] = {
     "dexnet-4.0-pj-ranking": ("ranking", {}, ("pj_heap",)),
     "dexnet-4.0-suction": ("cem", {}, ("suction_heap",)),
     "dexnet-4.0": ("composite", {}, ("pj_heap", "suction_heap")),
-    "dexnet-4.0-memory": ("composite", {"memory": {}}, ("pj_heap", "suction_heap")),
+    "dexnet-4.0-memory": (
+        "composite",
+        {"memory": {"push_after": None}},
+        ("pj_heap", "suction_heap"),
+    ),
     "dexnet-4.0-memory-push": (
         "composite",
         {"memory": {"push_after": 3}},
         ("pj_heap", "suction_heap"),
     ),
-    "dexnet-4.0-pj-memory": ("cem", {"memory": {}}, ("pj_heap",)),
+    "dexnet-4.0-pj-memory": ("cem", {"memory": {"push_after": None}}, ("pj_heap",)),
     "oracle": ("oracle", {"kind": "parallel_jaw"}, ()),
     "oracle-suction": ("oracle", {"kind": "suction"}, ()),
     "oracle-composite": ("oracle", {"kind": "composite"}, ()),

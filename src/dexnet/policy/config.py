@@ -290,10 +290,9 @@ class MemoryConfig(_Model):
     segmentation: SegmentationConfig = Field(default_factory=SegmentationConfig)
     push: PushConfig = Field(default_factory=PushConfig)
     push_after: int | None = Field(
-        None, ge=1,
+        3, ge=1,
         description="Push the most-failed segment after more than this many observed "
-        "failures in a row (the thesis: 3 [8.4.10]); None: never push (the default: on heaps "
-        "of training objects pushing did not raise success, docs/deviations.md).",
+        "failures in a row, as the thesis [8.4.10]; None: never push.",
     )  # fmt: skip
     grasp_radius_px: float = Field(
         10.0, ge=0, description="A grasp off every segment is on the most common one this near."
