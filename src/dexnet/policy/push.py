@@ -12,6 +12,7 @@ walls are points above the push height too, so pushes into a wall lose. The push
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass
 
 import numpy as np
@@ -74,8 +75,6 @@ def plan_push(
     CameraError
         The observation has no camera pose.
     """
-    import time
-
     start_time = time.perf_counter()
     config = config or PushConfig()
     if observation.T_world_camera is None:
