@@ -29,14 +29,7 @@ from pathlib import Path
 
 import numpy as np
 
-from dexnet.bench.bin import (
-    EPISODES_FILE,
-    BinBenchConfig,
-    attempt_rng,
-    build_heap,
-    execute_attempt,
-    plan_attempt,
-)
+from dexnet.bench.bin import EPISODES_FILE, BinBenchConfig, build_heap, run_attempt, start_episode
 from dexnet.bench.heap_judge import HeapJudge
 from dexnet.bench.policies import resolve_policies
 from dexnet.bench.records import load_records
@@ -84,30 +77,40 @@ def alternatives(bp, planned, camera, judge, rng, count: int) -> dict:
 def label_episode(
     config: BinBenchConfig, bp, episode: int, stored: dict, compare: int = 0
 ) -> list[dict]:
-    """Re-run one stored episode, labelling each plan before it is executed."""
+    """Re-run one stored episode, labelling each plan before it is executed.
+
+    The attempts run as in the benchmark (:func:`dexnet.bench.bin.run_attempt`: a memory
+    policy's masks and pushes included); each plan is labelled on the heap it was made on.
+    """
     world, camera, snapshot = build_heap(config, episode)
     world.restore(snapshot)
+    start_episode(bp)
     rows = []
     for k, want in enumerate(stored["attempts"]):
-        rng = attempt_rng(config, episode, bp.name, k)
-        planned = plan_attempt(world, camera, bp, rng, config)
-        judge = HeapJudge(world, camera.T_world_camera)
-        verdict = judge.judge(planned.plan, derive_rng(config.seed, "pick-labels", episode, k))
-        extra = {}
-        if compare:
-            arng = derive_rng(config.seed, "pick-labels-alternatives", episode, k)
-            extra = alternatives(bp, planned, camera, judge, arng, compare)
-        got = execute_attempt(world, camera, planned, rng)
+        seen: dict = {}
+
+        def label(planned, k=k, seen=seen) -> None:
+            judge = HeapJudge(world, camera.T_world_camera)
+            seen["verdict"] = judge.judge(
+                planned.plan, derive_rng(config.seed, "pick-labels", episode, k)
+            )
+            if compare:
+                arng = derive_rng(config.seed, "pick-labels-alternatives", episode, k)
+                seen["extra"] = alternatives(bp, planned, camera, judge, arng, compare)
+
+        got = run_attempt(world, camera, bp, config, episode, k, before_execute=label)
         if got["success"] != want["success"] or got["outcome"] != want["outcome"]:
             raise SystemExit(
                 f"episode {episode} attempt {k}: the replay gave {got['outcome']}, the "
                 f"benchmark {want['outcome']}: not the same run (settings or code changed)"
             )
+        verdict = seen["verdict"]
         rows.append({
             "episode": episode, "attempt": k, "gripper": got["gripper"], "q": got["q"],
             "declined": got["declined"], "success": got["success"], "outcome": got["outcome"],
             "label": bool(verdict.success), "label_reason": verdict.reason,
-            "label_object": verdict.target, "robust_value": verdict.quality, **extra,
+            "label_object": verdict.target, "robust_value": verdict.quality,
+            **seen.get("extra", {}),
         })  # fmt: skip
     return rows
 

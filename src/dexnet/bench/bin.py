@@ -252,9 +252,12 @@ def execute_attempt(world, camera, planned: Planned, rng) -> dict:
 
 def run_attempt(
     world, camera, bp, config: BinBenchConfig, episode: int, attempt: int,
-    pushes: list | None = None,
+    pushes: list | None = None, before_execute: Callable[[Planned], None] | None = None,
 ) -> dict:  # fmt: skip
     """Plan and execute attempt ``attempt`` of an episode; a memory policy learns the outcome.
+
+    ``before_execute(planned)``, if given, sees the plan on the heap as it is before the
+    attempt changes it (probes that label plans use it; it must not touch the world).
 
     A policy with failure memory (:class:`dexnet.policy.MemoryPolicy`) is told what the
     robot observed, the bin's scale before and after (:func:`dexnet.sim.bin_scale`, its
@@ -276,6 +279,8 @@ def run_attempt(
     scale = derive_rng(config.seed, "bench-bin-scale", episode, bp.name, attempt)
     before = bin_scale(world, scale) if remembers else 0.0
     planned = plan_attempt(world, camera, bp, rng, config)
+    if before_execute is not None:
+        before_execute(planned)
     record = execute_attempt(world, camera, planned, rng)
     if remembers and planned.action is not None and not planned.plan.declined:
         picked = picked_by_scale(before, bin_scale(world, scale))
