@@ -20,7 +20,7 @@ from collections.abc import Sequence
 from dataclasses import replace
 
 from dexnet.errors import ConfigError
-from dexnet.policy.base import Policy, ScoredCandidates
+from dexnet.policy.base import NoGraspFoundError, Policy, ScoredCandidates
 from dexnet.policy.calibration import Calibration
 from dexnet.policy.config import PolicyConfig
 
@@ -89,10 +89,28 @@ class CompositePolicy(Policy):
 
     def evaluate(self, observation, rng, timing) -> list[ScoredCandidates]:
         """Every member's scored candidates (stage times prefixed with the member name)."""
+        return self.evaluate_members(lambda member: observation, rng, timing)
+
+    def evaluate_members(
+        self, observation_for, rng, timing, skip_empty: bool = False
+    ) -> list[ScoredCandidates]:
+        """Each member's candidates on its own observation, ``observation_for(member)``.
+
+        A member whose observation is None is left out; with ``skip_empty`` so is one that
+        finds no candidate (:class:`NoGraspFoundError`) instead of failing the plan (the
+        failure memory masks members out one gripper at a time).
+        """
         out = []
         for member in self.policies:
+            observation = observation_for(member)
+            if observation is None:
+                continue
             member_timing: dict[str, float] = {}
-            out += member.evaluate(observation, rng, member_timing)
+            try:
+                out += member.evaluate(observation, rng, member_timing)
+            except NoGraspFoundError:
+                if not skip_empty:
+                    raise
             for stage, seconds in member_timing.items():
                 timing[f"{member.name}.{stage}"] = seconds
         if any(s.q is None for s in out):

@@ -56,14 +56,24 @@ class FailureMemory:
         self.failures: list[RememberedFailure] = []
         self.attempts = 0
         self.streak = 0  # observed failures in a row (any gripper, any object)
+        self._segmented: tuple[Observation, NDArray[np.int32]] | None = None
 
     def clear(self) -> None:
         """Forget every failure."""
         self.failures = []
 
     def segments(self, observation: Observation) -> NDArray[np.int32]:
-        """(H, W) int32 segment labels of an observation (0: not an object)."""
-        return segment_depth(observation.depth, observation.object_mask, self.config.segmentation)
+        """(H, W) int32 segment labels of an observation (0: not an object).
+
+        The last observation's labels are kept: the image an attempt was planned on is
+        segmented once, for its masks and again when its failure is recorded.
+        """
+        if self._segmented is None or self._segmented[0] is not observation:
+            labels = segment_depth(
+                observation.depth, observation.object_mask, self.config.segmentation
+            )
+            self._segmented = (observation, labels)
+        return self._segmented[1]
 
     def exclusions(
         self, observation: Observation, labels: NDArray[np.int32] | None = None
@@ -202,11 +212,6 @@ class MemoryPolicy(Policy):
         """A :class:`dexnet.policy.push.PushAction`, or None (then grasp as usual)."""
         return self.memory.plan_push(observation)
 
-    def _members(self) -> tuple[Policy, ...]:
-        if isinstance(self.inner, CompositePolicy):
-            return self.inner.policies
-        return (self.inner,)
-
     def evaluate(self, observation, rng, timing) -> list[ScoredCandidates]:
         """The inner policy's candidates, each gripper's sampled outside its failed segments."""
         exclusions = self.memory.exclusions(observation)
@@ -224,22 +229,13 @@ class MemoryPolicy(Policy):
         return out
 
     def _evaluate(self, observation, exclusions, rng, timing) -> list[ScoredCandidates]:
-        members = self._members()
-        out = []
-        for member in members:
-            masked = _masked(observation, exclusions, member.gripper_names)
-            if masked is None:
-                continue
-            member_timing: dict[str, float] = {}
-            try:
-                out += member.evaluate(masked, rng, member_timing)
-            except NoGraspFoundError:
-                if len(members) == 1:
-                    raise
-            prefix = f"{member.name}." if len(members) > 1 else ""
-            for stage, seconds in member_timing.items():
-                timing[f"{prefix}{stage}"] = seconds
-        return out
+        def observation_for(member: Policy) -> Observation | None:
+            return _masked(observation, exclusions, member.gripper_names)
+
+        if isinstance(self.inner, CompositePolicy):
+            return self.inner.evaluate_members(observation_for, rng, timing, skip_empty=True)
+        masked = observation_for(self.inner)
+        return [] if masked is None else self.inner.evaluate(masked, rng, timing)
 
     def _actions(self, observation, scored, rng) -> list:
         """As the inner policy makes them (a composite's calibrated q, member names)."""
