@@ -16,6 +16,7 @@ import typer
 import dexnet
 from dexnet.commands.bandits import bandits_app
 from dexnet.commands.bench import bench_app
+from dexnet.commands.cage import cage_app
 from dexnet.commands.common import ConfigOption, configure_logging, console, friendly_errors
 from dexnet.commands.demo import demo_command
 from dexnet.commands.generate import dataset_app, generate_app
@@ -40,6 +41,7 @@ app.add_typer(generate_app, name="generate")
 app.add_typer(dataset_app, name="dataset")
 app.add_typer(bench_app, name="bench")
 app.add_typer(bandits_app, name="bandits")
+app.add_typer(cage_app, name="cage")
 app.add_typer(config_app, name="config")
 app.command("render")(render_command)
 app.command("train")(train_command)

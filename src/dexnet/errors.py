@@ -64,3 +64,11 @@ class DatasetError(DexnetError, ValueError):
 
 class ModelError(DexnetError, ValueError):
     """A model directory is missing or corrupt, or inputs do not fit the model."""
+
+
+class PolygonError(DexnetError, ValueError):
+    """A planar part or obstacle polygon is unusable (empty, invalid, non-finite, no area)."""
+
+
+class PoseInCollisionError(DexnetError, ValueError):
+    """A part pose asked about overlaps an obstacle, so it cannot be a cage or an escape start."""
