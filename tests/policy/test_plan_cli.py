@@ -130,3 +130,28 @@ def test_bad_input_gives_one_clear_line(files, extra, match, tmp_path, monkeypat
     result = _run(*[x for pair in args.items() for x in pair])
     assert result.exit_code == 1
     assert match in " ".join(result.output.split()) and "Traceback" not in result.output
+
+
+def test_gripper_option_plans_suction_with_the_shipped_model(files):
+    from dexnet.policy.defaults import default_model_path
+
+    if default_model_path("suction") is None:
+        pytest.skip("no shipped suction model")
+    common = ["--depth", str(files / "d.npy"), "--intrinsics", str(files / "cam.intr")]
+    common += ["--segmask", str(files / "m.png"), "--json"]
+    result = _run(*common, "--policy", "cem", "--gripper", "suction")
+    assert result.exit_code == 0, result.output
+    assert json.loads(result.stdout)["grasp"]["type"] == "suction"
+    result = _run(*common, "--policy", "igq", "--gripper", "suction")
+    assert (
+        result.exit_code == 1 and "plans for parallel_jaw, not --gripper 'suction'" in result.output
+    )
+    assert "planarity-centroid" in result.output  # names the policies that can
+
+
+def test_list_policies_names_each_policys_gripper():
+    result = _run("--list-policies")
+    lines = {line.split()[0]: line for line in result.output.splitlines() if line.strip()}
+    assert "suction" in lines["planarity-centroid"] and "suction" not in lines["igq"]
+    assert "--gripper parallel_jaw|suction" in lines["cem"]
+    assert "chooses jaw or suction" in lines["composite"]

@@ -33,6 +33,7 @@ _FLAGS = {
     "camera_pose": "--camera-pose",
     "confidence_threshold": "--threshold",
     "top_k": "--top-k",
+    "kind": "--gripper",
 }
 _KEYWORD = re.compile(r"\b(" + "|".join(_FLAGS) + r")\b(=(?=\S))?")
 
@@ -55,15 +56,24 @@ def _list_policies() -> None:
 
     for name, text in P.describe_policies().items():
         need = ""
-        if P.requires_model(name):
-            role = "dense" if name == "fully-convolutional" else "parallel_jaw"
-            shipped = default_model_path(role)
+        grippers = P.policy_grippers(name)
+        roles = ["dense"] if name == "fully-convolutional" else list(grippers)
+        if P.requires_model(name) or name == "composite":
+            shipped = [default_model_path(role) for role in roles]
+            names = ", ".join(path.name for path in shipped if path is not None)
+            plural = "s" if ", " in names else ""
             need = (
-                f" (shipped model {shipped.name}; or --model / --quality)"
-                if shipped is not None
+                f" (shipped model{plural} {names}; or --model / --quality)"
+                if names
                 else " (needs --model or --quality: no shipped model installed)"
             )
-        console.print(f"{name:22s} {text}{need}", highlight=False)
+        if name == "composite":
+            which = "chooses jaw or suction"
+        elif len(grippers) > 1:
+            which = f"{grippers[0]}; --gripper {'|'.join(grippers)}"
+        else:
+            which = grippers[0]
+        console.print(f"{name:20s} {which:44s} {text}{need}", highlight=False, markup=False)
 
 
 def _camera_pose(path: Path):
@@ -156,6 +166,13 @@ def plan_command(
     quality: Annotated[
         str | None, typer.Option(help="Heuristic quality for ranking/cem instead of a model.")
     ] = None,
+    gripper: Annotated[
+        str | None,
+        typer.Option(
+            help="parallel_jaw or suction, for random/ranking/cem (ranking and cem then use "
+            "that gripper's shipped model; see --list-policies)."
+        ),
+    ] = None,
     top_k: Annotated[int, typer.Option(help="Grasps to report.", min=1, max=100)] = 5,
     threshold: Annotated[
         float, typer.Option(help="Decline when the best q is below this.", min=0.0, max=1.0)
@@ -187,13 +204,13 @@ def plan_command(
         raise ConfigError("pass a depth image with --depth (or --list-policies to list policies)")
     try:
         _plan(depth, intrinsics, segmask, camera_pose, policy, model, quality, top_k,
-              threshold, seed, depth_scale, (fx, fy, cx, cy), as_json, png)  # fmt: skip
+              threshold, seed, depth_scale, (fx, fy, cx, cy), as_json, png, gripper)  # fmt: skip
     except DexnetError as error:
         raise _in_flags(error) from None
 
 
 def _plan(depth, intrinsics, segmask, camera_pose, policy, model, quality, top_k, threshold,
-          seed, depth_scale, focal, as_json, png) -> None:  # fmt: skip
+          seed, depth_scale, focal, as_json, png, gripper=None) -> None:  # fmt: skip
     import numpy as np
 
     import dexnet.policy as P
@@ -210,6 +227,8 @@ def _plan(depth, intrinsics, segmask, camera_pose, policy, model, quality, top_k
     options = {"top_k": top_k, "confidence_threshold": threshold, "seed": seed}
     if quality is not None:
         options["quality"] = quality
+    if gripper is not None:
+        options["kind"] = gripper.replace("-", "_")
     chosen = P.canonical_name(policy)
     argument = models if chosen == "composite" else (models[0] if models else None)
     action = P.load(chosen, argument or None, **options).plan(observation)
@@ -235,8 +254,14 @@ def serve_command(
     ] = None,
     default_policy: Annotated[str | None, typer.Option(help="Policy when none is asked.")] = None,
     max_upload_mb: Annotated[float, typer.Option(help="Largest request body, MiB.", min=0.01)] = 32,
+    max_pixels: Annotated[
+        int, typer.Option(help="Largest depth image, pixels.", min=1)
+    ] = 4_000_000,
 ) -> None:
     """Serve grasp planning over HTTP: POST /plan, GET /health, and a web page at /.
+
+    With no --model, the shipped models are loaded under their roles (parallel_jaw, suction,
+    dense), as `dexnet plan` uses them. The request schema is at /openapi.json.
 
     Example: dexnet serve --model gqcnn=models/gqcnn-2.0 --port 8000
     """
@@ -246,8 +271,19 @@ def serve_command(
     for item in model or []:
         name, _, path = item.partition("=") if "=" in item else (Path(item).name, "", item)
         named[name] = path
+    if not named:  # as the CLI: the shipped models, each under its role
+        from dexnet.policy.defaults import default_model_path
+
+        for role in ("parallel_jaw", "suction", "dense"):
+            path = default_model_path(role)
+            if path is not None and str(path) not in named.values():
+                named[role] = str(path)
     loaded = dict(zip(named, _models([Path(p) for p in named.values()]), strict=True))
-    config = ServeConfig(max_upload_bytes=int(max_upload_mb * 2**20), default_policy=default_policy)
+    config = ServeConfig(
+        max_upload_bytes=int(max_upload_mb * 2**20),
+        default_policy=default_policy,
+        max_pixels=max_pixels,
+    )
     app = create_app(loaded, config)
     console.print(f"dexnet serve on http://{host}:{port}/  models: {', '.join(loaded) or 'none'}")
     run(app, host=host, port=port)

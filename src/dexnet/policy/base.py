@@ -155,6 +155,14 @@ class Policy(ABC):
             best.q_raw,
         )
 
+    def no_grasp_reason(self) -> str:
+        """Why a plan can find no candidate, in this policy's own terms (for the error)."""
+        return (
+            "no antipodal pair on the object's depth edges whose open gripper clears the point "
+            "cloud (sampler collision_clearance), or no suction point (check the segmask and "
+            "the depth image)"
+        )
+
     def rank(
         self, observation: Observation, rng: np.random.Generator, timing: dict[str, float]
     ) -> list[GraspAction]:
@@ -164,9 +172,7 @@ class Policy(ABC):
             actions += self._actions(observation, scored, rng)
         if not actions:
             raise NoGraspFoundError(
-                f"policy {self.name!r} found no grasp candidate: no antipodal pair on the "
-                "object's depth edges whose open gripper clears the point cloud (sampler "
-                "collision_clearance), or no suction point (check the segmask and the depth image)"
+                f"policy {self.name!r} found no grasp candidate: {self.no_grasp_reason()}"
             )
         actions.sort(key=lambda a: -np.inf if a.q is None else -a.q)
         return actions[: self.config.top_k]

@@ -37,7 +37,13 @@ from dexnet.policy.candidates import ParallelJawCandidates
 from dexnet.policy.config import AntipodalSamplerConfig
 from dexnet.policy.observation import Observation
 
-__all__ = ["clear_indices", "colliding", "collision_free", "gripper_collisions"]
+__all__ = [
+    "clear_indices",
+    "colliding",
+    "collision_free",
+    "contacts_supported",
+    "gripper_collisions",
+]
 
 #: Candidates are checked in chunks of this many, bounding the (chunk, window) point arrays.
 _CHUNK = 128
@@ -207,6 +213,60 @@ def colliding(
     return _hits(cloud, candidates.grasps.poses(observation.intrinsics)[0])
 
 
+def contacts_supported(
+    observation: Observation, candidates: ParallelJawCandidates, config: AntipodalSamplerConfig
+) -> NDArray[np.bool_]:
+    """(N,) bool: both jaw contacts lie on measured depth of one object.
+
+    Walking in from each open jaw tip along the grasp axis (0.5 px steps), a jaw's contact is
+    the first pixel whose (inpainted) depth is at most the grasp depth, where the fingertip
+    meets a surface. A contact within ``config.measured_contact_px`` pixels of a pixel
+    missing before inpainting is on invented depth; with ``config.contact_mask_px`` set, both
+    contacts must be within that many pixels of one connected component of the object mask
+    (a jaw that first meets the bin wall, the table or a neighbour pinches the wrong thing:
+    the plate-lip grasp of issue 23). Candidates whose jaws reach no surface pass (left to
+    the depth and collision checks).
+    """
+    import cv2
+
+    n = len(candidates)
+    missing = observation.missing
+    check_missing = config.measured_contact_px is not None and missing is not None
+    check_missing = check_missing and bool(missing.any())
+    check_mask = config.contact_mask_px is not None
+    if n == 0 or not (check_missing or check_mask):
+        return np.ones(n, dtype=bool)
+    g = candidates.grasps
+    steps = max(2, int(np.ceil(2 * g.widths.max())) + 1)
+    t = np.linspace(-0.5, 0.5, steps)[None, :] * g.widths[:, None]  # (N, K) px
+    axis = np.stack([np.cos(g.angles), np.sin(g.angles)], axis=-1)
+    pixels = np.floor(g.centers[:, None, :] + t[..., None] * axis[:, None, :] + 0.5).astype(int)
+    height, width = observation.shape
+    u = np.clip(pixels[..., 0], 0, width - 1)
+    v = np.clip(pixels[..., 1], 0, height - 1)
+    solid = observation.depth[v, u] <= g.depths[:, None]
+    reached = solid.any(axis=1)
+    rows = np.arange(n)
+    first = np.argmax(solid, axis=1)
+    last = steps - 1 - np.argmax(solid[:, ::-1], axis=1)
+    ends = ((v[rows, first], u[rows, first]), (v[rows, last], u[rows, last]))
+    ok = np.ones(n, dtype=bool)
+    if check_missing:
+        size = 2 * config.measured_contact_px + 1
+        near = cv2.dilate(missing.astype(np.uint8), np.ones((size, size), np.uint8)) > 0
+        ok &= ~(near[ends[0]] | near[ends[1]])
+    if check_mask:
+        _, labels = cv2.connectedComponents(observation.object_mask.astype(np.uint8), 8)
+        labels = labels.astype(np.int32)
+        if config.contact_mask_px:
+            size = 2 * config.contact_mask_px + 1
+            grown = cv2.dilate(labels.astype(np.float32), np.ones((size, size), np.uint8))
+            labels = np.where(labels > 0, labels, grown.astype(np.int32))
+        a, b = labels[ends[0]], labels[ends[1]]
+        ok &= (a > 0) & (a == b)
+    return ok | ~reached
+
+
 def clear_indices(
     observation: Observation,
     candidates: ParallelJawCandidates,
@@ -214,13 +274,20 @@ def clear_indices(
     config: AntipodalSamplerConfig,
     count: int | None = None,
 ) -> NDArray[np.intp]:
-    """Ascending indices of the first ``count`` candidates that are not :func:`colliding`.
+    """Ascending indices of the first ``count`` candidates that are supported and clear.
 
-    Candidates are checked in blocks, in their order, until ``count`` are clear; each block
-    is sized by the clear fraction seen so far, so taking the first few of a long, randomly
-    ordered set checks about ``count / clear fraction`` of them. The answer does not depend
-    on the blocks. All clear ones when ``count`` is None.
+    Candidates whose jaw contacts are not on measured depth of one object
+    (:func:`contacts_supported`) are skipped; the rest are checked in blocks, in their
+    order, until ``count`` are not :func:`colliding`; each block is sized by the clear
+    fraction seen so far, so taking the first few of a long, randomly ordered set checks
+    about ``count / clear fraction`` of them. The answer does not depend on the blocks.
+    All clear ones when ``count`` is None.
     """
+    measured = contacts_supported(observation, candidates, config)
+    if not measured.all():
+        keep = np.flatnonzero(measured)
+        inner = clear_indices(observation, candidates.subset(keep), gripper, config, count)
+        return keep[inner]
     n = len(candidates)
     if gripper is None or config.collision_clearance is None:
         return np.arange(n if count is None else min(count, n))

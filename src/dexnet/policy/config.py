@@ -96,6 +96,22 @@ class AntipodalSamplerConfig(_Model):
     collision_stride: int = Field(
         2, ge=1, le=8, description="Pixel step of the point cloud the collision check uses."
     )
+    measured_contact_px: int | None = Field(
+        1,
+        ge=0,
+        description="Jaw contacts (depth-edge pixels) within this many pixels of a pixel the "
+        "sensor did not measure are not used: inpainted depth is invented, and on PhoXi images "
+        "jaws landed on it (issue 23). None uses every edge, as the original.",
+    )
+    contact_mask_px: int | None = Field(
+        2,
+        ge=0,
+        description="Both jaw contacts (the first pixels from the open tips that reach the "
+        "fingertips' depth) within this many pixels of one connected component of the object "
+        "mask: a jaw that first meets the bin wall, the table or a neighbour pinches the "
+        "wrong thing (issue 23's plate lip). 2 px allows for real masks' offsets. None turns "
+        "the check off.",
+    )
     center_window: int = Field(
         1, ge=0, description="Half size of the window whose minimum is the center depth (orig)."
     )
@@ -155,6 +171,36 @@ class SuctionSamplerConfig(_Model):
     )
     min_dist_from_boundary: int = Field(
         16, ge=0, description="Centers at least this far from the image border, px."
+    )
+    footprint_radius: float | None = Field(
+        0.0075,
+        gt=0,
+        description="Cup radius, m: every pixel of the cup's footprint (this radius projected "
+        "at the nearest object depth, so never too small) must be a measured object pixel at "
+        "least min_height above the support plane (real masks run past the object and real "
+        "images miss pixels; issue 23). None tests the center pixel only, as the original.",
+    )
+    mask_erosion_px: int = Field(
+        2,
+        ge=0,
+        description="Mask uncertainty: the object mask is eroded by this many pixels before "
+        "the footprint test (masks of real images extend a few pixels past the object).",
+    )
+    min_height: float = Field(
+        0.003,
+        ge=0,
+        description="Least height of the cup footprint above the support plane, m: a cup "
+        "partly on the table seals on the table, not on the object.",
+    )
+    max_plane_residual: float | None = Field(
+        0.002,
+        gt=0,
+        description="Largest RMS distance of the footprint's measured object points (all of "
+        "them, across depth steps) from their best plane, m (plane_fit normals only): the "
+        "seal (7.3) needs a nearly planar ring, and a cup where parts meet fits no plane "
+        "(the real-image case of issue 23: 13.8 mm). 2 mm passes flat surfaces at Primesense "
+        "noise; a step the best plane can tilt across (6 mm: 1.4-1.9 mm) passes too. None "
+        "accepts any surface.",
     )
 
 

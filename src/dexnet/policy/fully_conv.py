@@ -43,6 +43,25 @@ __all__ = [
 
 #: Entries of the dense map checked (best first) for depth validity before giving up.
 _MAX_CHECKED = 4096
+#: Blocks of the best entries tried, when too few of the first are valid and clear.
+_MAX_BLOCKS = 8
+
+
+def _best_blocks(q: NDArray[np.float64]):
+    """Indices of ``q`` in blocks of :data:`_MAX_CHECKED`, best first (stable within ties).
+
+    The first block is the top ``_MAX_CHECKED`` entries; later blocks (at most
+    ``_MAX_BLOCKS`` in all) are sorted only when asked for.
+    """
+    count = min(_MAX_CHECKED, len(q))
+    best = np.argpartition(-q, count - 1)[:count]
+    yield best[np.argsort(-q[best], kind="stable")]
+    if len(q) <= count:
+        return
+    rest = np.setdiff1d(np.arange(len(q)), best, assume_unique=True)
+    rest = rest[np.argsort(-q[rest], kind="stable")][: _MAX_CHECKED * (_MAX_BLOCKS - 1)]
+    for start in range(0, len(rest), _MAX_CHECKED):
+        yield rest[start : start + _MAX_CHECKED]
 
 
 @dataclass(frozen=True)
@@ -223,6 +242,15 @@ class FullyConvolutionalPolicy(Policy):
         """``{"parallel_jaw": gripper.name}``."""
         return {PARALLEL_JAW: self.gripper.name}
 
+    def no_grasp_reason(self) -> str:
+        """The dense map's own checks, not the antipodal sampler's."""
+        return (
+            "no entry of the dense map (every pixel of the object's mask, angle and depth bin) "
+            "has a grasp depth between the object's top plus min_depth_offset and its far side, "
+            "with jaws that clear the depth image at the model's gripper width (check the "
+            "segmask, the depth units and that the object is within the gripper's reach)"
+        )
+
     def grasp_depths(self, observation: Observation) -> NDArray[np.float64]:
         """(D,) depth bins from the mask's nearest depth + offset to its farthest depth."""
         values = observation.depth[observation.object_mask]
@@ -246,13 +274,34 @@ class FullyConvolutionalPolicy(Policy):
         allowed &= (grid[:, 1] >= margin) & (grid[:, 1] <= height - 1 - margin)
         cells = np.flatnonzero(allowed)
         per_cell = dense.q.transpose(0, 2, 3, 1).reshape(-1, num_depths)
-        q = per_cell[cells].ravel()
-        count = min(_MAX_CHECKED, len(q))
-        if count == 0:
+        # Depth bins above the surface under the center can never be valid: rank without them
+        z0 = center_depths(observation, self.sampler, grid[cells])
+        reachable = depths[None, :] >= z0[:, None] + self.sampler.min_depth_offset
+        q = np.where(reachable, per_cell[cells], -np.inf).ravel()
+        if len(q) == 0:
             timing["select"] = time.perf_counter() - start
             return []
-        best = np.argpartition(-q, count - 1)[:count]
-        best = best[np.argsort(-q[best], kind="stable")]
+        wanted = 4 * self.config.top_k
+        parts, scores = [], []
+        for best in _best_blocks(q):  # best first, until enough are clear
+            best = best[np.isfinite(q[best])]
+            found, kept = self._valid_entries(observation, dense, depths, cells, best, rows, cols)
+            clear = clear_indices(observation, found, self.gripper, self.sampler, wanted)
+            parts.append(found.subset(clear))
+            scores.append(q[best][kept[clear]])
+            wanted -= len(clear)
+            if wanted <= 0:
+                break
+        timing["select"] = time.perf_counter() - start
+        return [ScoredCandidates(ParallelJawCandidates.concatenate(parts), np.concatenate(scores))]
+
+    def _valid_entries(self, observation, dense, depths, cells, best, rows, cols):
+        """Candidates of the dense-map entries ``best`` whose grasp depth is reachable.
+
+        Returns the candidates and the positions in ``best`` they came from.
+        """
+        num_depths = len(depths)
+        grid = dense.centers.reshape(-1, 2)
         k, d = np.unravel_index(best, (len(cells), num_depths))
         cell = cells[k]
         centers = grid[cell]
@@ -268,7 +317,4 @@ class FullyConvolutionalPolicy(Policy):
         found = ParallelJawCandidates(
             ImageGraspBatch(centers[keep], angles[keep], grasp_depth[keep], widths), opening
         )
-        # best first, so the collision check stops after the first few clear entries
-        clear = clear_indices(observation, found, self.gripper, self.sampler, 4 * self.config.top_k)
-        timing["select"] = time.perf_counter() - start
-        return [ScoredCandidates(found.subset(clear), q[best][keep[clear]])]
+        return found, keep

@@ -17,7 +17,9 @@ Names (aliases in brackets):
 Configuration keywords: ``top_k``, ``confidence_threshold``, ``seed``, ``min_distance_px``
 (:class:`PolicyConfig`); ``sampler``, ``cem``, ``fc``, ``heuristic`` (a config or a dict
 of its fields); ``gripper`` (a gripper object); ``quality`` (a heuristic name or a
-:class:`GraspQualityFunction`); ``kind`` (random policy); ``calibrated`` (composite).
+:class:`GraspQualityFunction`); ``kind`` ("parallel_jaw" or "suction": the gripper a
+single-gripper policy plans for; random, ranking and CEM take either, and without a model
+ranking and CEM then use that gripper's shipped model); ``calibrated`` (composite).
 Names are looked up, never opened as files; a model given as a string or path is loaded
 with ``dexnet.learn.load_model``, or, for the per-grasp policies, from its fresh
 ``model.onnx`` with onnxruntime (:func:`dexnet.policy.onnx_gqcnn.load_onnx_model`), which
@@ -44,7 +46,7 @@ from dexnet.policy.config import (
     SuctionSamplerConfig,
 )
 
-__all__ = ["load", "policy_names", "quality_names", "requires_model"]
+__all__ = ["load", "policy_grippers", "policy_names", "quality_names", "requires_model"]
 
 _ALIASES = {
     "cem-gqcnn": "cem",
@@ -82,8 +84,14 @@ def _default_models(key: str, options: dict):
         return None
     if key == "fully-convolutional":
         return default_model_path("dense")
-    gripper = options.get("gripper") or "parallel_jaw"
-    return default_model_path(gripper)
+    kind = options.get("kind") or PARALLEL_JAW
+    path = default_model_path(kind)
+    if path is None and kind == SUCTION:
+        raise ConfigError(
+            f"policy {key!r} with kind='suction' needs a suction model: none is shipped in "
+            "this install (pass --model PATH)"
+        )
+    return path
 
 
 def _as_model(model, dense: bool = False):
@@ -284,15 +292,56 @@ def _image_force_closure(model, options, config):
 
 #: name → (factory, needs a model unless ``quality=`` is given, one-line description)
 _POLICIES: dict[str, tuple[Callable, bool, str]] = {
-    "random": (_random, False, "uniform random antipodal grasp (kind='suction': suction)"),
+    "random": (_random, False, "uniform random antipodal grasp (kind='suction': a suction point)"),
     "ranking": (_ranking, True, "sample candidates, rank by the GQ-CNN [4.3]"),
     "cem": (_cem, True, "cross-entropy method on the GQ-CNN [Alg. 2]"),
     "fully-convolutional": (_fully_convolutional, True, "score every pixel/angle/depth"),
-    "composite": (_composite, False, "best of one CEM per gripper; heuristics without models"),
+    "composite": (
+        _composite,
+        False,
+        "best of one CEM per gripper; by calibrated probability when each model has a map",
+    ),
     "igq": (_igq, False, "antipodal grasp nearest the mask centroid [4.4.3]"),
     "planarity-centroid": (_planarity_centroid, False, "planar suction point near the centroid"),
     "image-force-closure": (_image_force_closure, False, "random force-closure pair, μ 0.8"),
 }
+
+
+#: name → the grippers a policy plans for (the first is its default).
+_GRIPPERS = {
+    "random": (PARALLEL_JAW, SUCTION),
+    "ranking": (PARALLEL_JAW, SUCTION),
+    "cem": (PARALLEL_JAW, SUCTION),
+    "fully-convolutional": (PARALLEL_JAW,),
+    "composite": (PARALLEL_JAW, SUCTION),
+    "igq": (PARALLEL_JAW,),
+    "planarity-centroid": (SUCTION,),
+    "image-force-closure": (PARALLEL_JAW,),
+}
+
+
+def policy_grippers(name: str) -> tuple[str, ...]:
+    """The grippers a policy plans for, its default first (composite: chooses among them)."""
+    return _GRIPPERS[canonical_name(name)]
+
+
+#: Policies that can plan suction grasps alone (for error messages).
+_SUCTION_POLICIES = ", ".join(k for k, v in _GRIPPERS.items() if SUCTION in v and k != "composite")
+
+
+def _check_kind(key: str, options: dict) -> None:
+    kind = options.get("kind")
+    if kind is None:
+        return
+    if key == "composite":
+        raise ConfigError(
+            "composite chooses the gripper itself: kind applies to one-gripper policies"
+        )
+    if kind not in _GRIPPERS[key]:
+        raise ConfigError(
+            f"policy {key!r} plans for {' or '.join(_GRIPPERS[key])}, not kind={kind!r}; "
+            f"suction policies: {_SUCTION_POLICIES}"
+        )
 
 
 def _model_free() -> list[str]:
@@ -370,11 +419,18 @@ def load(name: str, model=None, **config: Any) -> Policy:
     except ValidationError as error:
         raise ConfigError(f"invalid policy options: {error}") from None
     options = {k: v for k, v in config.items() if k in _SECTIONS}
+    _check_kind(key, options)
     if model is None and options.get("quality") is None:
         model = _default_models(key, options)
     if key != "composite":
         model = None if model is None else _as_model(model, dense=key == "fully-convolutional")
     policy = _POLICIES[key][0](model, options, policy_config)
+    kind, quality = options.get("kind"), getattr(policy, "quality", None)
+    if kind is not None and quality is not None and getattr(quality, "gripper", kind) != kind:
+        raise ConfigError(
+            f"policy {key!r} asked for kind={kind!r} scores {quality.gripper} grasps "
+            f"(its model or quality is for {quality.gripper})"
+        )
     if policy.name in ("policy", "ranking", "cem", "random", "fully-convolutional", "composite"):
         policy.name = key
     return policy

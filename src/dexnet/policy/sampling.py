@@ -131,6 +131,13 @@ def depth_edges(
     normals = np.stack([grad_u[rows, cols], grad_v[rows, cols]], axis=-1)
     normals /= magnitude[rows, cols, None]
     keep = observation.in_mask(pixels)
+    if config.measured_contact_px is not None and observation.missing is not None:
+        if observation.missing.any():
+            size = 2 * config.measured_contact_px + 1
+            near = cv2.dilate(observation.missing.astype(np.uint8), np.ones((size, size), np.uint8))
+            u = np.clip(np.round(pixels[:, 0]).astype(int), 0, width - 1)
+            v = np.clip(np.round(pixels[:, 1]).astype(int), 0, height - 1)
+            keep &= near[v, u] == 0
     return pixels[keep], normals[keep]
 
 
@@ -393,8 +400,14 @@ PLANE_FIT_MIN_POINTS = 6
 
 
 def plane_fit_normals(
-    observation: Observation, pixels: NDArray, radius: float, region: NDArray[np.bool_]
-) -> NDArray[np.float64]:
+    observation: Observation,
+    pixels: NDArray,
+    radius: float,
+    region: NDArray[np.bool_],
+    *,
+    residuals: bool = False,
+    depth_window: bool = True,
+):
     """(N, 3) unit outward normals (towards the camera) by local plane fits, camera frame.
 
     For each pixel, the deprojected points of the raw depth image within ``radius`` meters
@@ -413,6 +426,12 @@ def plane_fit_normals(
         Meters.
     region : (H, W) bool
         Pixels that may enter a fit (the object mask without missing pixels).
+    residuals : bool
+        Also return each fit's RMS point-to-plane distance, (N,) meters (NaN where the
+        normal is).
+    depth_window : bool
+        Keep only points within ``radius`` of the center's depth (the normal of the surface
+        under the center); False fits every region point of the disc (is the footprint flat?).
     """
     intr = observation.intrinsics
     depth = observation.depth
@@ -430,17 +449,22 @@ def plane_fit_normals(
     inside = (uu >= 0) & (uu < width) & (vv >= 0) & (vv < height)
     uu, vv = np.clip(uu, 0, width - 1), np.clip(vv, 0, height - 1)
     z = depth[vv, uu].astype(np.float64)
-    valid = inside & region[vv, uu] & (np.abs(z - center_depth[:, None]) <= radius)
+    valid = inside & region[vv, uu]
+    if depth_window:
+        valid &= np.abs(z - center_depth[:, None]) <= radius
     points = intr.deproject(np.stack([uu, vv], axis=-1).astype(float), z)  # (N, K, 3)
     w = valid.astype(np.float64)
     count = w.sum(axis=1)
     mean = np.einsum("nk,nkd->nd", w, points) / np.maximum(count, 1.0)[:, None]
     offsets = points - mean[:, None]
     cov = np.einsum("nk,nki,nkj->nij", w, offsets, offsets)
-    _, vectors = np.linalg.eigh(cov)
+    values, vectors = np.linalg.eigh(cov)
     normal = vectors[:, :, 0]
     normal *= np.where(normal[:, 2] > 0, -1.0, 1.0)[:, None]  # towards the camera (-z)
     normal[count < PLANE_FIT_MIN_POINTS] = np.nan
+    if residuals:
+        rms = np.sqrt(np.maximum(values[:, 0], 0.0) / np.maximum(count, 1.0))
+        return normal, np.where(count < PLANE_FIT_MIN_POINTS, np.nan, rms)
     return normal
 
 
@@ -452,11 +476,36 @@ def _measured_object_pixels(observation: Observation) -> NDArray[np.bool_]:
     return region
 
 
+def _disc(radius: int) -> NDArray[np.uint8]:
+    span = np.arange(-radius, radius + 1)
+    return (span[:, None] ** 2 + span[None, :] ** 2 <= radius**2).astype(np.uint8)
+
+
 def suction_region(observation: Observation, config: SuctionSamplerConfig) -> NDArray[np.bool_]:
-    """(H, W) bool: valid object pixels at least ``min_dist_from_boundary`` from the border."""
+    """(H, W) bool: pixels where a cup's whole footprint lies on measured object surface.
+
+    Measured object pixels (not missing before inpainting), the mask eroded by
+    ``mask_erosion_px``, at least ``min_height`` above the support plane (when one is known),
+    then eroded by the cup's footprint (``footprint_radius`` projected at the nearest object
+    depth), at least ``min_dist_from_boundary`` from the image border.
+    """
+    import cv2
+
     height, width = observation.shape
     margin = config.min_dist_from_boundary
     region = _measured_object_pixels(observation)
+    if config.mask_erosion_px:
+        region = cv2.erode(region.astype(np.uint8), _disc(config.mask_erosion_px)) > 0
+    plane = observation.support_plane
+    if config.min_height > 0 and plane is not None and region.any():
+        rows, cols = np.nonzero(region)
+        points = observation.points[rows, cols]
+        low = points @ plane[:3] + plane[3] < config.min_height
+        region[rows[low], cols[low]] = False
+    if config.footprint_radius is not None and region.any():
+        nearest = float(observation.depth[region].min())
+        radius = math.ceil(observation.intrinsics.fx * config.footprint_radius / nearest)
+        region = cv2.erode(region.astype(np.uint8), _disc(radius)) > 0
     region[:margin], region[height - margin :] = False, False
     region[:, :margin], region[:, width - margin :] = False, False
     return region
@@ -467,9 +516,15 @@ def suction_at(
 ) -> SuctionCandidates:
     """Suction candidates at integer (N, 2) pixels ``(u, v)`` whose approach is allowed."""
     pixels = np.asarray(pixels).reshape(-1, 2).astype(np.intp)
+    residual = None
     if config.normal_method == "plane_fit":
         region = _measured_object_pixels(observation)
         normal = plane_fit_normals(observation, pixels, config.normal_radius, region)
+        if config.max_plane_residual is not None:  # the whole footprint, steps included
+            radius = config.footprint_radius or config.normal_radius
+            _, residual = plane_fit_normals(
+                observation, pixels, radius, region, residuals=True, depth_window=False
+            )
     else:
         smooth = _smooth(observation.depth, config.gaussian_sigma)
         normal = surface_normals(observation, pixels, smooth, config.normal_window)
@@ -477,6 +532,8 @@ def suction_at(
     with np.errstate(invalid="ignore"):
         approach_angle = np.arccos(np.clip(approach[:, 2], -1.0, 1.0))
         keep = approach_angle <= config.max_approach_angle  # NaN (too few points) is dropped
+        if residual is not None and config.max_plane_residual is not None:
+            keep &= residual <= config.max_plane_residual
     pixels, approach = pixels[keep], approach[keep]
     depths = observation.depth[pixels[:, 1], pixels[:, 0]].astype(np.float64)
     return SuctionCandidates(

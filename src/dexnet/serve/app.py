@@ -47,6 +47,12 @@ class ServeConfig(BaseModel):
         "loaded, else 'igq').",
     )
     max_top_k: int = Field(20, ge=1, le=100, description="Largest top_k a request may ask.")
+    max_pixels: int = Field(
+        4_000_000,
+        gt=0,
+        description="Largest depth image, pixels (a PhoXi M's 2064x1544 is 3.2 M; planning "
+        "time grows with the image: a 4000x4000 image took 21 s).",
+    )
 
 
 def _error(status: int, message: str):
@@ -73,19 +79,28 @@ class _Planner:
         self._lock = threading.Lock()
 
     def policies(self) -> list[dict[str, Any]]:
-        from dexnet.policy import describe_policies, requires_model
+        from dexnet.policy import describe_policies, policy_grippers, requires_model
 
         return [
             {
                 "name": name,
                 "description": text,
+                "grippers": list(policy_grippers(name)),
                 "needs_model": requires_model(name),
                 "available": bool(self.models) or not requires_model(name),
             }
             for name, text in describe_policies().items()
         ]
 
-    def _model_for(self, policy: str, name: str | None):
+    def _model_for(self, policy: str, name: str | None, kind: str | None = None):
+        """The loaded model(s) a request's policy uses.
+
+        Models loaded under a role name (``parallel_jaw``, ``suction``, ``dense``, as
+        ``dexnet serve`` does with no ``--model``) serve their role; otherwise by gripper:
+        the fully-convolutional policy takes a model named ``dense`` (else the first with a
+        dense forward), ranking and CEM the first model for ``kind`` (default: parallel jaw if
+        one is loaded), composite one model per gripper.
+        """
         from dexnet.errors import UnknownNameError
         from dexnet.policy import requires_model
 
@@ -96,22 +111,36 @@ class _Planner:
                     f"unknown model {name!r}; models loaded by this service: {known}"
                 )
             return self.models[name] if policy != "composite" else {name: self.models[name]}
+        per_grasp = {n: m for n, m in self.models.items() if n != "dense"} or self.models
         if policy == "composite":
-            return self.models or None
-        if requires_model(policy):
-            if not self.models:
-                from dexnet.policy import describe_policies
+            chosen: dict[str, Any] = {}
+            for n, m in per_grasp.items():
+                chosen.setdefault(self.grippers[n], (n, m))
+            return {n: m for n, m in chosen.values()} or None
+        if not requires_model(policy):
+            return None
+        if not self.models:
+            from dexnet.policy import describe_policies
 
-                free = [p for p in describe_policies() if not requires_model(p)]
-                raise UnknownNameError(
-                    f"policy {policy!r} needs a model and this service has none loaded (start "
-                    f"it with --model PATH); policies without a model: {', '.join(free)}"
-                )
-            if policy == "fully-convolutional":
-                dense = [m for m in self.models.values() if hasattr(m, "predict_image")]
-                return dense[0] if dense else next(iter(self.models.values()))
-            return next(iter(self.models.values()))
-        return None
+            free = [p for p in describe_policies() if not requires_model(p)]
+            raise UnknownNameError(
+                f"policy {policy!r} needs a model and this service has none loaded (start "
+                f"it with --model PATH); policies without a model: {', '.join(free)}"
+            )
+        if policy == "fully-convolutional":
+            if "dense" in self.models:
+                return self.models["dense"]
+            dense = [m for m in self.models.values() if hasattr(m, "predict_image")]
+            return dense[0] if dense else next(iter(self.models.values()))
+        for n, m in per_grasp.items():
+            if self.grippers[n] == (kind or "parallel_jaw"):
+                return m
+        if kind is None:  # no parallel-jaw model: the policy plans for what is loaded
+            return next(iter(per_grasp.values()))
+        raise UnknownNameError(
+            f"no {kind} model loaded for policy {policy!r}; loaded: "
+            + ", ".join(f"{n} ({g})" for n, g in self.grippers.items())
+        )
 
     def plan(self, request) -> dict[str, Any]:
         import dexnet.policy as P
@@ -129,7 +158,7 @@ class _Planner:
             request.camera_pose,
             depth_scale=request.depth_scale,
         )
-        model = self._model_for(policy_name, request.model)
+        model = self._model_for(policy_name, request.model, request.options.get("kind"))
         policy = P.load(policy_name, model, **request.options)
         action = policy.plan(observation)
         out = action.to_dict()
@@ -140,6 +169,23 @@ class _Planner:
             png = depth_preview_png(observation.depth, observation.segmask)
             out["preview_png"] = "data:image/png;base64," + base64.b64encode(png).decode()
         return out
+
+
+def _plan_request_schema(fields) -> dict:
+    """OpenAPI ``requestBody`` of ``POST /plan``: the multipart form of :mod:`.payload`."""
+    files = {"depth", "segmask", "intrinsics"}
+    properties = {
+        name: ({"type": "string", "format": "binary"} if name in files else {"type": "string"})
+        for name in fields
+    }
+    return {
+        "required": True,
+        "content": {
+            "multipart/form-data": {
+                "schema": {"type": "object", "properties": properties, "required": ["depth"]}
+            }
+        },
+    }
 
 
 def create_app(models: Mapping[str, Any] | None = None, config: ServeConfig | None = None):
@@ -169,8 +215,10 @@ def create_app(models: Mapping[str, Any] | None = None, config: ServeConfig | No
 
     config = config or ServeConfig()
     planner = _Planner(models or {}, config)
+    # No /docs page: FastAPI's Swagger UI loads its scripts from a CDN, which an offline
+    # robot cell cannot reach. The schema is at /openapi.json (the /plan form included).
     app = FastAPI(
-        title="dexnet grasp planning", version=dexnet.__version__, docs_url="/docs", redoc_url=None
+        title="dexnet grasp planning", version=dexnet.__version__, docs_url=None, redoc_url=None
     )
     app.state.planner = planner
 
@@ -208,7 +256,7 @@ def create_app(models: Mapping[str, Any] | None = None, config: ServeConfig | No
             }
         )
 
-    @app.post("/plan")
+    @app.post("/plan", openapi_extra={"requestBody": _plan_request_schema(FIELDS)})
     async def plan(request: Request) -> JSONResponse:
         content_type = request.headers.get("content-type", "")
         if not content_type.startswith("multipart/form-data"):
@@ -230,7 +278,7 @@ def create_app(models: Mapping[str, Any] | None = None, config: ServeConfig | No
             else:
                 texts[key] = value
         try:
-            parsed = parse_form(texts, files, config.max_top_k)
+            parsed = parse_form(texts, files, config.max_top_k, config.max_pixels)
             result = await run_in_threadpool(planner.plan, parsed)
         except NoGraspFoundError as exc:
             return _error(422, str(exc))

@@ -10,6 +10,7 @@ Form fields (multipart/form-data):
 ``camera_pose``        text    JSON 4×4 ``T_world_camera`` (optional)
 ``depth_scale``        text    meters per unit of integer depth (default 0.001 for uint16)
 ``policy``             text    registry name (default: the service's default policy)
+``gripper``            text    ``parallel_jaw`` or ``suction`` for random/ranking/cem
 ``model``              text    name of a model the service loaded (optional)
 ``top_k``              text    1..``max_top_k``
 ``confidence_threshold``  text  0..1
@@ -41,6 +42,7 @@ FIELDS = (
     "camera_pose",
     "depth_scale",
     "policy",
+    "gripper",
     "model",
     "top_k",
     "confidence_threshold",
@@ -97,7 +99,9 @@ def _text(form: dict, key: str, limit: int = 100) -> str | None:
     return value
 
 
-def parse_form(form: dict[str, Any], files: dict[str, bytes], max_top_k: int) -> PlanRequest:
+def parse_form(
+    form: dict[str, Any], files: dict[str, bytes], max_top_k: int, max_pixels: int | None = None
+) -> PlanRequest:
     """Decode a form (text fields) and its uploaded files' bytes.
 
     Parameters
@@ -108,6 +112,8 @@ def parse_form(form: dict[str, Any], files: dict[str, bytes], max_top_k: int) ->
         Contents of uploaded files by field name.
     max_top_k : int
         Largest ``top_k`` accepted.
+    max_pixels : int, optional
+        Largest depth image accepted, pixels (planning time grows with the image).
     """
     from dexnet.policy.inputs import decode_image, parse_pose, read_intrinsics
 
@@ -120,6 +126,12 @@ def parse_form(form: dict[str, Any], files: dict[str, bytes], max_top_k: int) ->
     if "depth" not in files:
         raise PayloadError("missing the depth image: upload a .npy or 16-bit PNG as 'depth'")
     depth = decode_image(files["depth"], "depth")
+    pixels = int(depth.shape[0] * depth.shape[1]) if getattr(depth, "ndim", 0) >= 2 else 0
+    if max_pixels is not None and pixels > max_pixels:
+        raise PayloadError(
+            f"depth image of {depth.shape[1]}x{depth.shape[0]} = {pixels:,} pixels exceeds this "
+            f"service's limit of {max_pixels:,} (dexnet serve --max-pixels); downsample it"
+        )
     segmask = decode_image(files["segmask"], "segmask") if "segmask" in files else None
     if "intrinsics" in files or form.get("intrinsics"):
         text = files.get("intrinsics", form.get("intrinsics"))
@@ -143,6 +155,11 @@ def parse_form(form: dict[str, Any], files: dict[str, bytes], max_top_k: int) ->
         value = _number(form, key, kind, low, high)
         if value is not None:
             options[key] = value
+    gripper = _text(form, "gripper")
+    if gripper is not None:
+        if gripper not in ("parallel_jaw", "suction"):
+            raise PayloadError(f"field 'gripper' must be parallel_jaw or suction, got {gripper!r}")
+        options["kind"] = gripper
     return PlanRequest(
         depth=depth,
         intrinsics=intrinsics,
