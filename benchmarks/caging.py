@@ -99,9 +99,7 @@ def gallery(out: Path, selected):
     for ax, index in zip(axes.ravel(), selected, strict=False):
         label, part_name, gripper_name, size = cases()[index]
         part, gripper = _build(part_name, gripper_name, size)
-        result = synthesize(
-            part, gripper, push_directions(), samples=200_000, diagram=index == selected[0]
-        )
+        result = synthesize(part, gripper, push_directions(), samples=200_000)
         if result.cages:
             draw_cage(ax, part, gripper, result.cages[0])
         ax.set_xlabel(label, fontsize=8)
@@ -114,17 +112,15 @@ def gallery(out: Path, selected):
         )
         if index == selected[0]:
             plot_cages(result, out / "gallery-case-a.png")
-            key = next(iter(result.gudhi_diagrams), (0, 0))
+            best = result.best()
+            k = result.potentials.index(best.potential) if best else 0
             chosen = [
                 (c.birth_level, c.escape_level)
                 for c in result.cages
-                if c.potential is result.potentials[key[1]]
+                if c.potential is result.potentials[k]
             ]
             plot_persistence(
-                result.gudhi_diagrams.get(key, result.diagrams[key]),
-                out / "persistence.png",
-                threshold=0.002,
-                selected=chosen,
+                result.diagrams[(0, k)], out / "persistence.png", threshold=0.002, selected=chosen
             )
         print(
             f"gallery {label}: "

@@ -57,8 +57,23 @@ def test_bad_polygons_raise():
 
 
 def test_box_silhouette_in_a_resting_pose():
+    """A 40 x 20 mm footprint, shrunk by 0.25 mm on each side (tolerance 0.5 mm)."""
     mesh = trimesh.creation.box(extents=(0.04, 0.02, 0.01))
     outline = mesh_silhouette(mesh)
-    assert outline.area == pytest.approx(0.04 * 0.02, rel=1e-9)
+    assert outline.area == pytest.approx(0.0395 * 0.0195, rel=1e-6)
     turn = trimesh.transformations.rotation_matrix(np.pi / 2, [1, 0, 0])
-    assert mesh_silhouette(mesh, turn).area == pytest.approx(0.04 * 0.01, rel=1e-9)
+    assert mesh_silhouette(mesh, turn).area == pytest.approx(0.0395 * 0.0095, rel=1e-6)
+
+
+def test_silhouette_stays_inside_the_footprint_and_keeps_holes():
+    """A ring with a notch: simplification never fills the notch or the hole."""
+    ring = trimesh.creation.annulus(r_min=0.01, r_max=0.02, height=0.005, sections=64)
+    notch = trimesh.creation.box(extents=(0.002, 0.02, 0.01))
+    notch.apply_translation((0.02, 0.0, 0.0))
+    mesh = ring.difference(notch)
+    footprint = shapely.union_all(
+        shapely.polygons(np.asarray(mesh.vertices)[np.asarray(mesh.faces)][:, :, :2])
+    ).buffer(0)
+    outline = mesh_silhouette(mesh, tolerance=0.001)
+    assert outline.difference(footprint).area < 1e-12
+    assert len(outline.interiors) == 1

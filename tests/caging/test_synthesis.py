@@ -28,7 +28,7 @@ SQUARE = make_part(box(-0.01, -0.01, 0.01, 0.01), name="square")
 def _verified(result):
     """Every cage is collision free and never claims more than the grid judge finds."""
     for cage in result.cages:
-        gripper = next(g for g in result.grippers if g.name == cage.gripper)
+        gripper = result.grippers[cage.gripper_index]
         assert not in_collision(result.part, gripper, cage.pose[None])[0]
         judged = grid_escape_energy(
             result.part.polygon, list(gripper.polygons), cage.pose, cage.potential

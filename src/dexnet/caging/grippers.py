@@ -39,7 +39,7 @@ def parallel_jaws(
     half, length = opening / 2, jaw_length / 2
     left = box(-half - jaw_width, -length, -half, length)
     right = box(half, -length, half + jaw_width, length)
-    return make_obstacles([left, right], name=f"parallel jaws {opening * 1000:.0f} mm")
+    return make_obstacles([left, right], name=f"parallel jaws {opening * 1000:.1f} mm")
 
 
 def zymark_jaws(
@@ -54,7 +54,8 @@ def zymark_jaws(
 
     Each jaw is a bar along y with a tip at its front end (+y) that reaches ``tip_depth``
     inward and tapers back over ``tip_length``: a non-convex profile whose hooks hold a part
-    against a push along -y. Inner bar faces at ``x = +-opening / 2``.
+    that lags behind a push along +y (the sweep's approach direction). Inner bar faces at
+    ``x = +-opening / 2``.
     """
     _positive(
         opening=opening,
@@ -77,7 +78,7 @@ def zymark_jaws(
         ]
     )
     left = Polygon([(-x, y) for x, y in reversed(right.exterior.coords[:-1])])
-    return make_obstacles([left, right], name=f"zymark jaws {opening * 1000:.0f} mm")
+    return make_obstacles([left, right], name=f"zymark jaws {opening * 1000:.1f} mm")
 
 
 def four_finger_disc(
@@ -98,7 +99,7 @@ def four_finger_disc(
     for k in range(4):
         a = rotation + k * math.pi / 2
         fingers.append(Polygon(circle + spread * np.array([math.cos(a), math.sin(a)])))
-    return make_obstacles(fingers, name=f"four fingers {spread * 1000:.0f} mm")
+    return make_obstacles(fingers, name=f"four fingers {spread * 1000:.1f} mm")
 
 
 def u_cup(width: float, depth: float, *, wall: float = 0.01) -> Obstacles:

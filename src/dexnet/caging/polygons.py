@@ -214,12 +214,15 @@ def mesh_silhouette(
         Resting pose (e.g. a :class:`~dexnet.objects.StablePose`'s ``T_table_obj``); identity
         when omitted.
     tolerance : float, meters
-        Douglas-Peucker simplification of the outline, so the part keeps few vertices.
+        The outline is shrunk by half of it, then simplified (Douglas-Peucker) by half of it,
+        so it keeps few vertices and never leaves the true footprint.
 
     Returns
     -------
-    shapely Polygon, meters, table frame (x, y); holes removed (a part cannot be caged
-    through its own hole by planar jaws).
+    shapely Polygon, meters, table frame (x, y), holes kept (a finger may pass through one).
+    Inside the true footprint by at most ``tolerance``: a cage certified for it is one for
+    the object too (a smaller part has more free space, so never a higher escape energy);
+    its centroid, the center of mass caging assumes, moves by at most about as much.
     """
     vertices = np.asarray(mesh.vertices, dtype=np.float64)
     if T_table_obj is not None:
@@ -233,5 +236,13 @@ def mesh_silhouette(
     footprint = shapely.union_all(shapely.polygons(triangles)).buffer(0)
     if isinstance(footprint, MultiPolygon):
         footprint = max(footprint.geoms, key=lambda g: g.area)
-    outline = Polygon(footprint.exterior).simplify(tolerance, preserve_topology=True)
+    # slivers between projected triangles are not holes: keep holes a finger could enter
+    holes = [ring for ring in footprint.interiors if Polygon(ring).area > (4 * tolerance) ** 2]
+    footprint = Polygon(footprint.exterior, holes)
+    inner = footprint.buffer(-tolerance / 2, join_style="mitre")
+    if isinstance(inner, MultiPolygon):
+        inner = max(inner.geoms, key=lambda g: g.area)
+    if inner.is_empty:
+        raise PolygonError(f"mesh silhouette: nothing is left {tolerance / 2} m inside it")
+    outline = inner.simplify(tolerance / 2, preserve_topology=True)
     return as_polygon(outline, what="mesh silhouette")

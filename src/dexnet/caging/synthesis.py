@@ -10,6 +10,7 @@ becomes the cage, with ``u = escape level - P(pose)``.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from collections.abc import Callable, Sequence
@@ -48,6 +49,8 @@ class Cage:
     potential : LinearPotential
     gripper : str
         Name of the gripper configuration.
+    gripper_index : int
+        Its index in :attr:`Synthesis.grippers` (names may repeat).
     escape_level : float
         Potential at which the cage's component reaches the outside.
     component_size : int
@@ -67,6 +70,7 @@ class Cage:
     escape_level: float
     component_size: int
     birth_level: float = -math.inf
+    gripper_index: int = 0
     reachable: bool | None = None
 
     def describe(self) -> dict:
@@ -76,6 +80,7 @@ class Cage:
             "energy": self.energy if math.isfinite(self.energy) else "inf",
             "potential": self.potential.describe(),
             "gripper": self.gripper,
+            "gripper_index": self.gripper_index,
             "escape_level": self.escape_level if math.isfinite(self.escape_level) else "inf",
             "component_size": self.component_size,
             "reachable": self.reachable,
@@ -95,8 +100,10 @@ class Synthesis:
         ``(gripper index, potential index) -> (M, 2)`` persistence pairs (birth, death) of the
         free-space components (:attr:`EscapeLevels.pairs`, union-find).
     gudhi_diagrams : dict
-        With ``diagram=True``: the same diagram for each gripper's best potential, computed
-        by gudhi's persistent homology of the thesis's filtration (for Fig. 6.7).
+        With ``diagram=True``: gudhi's second persistent homology of the thesis's filtration
+        of the *unrolled* complex (the angle seam not glued) for each gripper's best
+        potential. It equals the union-find pairs of the unglued complex (tested); of the
+        glued complex behind the cages, ``diagrams`` is the diagram to draw.
     seconds : dict
         Total time per stage: ``sampling`` (poses and penetration depths), ``alpha``
         (weighted alpha shape and free-space graph), ``persistence`` (filtration and
@@ -219,10 +226,11 @@ def synthesize(
             result.diagrams[(g, k)] = levels.pairs
             seconds["persistence"] += time.perf_counter() - start
             start = time.perf_counter()
-            result.cages += _cages(part, gripper, potential, poses, levels, min_energy, max_cages)
+            found = _cages(part, gripper, potential, poses, levels, min_energy, max_cages)
+            result.cages += [dataclasses.replace(c, gripper_index=g) for c in found]
             seconds["pruning"] += time.perf_counter() - start
         if diagram:
-            mine = [c for c in result.cages if c.gripper == gripper.name]
+            mine = [c for c in result.cages if c.gripper_index == g]
             k = potential_list.index(max(mine, key=lambda c: c.energy).potential) if mine else 0
             start = time.perf_counter()
             result.gudhi_diagrams[(g, k)] = gudhi_void_pairs(complex_, potential_list[k])
@@ -249,10 +257,9 @@ def _cages(part, gripper, potential, poses, levels, min_energy, max_cages) -> li
     candidates = candidates[depth <= 0]
     if len(candidates) == 0:
         return []
-    region = levels.region[candidates]
     sizes = np.bincount(levels.region, minlength=len(levels.region))
     # Within a component, poses by increasing potential (= decreasing energy).
-    order = np.lexsort((here[candidates], region))
+    order = np.lexsort((here[candidates], levels.region[candidates]))
     by_region: dict[int, list[int]] = {}
     for index in candidates[order].tolist():
         by_region.setdefault(int(levels.region[index]), []).append(index)

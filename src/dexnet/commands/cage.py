@@ -51,6 +51,16 @@ def _grippers(gripper: str, sizes: list[float]):
     return [build(size) for size in sizes]
 
 
+def _say_frame(made) -> None:
+    """Poses are of the center of mass: say where it is in the input polygon's frame."""
+    x, y = (float(v) * 1000 for v in made.offset)
+    console.print(
+        f"{made.name}: poses are of its center of mass, the centroid at ({x:.2f}, {y:.2f}) mm "
+        "of the input polygon's frame",
+        highlight=False,
+    )
+
+
 def _energy(value: float) -> str:
     return "inf (complete)" if math.isinf(value) else f"{value * 1000:.2f} mm"
 
@@ -75,7 +85,6 @@ def synthesize_command(
     max_cages: Annotated[int, typer.Option(help="Cages kept per gripper and direction.")] = 3,
     seed: Annotated[int, typer.Option(help="Seed of the pose samples.")] = 0,
     out: Annotated[Path, typer.Option("--out", "-o", help="Output directory.")] = Path("cages"),
-    diagram: Annotated[bool, typer.Option(help="Persistence diagram with gudhi.")] = True,
 ) -> None:
     """Synthesize energy-bounded cages of a part, ranked by certified escape energy û.
 
@@ -90,6 +99,7 @@ def synthesize_command(
     from dexnet.viz.caging import plot_cages, plot_persistence
 
     made = _part(part)
+    _say_frame(made)
     grippers = _grippers(gripper, size)
     if potential == "push":
         potentials = push_directions(math.radians(angle_limit), directions)
@@ -106,7 +116,6 @@ def synthesize_command(
             rng=np.random.default_rng(seed),
             min_energy=min_energy,
             max_cages=max_cages,
-            diagram=diagram,
             progress=status.update,
         )
     out.mkdir(parents=True, exist_ok=True)
@@ -129,6 +138,9 @@ def synthesize_command(
     console.print(f"time by stage (s): {seconds}; poses drawn: {result.drawn}")
     record = {
         "part": made.name,
+        "frame": "poses are of the part's center of mass (its polygon's centroid) in the "
+        "gripper frame; the centroid is 'offset' from the input polygon's origin",
+        "offset": [float(v) for v in made.offset],
         "samples": samples,
         "seed": seed,
         "seconds": seconds,
@@ -138,14 +150,15 @@ def synthesize_command(
     (out / "cages.json").write_text(json.dumps(record, indent=2))
     plot_cages(result, out / "cages.png")
     best = result.best()
-    key = (0, result.potentials.index(best.potential)) if best else (0, 0)
+    key = (best.gripper_index, result.potentials.index(best.potential)) if best else (0, 0)
     selected = [
         (c.birth_level, c.escape_level)
         for c in result.cages
-        if c.potential is result.potentials[key[1]]
+        if (c.gripper_index, result.potentials.index(c.potential)) == key
     ]
-    pairs = result.gudhi_diagrams.get(key, result.diagrams[key])
-    plot_persistence(pairs, out / "persistence.png", threshold=min_energy, selected=selected)
+    plot_persistence(
+        result.diagrams[key], out / "persistence.png", threshold=min_energy, selected=selected
+    )
     console.print(f"wrote {out}/cages.json, cages.png, persistence.png")
 
 
@@ -154,7 +167,11 @@ def synthesize_command(
 def analyze_command(
     part: PartArgument,
     pose: Annotated[
-        str, typer.Option(help="Part pose x,y,theta (m, m, rad) in the gripper frame.")
+        str,
+        typer.Option(
+            help="Pose x,y,theta (m, m, rad) of the part's center of mass (its polygon's "
+            "centroid) in the gripper frame, as synthesize reports them."
+        ),
     ],
     gripper: GripperOption = "parallel-jaw",
     size: Annotated[float, typer.Option(help="Jaw opening or finger spread, m.")] = 0.03,
@@ -176,6 +193,7 @@ def analyze_command(
     from dexnet.caging import escape_energy, gravity, make_obstacles, push
 
     made = _part(part)
+    _say_frame(made)
     if obstacles is not None:
         scene = make_obstacles(json.loads(obstacles.read_text()), name=obstacles.stem)
     else:

@@ -51,13 +51,12 @@ def plot_cages(result, path: Path, *, count: int = 6, title: str | None = None) 
     columns = max(1, min(3, len(cages)))
     rows = max(1, math.ceil(len(cages) / columns))
     fig, axes = plt.subplots(rows, columns, figsize=(3.2 * columns, 3.2 * rows), squeeze=False)
-    grippers = {g.name: g for g in result.grippers}
     for ax in axes.ravel()[len(cages) :]:
         ax.axis("off")
     if not cages:
         axes[0, 0].text(0.5, 0.5, "no cage above the energy threshold", ha="center", va="center")
     for ax, cage in zip(axes.ravel(), cages, strict=False):
-        draw_cage(ax, result.part, grippers[cage.gripper], cage)
+        draw_cage(ax, result.part, result.grippers[cage.gripper_index], cage)
     fig.suptitle(title or f"EBCS-2D: {result.part.name}, s = {result.samples:,} (mm)", fontsize=9)
     fig.tight_layout()
     fig.savefig(path, dpi=130)
