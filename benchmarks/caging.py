@@ -158,6 +158,8 @@ def plot(records, out: Path, sizes):
         left.plot(sizes, ratios, marker="o", label=label)
     left.axhline(0.95, color="gray", ls=":", lw=0.8)
     left.set_xscale("log")
+    left.set_xticks(sizes, [f"{s / 1000:g}k" for s in sizes])
+    left.minorticks_off()
     left.set_xlabel("pose samples in collision s")
     left.set_ylabel(f"û*(s) / û*({top:,})")
     left.legend(fontsize=7)
@@ -167,7 +169,7 @@ def plot(records, out: Path, sizes):
         values = np.array(
             [np.mean([r["seconds"][stage] for r in records if r["samples"] == s]) for s in sizes]
         )
-        right.bar([str(s // 1000) + "k" for s in sizes], values, bottom=bottom, label=stage)
+        right.bar([f"{s / 1000:g}k" for s in sizes], values, bottom=bottom, label=stage)
         bottom += values
     right.set_xlabel("pose samples in collision s")
     right.set_ylabel("seconds per push direction (mean over cases)")
