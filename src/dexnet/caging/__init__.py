@@ -10,7 +10,7 @@ components off the energy filtration. :func:`grid_escape_energy` is the independ
 grid search for escape paths that never shares code with the algorithm.
 """
 
-from dexnet.caging.escape import Escape, escape_energy, in_collision
+from dexnet.caging.escape import Escape, escape_analysis, escape_energy, in_collision
 from dexnet.caging.grippers import GRIPPERS, four_finger_disc, parallel_jaws, u_cup, zymark_jaws
 from dexnet.caging.polygons import Obstacles, Part, make_obstacles, make_part, mesh_silhouette
 from dexnet.caging.potential import LinearPotential, gravity, push
@@ -24,6 +24,7 @@ __all__ = [
     "Obstacles",
     "Part",
     "Synthesis",
+    "escape_analysis",
     "escape_energy",
     "four_finger_disc",
     "gravity",

@@ -28,7 +28,7 @@ TOUCH_AREA = 1e-12
 
 @dataclass
 class Escape:
-    """Result of :func:`escape_energy`.
+    """Result of :func:`escape_analysis`.
 
     Attributes
     ----------
@@ -142,8 +142,28 @@ def escape_energy(
     samples: int = 200_000,
     rng: np.random.Generator | None = None,
     angle_margin: float = math.pi / 2,
+) -> float:
+    """Certified lower bound on the energy the part needs to escape from ``pose`` (EBCA-2D).
+
+    ``math.inf`` for a complete cage, 0 when the part can leave at no cost. The arguments
+    are :func:`escape_analysis`'s, which also returns the timing and where the pose was found.
+    """
+    return escape_analysis(
+        part, obstacles, pose, potential, samples=samples, rng=rng, angle_margin=angle_margin
+    ).energy
+
+
+def escape_analysis(
+    part,
+    obstacles,
+    pose: Sequence[float],
+    potential="gravity",
+    *,
+    samples: int = 200_000,
+    rng: np.random.Generator | None = None,
+    angle_margin: float = math.pi / 2,
 ) -> Escape:
-    """Certified lower bound on the energy the part needs to escape from ``pose``.
+    """:func:`escape_energy` with its details: the bound, escape level, timing per stage.
 
     Parameters
     ----------

@@ -190,7 +190,7 @@ def analyze_command(
     """
     import numpy as np
 
-    from dexnet.caging import escape_energy, gravity, make_obstacles, push
+    from dexnet.caging import escape_analysis, gravity, make_obstacles, push
 
     made = _part(part)
     _say_frame(made)
@@ -206,7 +206,7 @@ def analyze_command(
         raise typer.BadParameter(f"potential must be gravity or push:<degrees>, got {potential!r}")
     values = [float(v) for v in pose.split(",")]
     with console.status("EBCA-2D"):
-        result = escape_energy(
+        result = escape_analysis(
             made, scene, values, field, samples=samples, rng=np.random.default_rng(seed)
         )
     seconds = {k: round(v, 2) for k, v in result.seconds.items()}
