@@ -51,29 +51,36 @@ def test_separated_and_touching_pieces_have_zero_depth():
     assert depth[2] == pytest.approx(0.02)  # full overlap: one side length
 
 
+def _random_poses(rng, count):
+    """(count, 3) poses around the jaws: x, y in [-5, 5] cm, any angle."""
+    return np.column_stack(
+        [rng.uniform(-0.05, 0.05, (count, 2)), rng.uniform(0, 2 * math.pi, count)]
+    )
+
+
+def _moved_within(rng, part, poses, radius, low):
+    """Each pose moved in the lift by a random vector of length in [low, 0.999] x radius."""
+    direction = rng.normal(size=(len(poses), 3))
+    direction /= np.linalg.norm(direction, axis=1, keepdims=True)
+    lifted = direction * (radius * rng.uniform(low, 0.999, len(poses)))[:, None]
+    return poses + np.column_stack([lifted[:, :2], lifted[:, 2] / part.radius])
+
+
 def test_certified_ball_is_inside_the_collision_space():
     """Any pose within PD / sqrt(2) (lifted metric) of a sampled pose collides (shapely)."""
     part, jaws = named_part("hook"), zymark_jaws(0.03)
     rng = np.random.default_rng(0)
-    poses = np.column_stack(
-        [rng.uniform(-0.05, 0.05, (4000, 2)), rng.uniform(0, 2 * math.pi, 4000)]
-    )
+    poses = _random_poses(rng, 4000)
     depth = penetration_lower_bound(part.pieces, jaws.pieces, poses)
-    deep = poses[depth > 1e-4][:300]
-    radius = depth[depth > 1e-4][:300] / math.sqrt(2)
-    direction = rng.normal(size=(len(deep), 3))
-    direction /= np.linalg.norm(direction, axis=1, keepdims=True)
-    lifted = direction * (radius * rng.uniform(0.0, 0.999, len(deep)))[:, None]
-    moved = deep + np.column_stack([lifted[:, :2], lifted[:, 2] / part.radius])
+    deep, radius = poses[depth > 1e-4][:300], depth[depth > 1e-4][:300] / math.sqrt(2)
+    moved = _moved_within(rng, part, deep, radius, 0.0)
     assert poses_in_collision(part.polygon, list(jaws.polygons), moved).all()
 
 
 def test_lower_bound_is_zero_exactly_when_the_part_is_free():
     part, jaws = named_part("cross"), zymark_jaws(0.03)
     rng = np.random.default_rng(1)
-    poses = np.column_stack(
-        [rng.uniform(-0.05, 0.05, (3000, 2)), rng.uniform(0, 2 * math.pi, 3000)]
-    )
+    poses = _random_poses(rng, 3000)
     depth = penetration_lower_bound(part.pieces, jaws.pieces, poses)
     truth = poses_in_collision(part.polygon, list(jaws.polygons), poses)
     assert truth.sum() > 300
@@ -88,14 +95,8 @@ def test_weighted_balls_of_pieces_near_the_center_are_inside_the_collision_space
     weights = ball_weights(part.pieces, part.radius)
     assert weights.max() > 1 / math.sqrt(2) + 0.05  # the central piece gains
     rng = np.random.default_rng(4)
-    poses = np.column_stack(
-        [rng.uniform(-0.05, 0.05, (6000, 2)), rng.uniform(0, 2 * math.pi, 6000)]
-    )
+    poses = _random_poses(rng, 6000)
     radius = penetration_lower_bound(part.pieces, jaws.pieces, poses, weights)
     keep = radius > 1e-4
-    deep, radius = poses[keep][:400], radius[keep][:400]
-    direction = rng.normal(size=(len(deep), 3))
-    direction /= np.linalg.norm(direction, axis=1, keepdims=True)
-    lifted = direction * (radius * rng.uniform(0.9, 0.999, len(deep)))[:, None]  # near the rim
-    moved = deep + np.column_stack([lifted[:, :2], lifted[:, 2] / part.radius])
+    moved = _moved_within(rng, part, poses[keep][:400], radius[keep][:400], 0.9)  # near the rim
     assert poses_in_collision(part.polygon, list(jaws.polygons), moved).all()
