@@ -119,3 +119,18 @@ def test_a_jaw_pinching_a_plate_lip_against_the_bin_wall_is_rejected():
     assert ok.tolist() == [False, True]
     off = AntipodalSamplerConfig(contact_mask_px=None)
     assert contacts_supported(observation, ParallelJawCandidates(grasps, 0.05), off).all()
+
+
+@pytest.mark.parametrize("kind", ["parallel_jaw", "suction"])
+def test_the_plan_json_states_its_support(kind):
+    observation, _ = _scene(hole=True, edge_missing=True)
+    action = P.load(
+        "ranking",
+        quality="jaw-clearance" if kind == "parallel_jaw" else "planarity-centroid",
+        kind=kind,
+    ).plan(observation)
+    support = action.to_dict()["support"]
+    assert support["measured"] is True
+    assert support["image_missing"] == pytest.approx(float(observation.missing.mean()))
+    if kind == "suction":
+        assert support["footprint_missing"] == 0.0

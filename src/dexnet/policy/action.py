@@ -56,6 +56,12 @@ class GraspAction:
     q_raw : float or None
         The planning policy's own q when a calibrated composite replaced ``q`` by the
         calibrated probability of success (:mod:`dexnet.policy.calibration`); else None.
+    support : dict or None
+        Whether the chosen grasp stands on depth the sensor measured (issue 23): parallel
+        jaw ``{"measured": bool}`` (both contacts on measured depth of one mask component);
+        suction ``{"measured": bool, "footprint_missing": fraction}`` (the cup's footprint on
+        measured object pixels); ``"image_missing"``: the image's fraction of missing pixels.
+        None when not computed.
     """
 
     grasp: ImageGraspBatch | ImageSuctionGraspBatch
@@ -68,6 +74,7 @@ class GraspAction:
     timing: dict[str, float] = field(default_factory=dict)
     top_k: tuple[GraspAction, ...] = ()
     q_raw: float | None = None
+    support: dict[str, Any] | None = None
 
     @property
     def kind(self) -> str:
@@ -119,6 +126,8 @@ class GraspAction:
         }
         if self.q_raw is not None:
             out["q_raw"] = float(self.q_raw)
+        if self.support is not None:
+            out["support"] = dict(self.support)
         out["top_k"] = [
             {
                 "grasp": a.grasp_dict(),

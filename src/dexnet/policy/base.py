@@ -31,6 +31,37 @@ __all__ = ["NoGraspFoundError", "Policy", "ScoredCandidates", "select_top_k"]
 _DISTINCT_ANGLE = math.radians(15.0)
 
 
+def measured_support(observation: Observation, action) -> dict:
+    """Does a planned grasp stand on measured depth? (see :attr:`GraspAction.support`)."""
+    missing = observation.missing
+    fraction = float(missing.mean()) if missing is not None else 0.0
+    if action.kind == "suction":
+        from dexnet.policy.config import SuctionSamplerConfig
+
+        radius = observation.intrinsics.fx * SuctionSamplerConfig().normal_radius / action.depth
+        u, v = action.center_px
+        r = int(np.ceil(radius))
+        rows, cols = np.mgrid[-r : r + 1, -r : r + 1]
+        disc = rows**2 + cols**2 <= radius**2
+        rr = np.clip(np.round(v + rows[disc]).astype(int), 0, observation.shape[0] - 1)
+        cc = np.clip(np.round(u + cols[disc]).astype(int), 0, observation.shape[1] - 1)
+        bad = ~observation.object_mask[rr, cc]
+        if missing is not None:
+            bad |= missing[rr, cc]
+        return {
+            "measured": bool(not bad.any()),
+            "footprint_missing": float(bad.mean()),
+            "image_missing": fraction,
+        }
+    from dexnet.policy.candidates import ParallelJawCandidates
+    from dexnet.policy.collisions import contacts_supported
+    from dexnet.policy.config import AntipodalSamplerConfig
+
+    candidates = ParallelJawCandidates(action.grasp, action.width_m or 0.0)
+    ok = contacts_supported(observation, candidates, AntipodalSamplerConfig())
+    return {"measured": bool(ok[0]), "image_missing": fraction}
+
+
 class NoGraspFoundError(DexnetError, RuntimeError):
     """The sampler found no candidate (no depth edges, empty or unreachable mask, ...)."""
 
@@ -153,6 +184,7 @@ class Policy(ABC):
             timing,
             tuple(actions),
             best.q_raw,
+            measured_support(observation, best),
         )
 
     def no_grasp_reason(self) -> str:
