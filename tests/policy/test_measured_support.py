@@ -134,3 +134,12 @@ def test_the_plan_json_states_its_support(kind):
     assert support["image_missing"] == pytest.approx(float(observation.missing.mean()))
     if kind == "suction":
         assert support["footprint_missing"] == 0.0
+
+
+def test_no_pixels_give_no_suction_candidates():
+    """CEM refits may leave no pixel: an empty batch, not an error."""
+    from dexnet.policy.sampling import suction_at
+
+    observation, _ = _scene()
+    found = suction_at(observation, SuctionSamplerConfig(), np.zeros((0, 2), int))
+    assert len(found) == 0

@@ -438,7 +438,7 @@ def plane_fit_normals(
     height, width = depth.shape
     u, v = pixels[:, 0].astype(np.intp), pixels[:, 1].astype(np.intp)
     if len(u) == 0:
-        return np.zeros((0, 3))
+        return (np.zeros((0, 3)), np.zeros(0)) if residuals else np.zeros((0, 3))
     center_depth = depth[v, u].astype(np.float64)
     r_px = radius * intr.fx / _median(center_depth)
     r_px = int(np.clip(np.ceil(r_px), *PLANE_FIT_PIXELS))
