@@ -10,6 +10,11 @@ so neither a held-out test object nor an object of the networks' training data i
 fits the isotonic calibration of every executed attempt's (q, success) and writes it beside
 the policy's model as ``calibration.json``, with a reliability plot and a summary.
 
+The single-object models (``gqcnn-pj``, ``gqcnn-suction``, the defaults of ``dexnet plan
+--policy composite``) trained on every training object but the ones their evaluation held
+out: ``--bench tabletop --pool-from-models`` fits them on tabletop trials of those objects
+(``per_object.csv`` of both models).
+
     python benchmarks/model_calibration.py [--episodes 8] [--num-objects 15] [--out DIR]
         [--heldout docs/benchmarks/<date>/heaps/bin-20 ...]
 
@@ -50,16 +55,36 @@ def unseen_training_pool(size: int, skip_urdfs: int, seed: int) -> list[str]:
 
 
 def attempts_of(records: list[dict], policy: str) -> list[tuple[str, float, bool]]:
-    """(gripper, raw q, success) of the executed attempts of ``policy``."""
+    """(gripper, raw q, success) of the executed attempts of ``policy``.
+
+    Bin records hold a list of ``attempts``; a tabletop record is one attempt (success by
+    physics).
+    """
     out = []
     for record in records:
         if record["policy"] != policy:
             continue
-        for a in record["attempts"]:
-            q = a.get("q_raw", a["q"])
-            if not a["declined"] and q is not None:
-                out.append((a["gripper"], float(q), bool(a["success"])))
+        for a in record.get("attempts", [record]):
+            q = a.get("q_raw", a.get("q"))
+            success = a["success"] if "success" in a else a.get("physics_success")
+            if not a.get("declined", False) and q is not None and success is not None:
+                out.append((a["gripper"], float(q), bool(success)))
     return out
+
+
+def validation_pool(paths: list[Path]) -> list[str]:
+    """Objects every model held out for validation (its ``per_object.csv``), training split."""
+    import csv
+
+    from dexnet.objects.splits import training_keys
+
+    training = set(training_keys("builtin")) | set(training_keys("pybullet"))
+    names = None
+    for path in paths:
+        with open(path / "per_object.csv") as handle:
+            mine = {row["name"] for row in csv.DictReader(handle)}
+        names = mine if names is None else names & mine
+    return sorted(n for n in names or () if n in training)
 
 
 def reliability(calibration: Calibration | None, attempts) -> dict | None:
@@ -127,27 +152,52 @@ def main() -> None:
     parser.add_argument("--heldout", type=Path, nargs="*", default=[],
                         help="Bench directories of held-out objects, scored only.")  # fmt: skip
     parser.add_argument("--dry-run", action="store_true", help="Do not write calibration.json.")
+    parser.add_argument("--bench", choices=("bin", "tabletop"), default="bin",
+                        help="Fit on bin heaps or on tabletop trials.")  # fmt: skip
+    parser.add_argument("--trials", type=int, default=300, help="Tabletop trials.")
+    parser.add_argument("--pool-from-models", action="store_true",
+                        help="Objects the models held out for validation "
+                        "(per_object.csv): models trained on all training objects.")  # fmt: skip
     args = parser.parse_args()
     names = [n.strip() for n in args.policies.split(",") if n.strip()]
     bench, notes = resolve_policies(names)
     if notes:
         raise SystemExit("; ".join(notes))
     paths = {bp.name: model_path(bp) for bp in bench}
-    pool = unseen_training_pool(args.pool, args.skip_urdfs, args.seed)
-    config = BinBenchConfig(
-        episodes=args.episodes, num_objects=args.num_objects, objects=tuple(pool), seed=args.seed
-    )
+    if args.pool_from_models:
+        pool = validation_pool(list(paths.values()))
+        where = f"{len(pool)} training objects the models held out for validation"
+    else:
+        pool = unseen_training_pool(args.pool, args.skip_urdfs, args.seed)
+        where = "training objects outside the model's data"
     start = time.perf_counter()
-    result = run_bin(args.out, config, names,
-                     progress=lambda d, t: print(f"  {d}/{t} heaps", flush=True))  # fmt: skip
-    heldout = [r for d in args.heldout for r in load_records(d / "episodes.jsonl")]
+    if args.bench == "tabletop":
+        from dexnet.bench.tabletop import TabletopConfig, run_tabletop
+
+        config = TabletopConfig(trials=args.trials, objects=tuple(pool), seed=args.seed)
+        report = lambda d, t: print(f"  {d}/{t} trials", flush=True)  # noqa: E731
+        result = run_tabletop(args.out, config, names, progress=report)
+        what = f"--bench tabletop --trials {args.trials}"
+    else:
+        config = BinBenchConfig(
+            episodes=args.episodes, num_objects=args.num_objects, objects=tuple(pool),
+            seed=args.seed,
+        )  # fmt: skip
+        result = run_bin(args.out, config, names,
+                         progress=lambda d, t: print(f"  {d}/{t} heaps", flush=True))  # fmt: skip
+        what = f"--episodes {args.episodes} --num-objects {args.num_objects}"
+    heldout = []
+    for folder in args.heldout:
+        file = folder / "episodes.jsonl"
+        heldout += load_records(file if file.exists() else folder / "trials.jsonl")
     summary, curves = [], {}
     for name in names:
         fit_on = attempts_of(result.records, name)
-        source = (f"python benchmarks/model_calibration.py --policies {name} --episodes "
-                  f"{args.episodes} --num-objects {args.num_objects} --pool {args.pool} "
-                  f"--skip-urdfs {args.skip_urdfs} --seed {args.seed}: {len(fit_on)} bin "
-                  f"attempts on heaps of training objects outside the model's data")  # fmt: skip
+        pool_flag = ("--pool-from-models" if args.pool_from_models
+                     else f"--pool {args.pool} --skip-urdfs {args.skip_urdfs}")  # fmt: skip
+        source = (f"python benchmarks/model_calibration.py --policies {name} {what} "
+                  f"{pool_flag} --seed {args.seed}: {len(fit_on)} {args.bench} attempts on "
+                  f"{where}")  # fmt: skip
         calibration = fit_calibration(fit_on, source, bin_width=args.bin_width)
         test = attempts_of(heldout, name)
         row = {

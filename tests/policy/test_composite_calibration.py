@@ -110,3 +110,25 @@ def test_fit_recovers_a_known_success_rate_per_bin():
     assert cal.probability("suction", 0.1) == pytest.approx(0.2, abs=0.04)
     assert cal.probability("suction", 0.9) == pytest.approx(0.8, abs=0.04)
     assert cal.probability("parallel_jaw", 0.3) == 0.3  # no curve: q unchanged
+
+
+def test_the_shipped_composite_is_calibrated_and_picks_the_likelier_gripper(box_scene):
+    """The default composite (single-object models) compares calibrated probabilities."""
+    from dexnet.policy.defaults import default_model_path
+
+    paths = [default_model_path(g) for g in ("parallel_jaw", "suction")]
+    if any(p is None or not (p / "calibration.json").is_file() for p in paths):
+        pytest.skip("the shipped single-object models carry no calibration.json")
+    policy = P.load("composite")
+    assert policy.calibrations is not None
+    observation = box_scene.observation()
+    action = policy.plan(observation)
+    scored = policy.evaluate(observation, np.random.default_rng(policy.config.seed), {})
+    by_kind = {}
+    for entry in scored:  # the same candidates the plan saw: same seed
+        kind = entry.candidates.kind
+        index = next(i for i, m in enumerate(policy.policies) if kind in m.gripper_names)
+        best = max(policy.calibrations[index].probability(kind, q) for q in entry.q)
+        by_kind[kind] = best
+        assert best <= action.q + 1e-9
+    assert len(by_kind) == 2 and action.q_raw is not None
