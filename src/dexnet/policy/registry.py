@@ -325,10 +325,6 @@ def policy_grippers(name: str) -> tuple[str, ...]:
     return _GRIPPERS[canonical_name(name)]
 
 
-#: Policies that can plan suction grasps alone (for error messages).
-_SUCTION_POLICIES = ", ".join(k for k, v in _GRIPPERS.items() if SUCTION in v and k != "composite")
-
-
 def _check_kind(key: str, options: dict) -> None:
     kind = options.get("kind")
     if kind is None:
@@ -338,9 +334,10 @@ def _check_kind(key: str, options: dict) -> None:
             "composite chooses the gripper itself: kind applies to one-gripper policies"
         )
     if kind not in _GRIPPERS[key]:
+        able = [k for k, v in _GRIPPERS.items() if kind in v and k != "composite"]
         raise ConfigError(
             f"policy {key!r} plans for {' or '.join(_GRIPPERS[key])}, not kind={kind!r}; "
-            f"suction policies: {_SUCTION_POLICIES}"
+            f"policies for {kind}: {', '.join(able) or 'none'}"
         )
 
 
