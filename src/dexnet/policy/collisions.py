@@ -227,8 +227,6 @@ def contacts_supported(
     the plate-lip grasp of issue 23). Candidates whose jaws reach no surface pass (left to
     the depth and collision checks).
     """
-    import cv2
-
     n = len(candidates)
     missing = observation.missing
     check_missing = config.measured_contact_px is not None and missing is not None
@@ -252,16 +250,10 @@ def contacts_supported(
     ends = ((v[rows, first], u[rows, first]), (v[rows, last], u[rows, last]))
     ok = np.ones(n, dtype=bool)
     if check_missing:
-        size = 2 * config.measured_contact_px + 1
-        near = cv2.dilate(missing.astype(np.uint8), np.ones((size, size), np.uint8)) > 0
+        near = observation.near_missing(config.measured_contact_px)
         ok &= ~(near[ends[0]] | near[ends[1]])
     if check_mask:
-        _, labels = cv2.connectedComponents(observation.object_mask.astype(np.uint8), 8)
-        labels = labels.astype(np.int32)
-        if config.contact_mask_px:
-            size = 2 * config.contact_mask_px + 1
-            grown = cv2.dilate(labels.astype(np.float32), np.ones((size, size), np.uint8))
-            labels = np.where(labels > 0, labels, grown.astype(np.int32))
+        labels = observation.mask_components(config.contact_mask_px)
         a, b = labels[ends[0]], labels[ends[1]]
         ok &= (a > 0) & (a == b)
     return ok | ~reached

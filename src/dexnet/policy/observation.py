@@ -280,6 +280,58 @@ class Observation:
         row = np.clip(np.floor(c[:, 1] + 0.5), 0, height - 1).astype(np.intp)
         return image[row, col]
 
+    def derived(self, key, make):
+        """A value computed from this (immutable) observation once, by ``make()``, per key.
+
+        For the samplers' per-image maps (dilations, component labels, regions), which every
+        CEM iteration would otherwise recompute. Arrays are returned read-only.
+        """
+        cache = self.__dict__.setdefault("_derived", {})
+        if key not in cache:
+            value = make()
+            if isinstance(value, np.ndarray):
+                value.flags.writeable = False
+            cache[key] = value
+        return cache[key]
+
+    def near_missing(self, radius_px: int) -> NDArray[np.bool_] | None:
+        """(H, W) bool: pixels within a ``2 radius_px + 1`` square of a missing pixel.
+
+        None when no pixel is missing. Cached per radius.
+        """
+        if self.missing is None or not self.missing.any():
+            return None
+
+        def make():
+            import cv2
+
+            size = 2 * radius_px + 1
+            kernel = np.ones((size, size), np.uint8)
+            return cv2.dilate(self.missing.astype(np.uint8), kernel) > 0
+
+        return self.derived(("near_missing", radius_px), make)
+
+    def mask_components(self, grow_px: int = 0) -> NDArray[np.int32]:
+        """(H, W) int32: 8-connected component labels of :attr:`object_mask` (0: none).
+
+        With ``grow_px``, a pixel outside the mask within that many pixels (square window) of
+        a component takes its label (the largest label where several meet). Cached.
+        """
+
+        def make():
+            import cv2
+
+            _, labels = cv2.connectedComponents(self.object_mask.astype(np.uint8), connectivity=8)
+            labels = labels.astype(np.int32)
+            if grow_px:
+                size = 2 * grow_px + 1
+                kernel = np.ones((size, size), np.uint8)
+                grown = cv2.dilate(labels.astype(np.float32), kernel).astype(np.int32)
+                labels = np.where(labels > 0, labels, grown)
+            return labels
+
+        return self.derived(("mask_components", grow_px), make)
+
     def in_mask(self, centers: ArrayLike) -> NDArray[np.bool_]:
         """(N,) bool: ``(u, v)`` centers inside the image and the segmask (if any)."""
         c = np.asarray(centers, dtype=np.float64).reshape(-1, 2)

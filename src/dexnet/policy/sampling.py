@@ -131,13 +131,11 @@ def depth_edges(
     normals = np.stack([grad_u[rows, cols], grad_v[rows, cols]], axis=-1)
     normals /= magnitude[rows, cols, None]
     keep = observation.in_mask(pixels)
-    if config.measured_contact_px is not None and observation.missing is not None:
-        if observation.missing.any():
-            size = 2 * config.measured_contact_px + 1
-            near = cv2.dilate(observation.missing.astype(np.uint8), np.ones((size, size), np.uint8))
-            u = np.clip(np.round(pixels[:, 0]).astype(int), 0, width - 1)
-            v = np.clip(np.round(pixels[:, 1]).astype(int), 0, height - 1)
-            keep &= near[v, u] == 0
+    near = None
+    if config.measured_contact_px is not None:
+        near = observation.near_missing(config.measured_contact_px)
+    if near is not None:
+        keep &= ~observation.pixel_values(near, pixels)
     return pixels[keep], normals[keep]
 
 
@@ -487,8 +485,15 @@ def suction_region(observation: Observation, config: SuctionSamplerConfig) -> ND
     Measured object pixels (not missing before inpainting), the mask eroded by
     ``mask_erosion_px``, at least ``min_height`` above the support plane (when one is known),
     then eroded by the cup's footprint (``footprint_radius`` projected at the nearest object
-    depth), at least ``min_dist_from_boundary`` from the image border.
+    depth), at least ``min_dist_from_boundary`` from the image border. Computed once per
+    observation and config (read-only).
     """
+    return observation.derived(
+        ("suction_region", config), lambda: _suction_region(observation, config)
+    )
+
+
+def _suction_region(observation: Observation, config: SuctionSamplerConfig) -> NDArray[np.bool_]:
     import cv2
 
     height, width = observation.shape
