@@ -198,9 +198,10 @@ class SuctionSamplerConfig(_Model):
         description="Largest RMS distance of the footprint's measured object points (all of "
         "them, across depth steps) from their best plane, m (plane_fit normals only): the "
         "seal (7.3) needs a nearly planar ring, and a cup where parts meet fits no plane "
-        "(the real-image case of issue 23: 13.8 mm). 2 mm passes flat surfaces at Primesense "
-        "noise; a step the best plane can tilt across (6 mm: 1.4-1.9 mm) passes too. None "
-        "accepts any surface.",
+        "(the real-image case of issue 23: 13.8 mm). On the five Primesense single-object "
+        "fixture images the footprints' residuals are 0.56-0.72 mm median, at most 1.2 mm at "
+        "the 99th percentile, so 2 mm rejects 0-0.1 % of them; a step the best plane can "
+        "tilt across (6 mm: 1.4-1.9 mm) passes too. None accepts any surface.",
     )
 
 
