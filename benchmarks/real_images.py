@@ -44,7 +44,7 @@ POLICIES = {
 }
 #: Sampler settings with the measured-support checks off (``--unchecked``).
 UNCHECKED = {
-    "parallel_jaw": {"measured_contact_px": None},
+    "parallel_jaw": {"measured_contact_px": None, "contact_mask_px": None, "jaw_gap": None},
     "suction": {
         "footprint_radius": None,
         "mask_erosion_px": 0,

@@ -117,8 +117,33 @@ def test_a_jaw_pinching_a_plate_lip_against_the_bin_wall_is_rejected():
         observation, ParallelJawCandidates(grasps, 0.05), AntipodalSamplerConfig()
     )
     assert ok.tolist() == [False, True]
-    off = AntipodalSamplerConfig(contact_mask_px=None)
-    assert contacts_supported(observation, ParallelJawCandidates(grasps, 0.05), off).all()
+    candidates = ParallelJawCandidates(grasps, 0.05)
+    gap_only = AntipodalSamplerConfig(contact_mask_px=None)  # the hollow between lip and wall
+    assert contacts_supported(observation, candidates, gap_only).tolist() == [False, True]
+    off = AntipodalSamplerConfig(contact_mask_px=None, jaw_gap=None)
+    assert contacts_supported(observation, candidates, off).all()
+
+
+@pytest.mark.parametrize(
+    ("gap_px", "gap_depth", "expected"),
+    [(0, 0.0, True), (6, 0.02, False), (6, 0.001, True), (1, 0.02, True)],
+)
+def test_jaws_closing_over_a_hollow_between_two_objects_are_rejected(gap_px, gap_depth, expected):
+    """Two boxes in one mask component: a gap of ``gap_px`` px, ``gap_depth`` below their top.
+
+    Gaps deeper than jaw_gap (2 mm) and at least jaw_gap_px (2 px) wide are two objects; a
+    shallow crease or a one-pixel seam is one surface.
+    """
+    depth = np.full((480, 640), TABLE, np.float32)
+    depth[220:260, 300:340] = 0.69
+    mask = np.zeros(depth.shape, bool)
+    mask[220:260, 300:340] = True
+    depth[220:260, 320 : 320 + gap_px] = 0.69 + gap_depth
+    observation = P.Observation.create(depth, INTRINSICS, mask)
+    grasps = ImageGraspBatch(np.array([[320.0, 240.0]]), np.zeros(1), np.full(1, 0.695), [60.0])
+    config = AntipodalSamplerConfig(measured_contact_px=None, contact_mask_px=None)
+    ok = contacts_supported(observation, ParallelJawCandidates(grasps, 0.05), config)
+    assert ok.tolist() == [expected]
 
 
 @pytest.mark.parametrize("kind", ["parallel_jaw", "suction"])

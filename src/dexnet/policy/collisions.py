@@ -224,15 +224,18 @@ def contacts_supported(
     missing before inpainting is on invented depth; with ``config.contact_mask_px`` set, both
     contacts must be within that many pixels of one connected component of the object mask
     (a jaw that first meets the bin wall, the table or a neighbour pinches the wrong thing:
-    the plate-lip grasp of issue 23). Candidates whose jaws reach no surface pass (left to
-    the depth and collision checks).
+    the plate-lip grasp of issue 23). With ``config.jaw_gap`` set, no run of pixels at least
+    ``config.jaw_gap_px`` long between the contacts lies more than ``jaw_gap`` below the
+    fingertips: the jaws would close over a hollow, on two objects side by side (clutter
+    masks join them) or a rim and what lies beyond it. Candidates whose jaws reach no
+    surface pass (left to the depth and collision checks).
     """
     n = len(candidates)
     missing = observation.missing
     check_missing = config.measured_contact_px is not None and missing is not None
     check_missing = check_missing and bool(missing.any())
     check_mask = config.contact_mask_px is not None
-    if n == 0 or not (check_missing or check_mask):
+    if n == 0 or not (check_missing or check_mask or config.jaw_gap is not None):
         return np.ones(n, dtype=bool)
     g = candidates.grasps
     steps = max(2, int(np.ceil(2 * g.widths.max())) + 1)
@@ -249,6 +252,11 @@ def contacts_supported(
     last = steps - 1 - np.argmax(solid[:, ::-1], axis=1)
     ends = ((v[rows, first], u[rows, first]), (v[rows, last], u[rows, last]))
     ok = np.ones(n, dtype=bool)
+    if config.jaw_gap is not None:  # no hollow between the contacts
+        index = np.arange(steps)[None, :]
+        inner = (index > first[:, None]) & (index < last[:, None])
+        hollow = inner & (observation.depth[v, u] > g.depths[:, None] + config.jaw_gap)
+        ok &= _longest_run(hollow) * g.widths / (steps - 1) < config.jaw_gap_px
     if check_missing:
         near = observation.near_missing(config.measured_contact_px)
         ok &= ~(near[ends[0]] | near[ends[1]])
@@ -257,6 +265,16 @@ def contacts_supported(
         a, b = labels[ends[0]], labels[ends[1]]
         ok &= (a > 0) & (a == b)
     return ok | ~reached
+
+
+def _longest_run(flags: NDArray[np.bool_]) -> NDArray[np.intp]:
+    """(N,) length of the longest run of True in each row of (N, K) ``flags``."""
+    n, k = flags.shape
+    if k == 0:
+        return np.zeros(n, dtype=np.intp)
+    index = np.arange(k)
+    last_false = np.maximum.accumulate(np.where(flags, -1, index), axis=1)
+    return np.where(flags, index - last_false, 0).max(axis=1)
 
 
 def clear_indices(

@@ -112,6 +112,17 @@ class AntipodalSamplerConfig(_Model):
         "wrong thing (issue 23's plate lip). 2 px allows for real masks' offsets. None turns "
         "the check off.",
     )
+    jaw_gap: float | None = Field(
+        0.002,
+        ge=0,
+        description="No stretch of jaw_gap_px or more between the two jaw contacts may lie "
+        "deeper than this below the fingertips, m: the jaws would close over a hollow, on two "
+        "objects side by side (a clutter mask joins them) or a rim and the floor beyond it "
+        "(issue 23). None turns the check off, as the original.",
+    )
+    jaw_gap_px: float = Field(
+        2.0, gt=0, description="Shortest hollow between the jaw contacts that counts, px."
+    )
     center_window: int = Field(
         1, ge=0, description="Half size of the window whose minimum is the center depth (orig)."
     )
@@ -272,7 +283,12 @@ class CEMConfig(_Model):
 class FullyConvolutionalConfig(_Model):
     """Dense scoring of every pixel, angle and depth bin (FC-GQ-CNN)."""
 
-    num_depth_bins: int = Field(8, ge=1, description="Grasp depths scored per pixel.")
+    num_depth_bins: int = Field(
+        16,
+        ge=1,
+        description="Grasp depths scored per pixel (the image part of the network is shared "
+        "by all, so more bins cost little; 8 missed the 1-2 cm windows of low objects).",
+    )
     num_angle_bins: int = Field(
         16, ge=1, description="Angle bins of the heuristic map (a model sets its own)."
     )
@@ -282,6 +298,19 @@ class FullyConvolutionalConfig(_Model):
         ge=0,
         description="Depth bins run from the mask's nearest depth + this to its farthest "
         "depth, m (orig offset); bins deeper than the jaw-tip surface are dropped per pixel.",
+    )
+    refine_seeds: int = Field(
+        256,
+        ge=0,
+        description="When fewer than top_k entries of the dense map are supported and clear, "
+        "the best this many (of allowed depth) seed a local search scored one grasp at a "
+        "time by the same network (0: off; the quality needs a score method).",
+    )
+    refine_samples: int = Field(
+        16,
+        ge=1,
+        description="Perturbed copies per seed: center within half a cell, angle within half "
+        "an angle bin, the seed's depth.",
     )
 
 

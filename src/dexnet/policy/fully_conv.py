@@ -2,9 +2,11 @@
 
 A dense quality (:class:`DenseQualityFunction`) returns ``q (A, D, H', W')`` for A angle
 bins, D grasp depths and an output grid of H' × W' image positions. The policy masks the
-grid with the object mask, takes the best entries, and keeps those whose depth lies
-between the center surface (+ ``min_depth_offset``) and the jaw-tip limit of the
-antipodal sampler.
+grid with the object mask, ranks the entries whose depth the antipodal sampler would allow
+there (below the center surface + ``min_depth_offset``, above the jaw-tip limit), and keeps
+the best whose jaw contacts are supported and whose gripper clears the image. When fewer
+than ``top_k`` survive, it samples around the best entries and scores those grasps one at a
+time (the quality's ``score``; for the GQ-CNN the network the map slides).
 
 Model contract for ``predict_image(depth (H, W), grasp_depths (D,)) -> (A, D, H', W')``:
 where each cell is comes from ``model.image_grid((H, W), A)`` when the model has it (the
@@ -29,7 +31,13 @@ from dexnet.policy.candidates import PARALLEL_JAW, ParallelJawCandidates, openin
 from dexnet.policy.collisions import clear_indices
 from dexnet.policy.config import AntipodalSamplerConfig, FullyConvolutionalConfig, PolicyConfig
 from dexnet.policy.observation import Observation
-from dexnet.policy.quality import ModelContractError, _model_config, clearance_score, model_lock
+from dexnet.policy.quality import (
+    GQCNNQuality,
+    ModelContractError,
+    _model_config,
+    clearance_score,
+    model_lock,
+)
 from dexnet.policy.sampling import TIP_HALF_SIZE, _min_filter, center_depths, depth_limits
 from dexnet.render.image_grasps import ImageGraspBatch
 
@@ -115,6 +123,7 @@ class GQCNNDenseQuality:
             )
         self.model = model
         self._lock = model_lock(model)
+        self._single = GQCNNQuality(model)
 
     def score_map(self, observation: Observation, grasp_depths: NDArray) -> DenseScores:
         """Dense q from the model, on the part of the image that can hold a masked center.
@@ -146,6 +155,10 @@ class GQCNNDenseQuality:
         u = u0 + (np.arange(cols) + 0.5) * width / cols - 0.5
         v = v0 + (np.arange(rows) + 0.5) * height / rows - 0.5
         return DenseScores.on_grid(q, np.arange(num_angles) * np.pi / num_angles, u, v)
+
+    def score(self, observation: Observation, candidates) -> NDArray[np.float64]:
+        """(N,) q of single grasps, on their thumbnails (the network the dense map slides)."""
+        return self._single.score(observation, candidates)
 
     def _region(self, observation: Observation) -> tuple[tuple[int, int], tuple[int, int]]:
         """Rows ``(v0, v1)`` and columns ``(u0, u1)`` of the image the model scores."""
@@ -259,62 +272,156 @@ class FullyConvolutionalPolicy(Policy):
         return np.linspace(near, far, self.fc.num_depth_bins)
 
     def evaluate(self, observation, rng, timing) -> list[ScoredCandidates]:
-        """The best valid entries of the dense map (at most 4 top_k)."""
+        """The best valid entries of the dense map (at most 4 top_k), refined if too few.
+
+        Entries are ranked among the depths allowed at their cell (:meth:`_depth_fits`) and
+        kept when their jaw contacts are supported and the gripper clears the image
+        (:func:`clear_indices`). When fewer than ``top_k`` are kept (on images with many
+        unmeasured pixels only a few cells put both jaws on measured depth), the
+        neighbourhoods of the best ``fc.refine_seeds`` entries are sampled and scored one
+        grasp at a time by the same network (:meth:`_refine`).
+        """
         start = time.perf_counter()
         depths = self.grasp_depths(observation)
         dense = self.quality.score_map(observation, depths)
         timing["score"] = time.perf_counter() - start
         start = time.perf_counter()
-        _, num_depths, rows, cols = dense.q.shape
-        grid = dense.centers.reshape(-1, 2)  # cells (a, i, j) in C order
-        height, width = observation.shape
-        margin = self.sampler.min_dist_from_boundary
-        allowed = observation.in_mask(grid)
-        allowed &= (grid[:, 0] >= margin) & (grid[:, 0] <= width - 1 - margin)
-        allowed &= (grid[:, 1] >= margin) & (grid[:, 1] <= height - 1 - margin)
-        cells = np.flatnonzero(allowed)
-        per_cell = dense.q.transpose(0, 2, 3, 1).reshape(-1, num_depths)
-        # Depth bins above the surface under the center can never be valid: rank without them
-        z0 = center_depths(observation, self.sampler, grid[cells])
-        reachable = depths[None, :] >= z0[:, None] + self.sampler.min_depth_offset
-        q = np.where(reachable, per_cell[cells], -np.inf).ravel()
-        if len(q) == 0:
-            timing["select"] = time.perf_counter() - start
-            return []
         wanted = 4 * self.config.top_k
-        parts, scores = [], []
-        for best in _best_blocks(q):  # best first, until enough are clear
-            best = best[np.isfinite(q[best])]
-            found, kept = self._valid_entries(observation, dense, depths, cells, best, rows, cols)
-            clear = clear_indices(observation, found, self.gripper, self.sampler, wanted)
-            parts.append(found.subset(clear))
-            scores.append(q[best][kept[clear]])
+        seeds, seed_q, parts, scores = None, None, [], []
+        for entries, q in self._ranked_entries(observation, dense, depths):
+            if seeds is None:
+                seeds, seed_q = entries, q
+            clear = clear_indices(observation, entries, self.gripper, self.sampler, wanted)
+            parts.append(entries.subset(clear))
+            scores.append(q[clear])
             wanted -= len(clear)
             if wanted <= 0:
                 break
         timing["select"] = time.perf_counter() - start
-        return [ScoredCandidates(ParallelJawCandidates.concatenate(parts), np.concatenate(scores))]
+        kept = sum(map(len, scores))
+        if seeds is not None and kept < self.config.top_k and self._can_refine:
+            start = time.perf_counter()
+            found, q = self._refine(observation, dense, seeds, seed_q, rng, wanted)
+            parts.append(found)
+            scores.append(q)
+            timing["refine"] = time.perf_counter() - start
+        if not parts:
+            return []
+        candidates = ParallelJawCandidates.concatenate(parts)
+        return [ScoredCandidates(_jaw_angles(candidates), np.concatenate(scores))]
 
-    def _valid_entries(self, observation, dense, depths, cells, best, rows, cols):
-        """Candidates of the dense-map entries ``best`` whose grasp depth is reachable.
+    @property
+    def _can_refine(self) -> bool:
+        return self.fc.refine_seeds > 0 and callable(getattr(self.quality, "score", None))
 
-        Returns the candidates and the positions in ``best`` they came from.
+    def _ranked_entries(self, observation, dense: DenseScores, depths):
+        """Yield blocks ``(candidates, q)`` of the dense map's entries, best first.
+
+        Only entries whose cell is in the mask and the image margin and whose depth is
+        allowed there; angles as the map's (``dense.angles``).
         """
-        num_depths = len(depths)
-        grid = dense.centers.reshape(-1, 2)
-        k, d = np.unravel_index(best, (len(cells), num_depths))
-        cell = cells[k]
-        centers = grid[cell]
-        angles = dense.angles[cell // (rows * cols)]
-        angles = (angles + 0.5 * np.pi) % np.pi - 0.5 * np.pi
-        grasp_depth = depths[d]
-        z0 = center_depths(observation, self.sampler, centers)
+        _, num_depths, rows, cols = dense.q.shape
+        grid = dense.centers.reshape(-1, 2)  # cells (a, i, j) in C order
+        cells = np.flatnonzero(self._allowed_centers(observation, grid))
+        angles = dense.angles[cells // (rows * cols)]
+        fits = self._depth_fits(observation, grid[cells], angles, depths)
+        per_cell = dense.q.transpose(0, 2, 3, 1).reshape(-1, num_depths)
+        q = np.where(fits, per_cell[cells], -np.inf).ravel()  # rank allowed depths only
+        if len(q) == 0:
+            return
         opening = self.gripper.max_width
-        limit = depth_limits(observation, opening, self.sampler, centers, angles, z0)
-        valid = (grasp_depth >= z0 + self.sampler.min_depth_offset) & (grasp_depth <= limit)
-        keep = np.flatnonzero(valid)
-        widths = opening_pixels(angles[keep], grasp_depth[keep], opening, observation.intrinsics)
-        found = ParallelJawCandidates(
-            ImageGraspBatch(centers[keep], angles[keep], grasp_depth[keep], widths), opening
+        for best in _best_blocks(q):
+            best = best[np.isfinite(q[best])]
+            if len(best) == 0:
+                return
+            k, d = np.unravel_index(best, (len(cells), num_depths))
+            centers, angle = grid[cells[k]], angles[k]
+            widths = opening_pixels(angle, depths[d], opening, observation.intrinsics)
+            grasps = ImageGraspBatch(centers, angle, depths[d], widths)
+            yield ParallelJawCandidates(grasps, opening), q[best]
+
+    def _refine(self, observation, dense, seeds, seed_q, rng, wanted: int):
+        """Supported, clear grasps near the best seeds, scored by ``quality.score``.
+
+        Each of the best ``fc.refine_seeds`` seeds gets ``fc.refine_samples`` perturbed
+        copies: center uniform within ± half a cell along u and v, angle within ± half an
+        angle bin, the seed's depth. Copies whose depth is no longer allowed, or whose
+        contacts are unsupported or gripper not clear, are dropped; the rest are scored
+        one grasp at a time (the same network as the dense map: for 'valid' padding exactly
+        its value on a cell). Returns the best ``wanted`` and their q.
+        """
+        count = min(self.fc.refine_seeds, len(seeds))
+        samples = self.fc.refine_samples
+        g = seeds.grasps
+        half_cell = 0.5 * _cell_size(dense)
+        half_bin = 0.5 * np.pi / max(len(dense.angles), 1)
+        shifts = rng.uniform(-half_cell, half_cell, (count, samples, 2))
+        centers = g.centers[:count, None, :] + shifts
+        angles = g.angles[:count, None] + rng.uniform(-half_bin, half_bin, (count, samples))
+        depths = np.repeat(g.depths[:count, None], samples, axis=1)
+        centers, angles, depths = centers.reshape(-1, 2), angles.ravel(), depths.ravel()
+        keep = self._allowed_centers(observation, centers)
+        lower, limit = self._depth_window(observation, centers, angles)
+        keep &= (depths >= lower) & (depths <= limit)
+        keep = np.flatnonzero(keep)
+        opening = self.gripper.max_width
+        widths = opening_pixels(angles[keep], depths[keep], opening, observation.intrinsics)
+        candidates = ParallelJawCandidates(
+            ImageGraspBatch(centers[keep], angles[keep], depths[keep], widths), opening
         )
-        return found, keep
+        candidates = candidates.subset(
+            clear_indices(observation, candidates, self.gripper, self.sampler)
+        )
+        if len(candidates) == 0:
+            return candidates, np.zeros(0)
+        q = np.asarray(self.quality.score(observation, candidates), dtype=np.float64)
+        order = np.argsort(-q, kind="stable")[: max(wanted, 0)]
+        return candidates.subset(order), q[order]
+
+    def _allowed_centers(self, observation, centers) -> NDArray[np.bool_]:
+        """(N,) bool: ``(u, v)`` in the object mask and ``min_dist_from_boundary`` inside."""
+        height, width = observation.shape
+        margin = self.sampler.min_dist_from_boundary
+        allowed = observation.in_mask(centers)
+        allowed &= (centers[:, 0] >= margin) & (centers[:, 0] <= width - 1 - margin)
+        allowed &= (centers[:, 1] >= margin) & (centers[:, 1] <= height - 1 - margin)
+        return allowed
+
+    def _depth_window(self, observation, centers, angles):
+        """(N,) ``(lower, limit)`` of the grasp depths allowed at each center and axis, m.
+
+        As the antipodal sampler's: at least ``min_depth_offset`` below the center surface
+        ``z0`` and no deeper than :func:`depth_limits` (the pads above the surface under
+        both jaw tips). Where the limit is less than ``min_depth_offset`` below ``z0`` (an
+        object lower than the pads' reach, which the sampler grasps at the limit), the
+        deeper half between ``z0`` and the limit.
+        """
+        angles = (angles + 0.5 * np.pi) % np.pi - 0.5 * np.pi
+        z0 = center_depths(observation, self.sampler, centers)
+        limit = depth_limits(observation, self.gripper.max_width, self.sampler, centers, angles, z0)
+        lower = z0 + self.sampler.min_depth_offset
+        return np.where(limit < lower, 0.5 * (z0 + limit), lower), limit
+
+    def _depth_fits(self, observation, centers, angles, depths) -> NDArray[np.bool_]:
+        """(N, D) bool: depth bin ``depths[d]`` lies in the window of cell ``n``."""
+        lower, limit = self._depth_window(observation, centers, angles)
+        return (depths[None, :] >= lower[:, None]) & (depths[None, :] <= limit[:, None])
+
+
+def _jaw_angles(candidates: ParallelJawCandidates) -> ParallelJawCandidates:
+    """The candidates with axis angles in [-π/2, π/2) (the same grasps)."""
+    g = candidates.grasps
+    angles = (g.angles + 0.5 * np.pi) % np.pi - 0.5 * np.pi
+    return ParallelJawCandidates(
+        ImageGraspBatch(g.centers, angles, g.depths, g.widths), candidates.opening
+    )
+
+
+def _cell_size(dense: DenseScores) -> float:
+    """Distance between neighbouring cell centers of a dense map, pixels (0: one cell)."""
+    centers = dense.centers
+    if centers.shape[2] > 1:
+        return float(np.linalg.norm(centers[0, 0, 1] - centers[0, 0, 0]))
+    if centers.shape[1] > 1:
+        return float(np.linalg.norm(centers[0, 1, 0] - centers[0, 0, 0]))
+    return 0.0
