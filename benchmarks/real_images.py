@@ -25,6 +25,7 @@ writes ``real_images.json`` (and with ``--figures``, one plan figure per image a
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import math
 import re
@@ -146,6 +147,71 @@ def suction_check(observation, action, margin: float) -> tuple[bool, str]:
     return True, "ok"
 
 
+def check_image(name, depth, mask, intr, policies, args) -> list[dict]:
+    """Plan with every policy on one image and check each plan; one record per policy."""
+    import dexnet.policy as P
+
+    records = []
+    observation = P.Observation.create(depth, intr, mask)
+    for label, policy in policies.items():
+        try:
+            action = policy.plan(observation)
+        except P.NoGraspFoundError as error:
+            records.append({"image": name, "policy": label, "ok": False, "reason": str(error)[:80]})
+            continue
+        kind = action.kind
+        check = (
+            jaw_check(observation, action, args.gap)
+            if kind == "parallel_jaw"
+            else suction_check(observation, action, args.margin)
+        )
+        records.append(
+            {
+                "image": name,
+                "policy": label,
+                "gripper": kind,
+                "q": action.q,
+                "ok": check[0],
+                "reason": check[1],
+                "grasp": action.grasp_dict(),
+            }
+        )
+        if args.figures:
+            from dexnet.policy.figures import save_plan_figure
+
+            safe = re.sub(r"[^a-z0-9]+", "-", f"{name}-{label}".lower())
+            save_plan_figure(
+                observation.depth,
+                action,
+                args.out / f"{safe}.png",
+                mask=observation.segmask,
+            )
+    return records
+
+
+def variants(name, depth, mask, intrinsics, enabled: bool):
+    """The image, and with ``enabled`` its mirror images and 180° rotation.
+
+    Yields ``(name, depth, mask, intrinsics)``; the principal point is mirrored with the
+    image (``cx -> width - 1 - cx``), so each copy is a consistent view of a mirrored scene:
+    images no policy setting was tuned on, from the same sensor.
+    """
+    yield name, depth, mask, intrinsics
+    if not enabled:
+        return
+    width, height = intrinsics.width, intrinsics.height
+    flips = (("fliplr", False, True), ("flipud", True, False), ("rot180", True, True))
+    for suffix, rows, cols in flips:
+        d, m = depth, mask
+        cx, cy = intrinsics.cx, intrinsics.cy
+        if rows:
+            d, m, cy = d[::-1], m[::-1], height - 1 - cy
+        if cols:
+            d, m, cx = d[:, ::-1], m[:, ::-1], width - 1 - cx
+        intr = dataclasses.replace(intrinsics, cx=cx, cy=cy)
+        yield f"{name}@{suffix}", np.ascontiguousarray(d), np.ascontiguousarray(m), intr
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
@@ -169,6 +235,11 @@ def main() -> None:
         action="store_true",
         help="Turn the samplers' measured-support checks off (the behaviour before issue 23).",
     )
+    parser.add_argument(
+        "--variants",
+        action="store_true",
+        help="Also check each image mirrored left-right, up-down and rotated 180 degrees.",
+    )
     parser.add_argument("--out", type=Path, default=Path("real-image-checks"))
     args = parser.parse_args()
 
@@ -190,44 +261,13 @@ def main() -> None:
         policies[label] = P.load(name, **options)
     records = []
     for folder, intr_path in zip(args.folders, intrinsics, strict=True):
-        intr = CameraIntrinsics.load(intr_path)
-        for name, depth_path, mask_path in images(folder):
-            observation = P.Observation.create(read_image(depth_path), intr, read_image(mask_path))
-            for label, policy in policies.items():
-                try:
-                    action = policy.plan(observation)
-                except P.NoGraspFoundError as error:
-                    records.append(
-                        {"image": name, "policy": label, "ok": False, "reason": str(error)[:80]}
-                    )
-                    continue
-                kind = action.kind
-                check = (
-                    jaw_check(observation, action, args.gap)
-                    if kind == "parallel_jaw"
-                    else suction_check(observation, action, args.margin)
-                )
-                records.append(
-                    {
-                        "image": name,
-                        "policy": label,
-                        "gripper": kind,
-                        "q": action.q,
-                        "ok": check[0],
-                        "reason": check[1],
-                        "grasp": action.grasp_dict(),
-                    }
-                )
-                if args.figures:
-                    from dexnet.policy.figures import save_plan_figure
-
-                    safe = re.sub(r"[^a-z0-9]+", "-", f"{name}-{label}".lower())
-                    save_plan_figure(
-                        observation.depth,
-                        action,
-                        args.out / f"{safe}.png",
-                        mask=observation.segmask,
-                    )
+        sensor = CameraIntrinsics.load(intr_path)
+        for image_name, depth_path, mask_path in images(folder):
+            depth_image, mask_image = read_image(depth_path), read_image(mask_path)
+            for name, depth, mask, intr in variants(
+                image_name, depth_image, mask_image, sensor, args.variants
+            ):
+                records += check_image(name, depth, mask, intr, policies, args)
     (args.out / "real_images.json").write_text(json.dumps(records, indent=2))
     print(f"{'policy':22s} {'pass':>9s}  failures")
     for label in labels:

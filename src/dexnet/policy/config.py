@@ -307,7 +307,7 @@ class FullyConvolutionalConfig(_Model):
         "time by the same network (0: off; the quality needs a score method).",
     )
     refine_samples: int = Field(
-        16,
+        64,
         ge=1,
         description="Perturbed copies per seed: center within half a cell, angle within half "
         "an angle bin, the seed's depth.",
