@@ -80,3 +80,31 @@ def test_a_decomposition_that_times_out_is_not_waited_for_twice(tmp_path):
     marker.unlink()  # the documented retry: delete the marker
     retried = collision_shape(mesh, config.model_copy(update={"timeout": 300.0}))
     assert retried.method == "coacd" and len(retried.parts) >= 2
+
+
+def test_a_mesh_of_convex_pieces_is_collided_as_its_pieces(tmp_path):
+    """random_urdfs objects are overlapping closed convex solids: their own decomposition."""
+    mesh = dexnet.objects.load("pybullet/random_urdfs/005").mesh
+    pieces = mesh.split(only_watertight=False)
+    assert len(pieces) >= 2
+    shape = collision_shape(mesh, DecompositionConfig(cache_dir=tmp_path))
+    assert shape.method == "components" and len(shape.parts) == len(pieces)
+    assert not list(tmp_path.iterdir())  # no CoACD run, nothing cached
+    # the parts' hulls are the pieces: same total volume, and every mesh vertex on a part
+    volume = sum(trimesh.convex.convex_hull(p).volume for p in shape.parts)
+    assert volume == pytest.approx(sum(p.volume for p in pieces), rel=1e-9)
+    on_part = np.zeros(len(mesh.vertices), dtype=bool)
+    for part in shape.parts:
+        on_part |= (np.abs(mesh.vertices[:, None, :] - part[None]).max(axis=2) < 1e-12).any(1)
+    assert on_part.all()
+
+
+def test_pieces_that_are_not_all_convex_are_decomposed(tmp_path):
+    """One convex box and one L-shaped extrusion: the L needs CoACD, so the whole mesh does."""
+    box = trimesh.creation.box([0.02, 0.02, 0.02])
+    notch = dexnet.objects.load("builtin/extrusion-01").mesh.copy()
+    notch.apply_translation([0.2, 0.0, 0.0])
+    mesh = trimesh.util.concatenate([box, notch])
+    shape = collision_shape(mesh, DecompositionConfig(cache_dir=tmp_path, min_faces=4))
+    assert shape.method == "coacd"
+    assert collision_shape(mesh, DecompositionConfig(method="hull")).method == "hull"

@@ -195,8 +195,9 @@ class DecompositionConfig(_Model):
 
     method: Literal["auto", "coacd", "hull"] = Field(
         "auto",
-        description="'auto': convex hull for convex or tiny meshes, CoACD otherwise; 'hull': "
-        "always the convex hull; 'coacd': always decompose.",
+        description="'auto': convex hull for convex or tiny meshes, the connected components "
+        "for meshes made of closed convex pieces, CoACD otherwise; 'hull': always the convex "
+        "hull; 'coacd': always decompose.",
     )
     convex_volume_ratio: float = Field(
         0.95,

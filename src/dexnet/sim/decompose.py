@@ -4,7 +4,9 @@ Physics engines collide convex pieces, so a non-convex object becomes a set of c
 CoACD (approximate convex decomposition by collision-aware concavity) takes seconds per mesh,
 so results are cached on disk under a key that hashes the mesh arrays and every setting
 that changes the result. With ``method="auto"`` the convex hull is used instead when the mesh
-is (nearly) convex by volume, or open and tiny, and :attr:`CollisionShape.reason` says so.
+is (nearly) convex by volume, or open and tiny; a mesh of several closed convex connected
+components (the pybullet ``random_urdfs``) is collided as those components, exactly and at
+once; :attr:`CollisionShape.reason` says which.
 """
 
 from __future__ import annotations
@@ -43,7 +45,7 @@ class CollisionShape:
     parts : tuple of (k_i, 3) float64
         Vertices of each convex part, meters, object frame (the engine takes their hulls).
     method : str
-        "hull" or "coacd".
+        "hull", "components" (the mesh's own convex connected components) or "coacd".
     reason : str
         Why this method was chosen, for logs and reports.
     seconds : float
@@ -108,7 +110,37 @@ def collision_shape(mesh: trimesh.Trimesh, config: DecompositionConfig | None = 
     if reason is not None:
         log.debug(reason)
         return CollisionShape((hull,), "hull", reason)
+    if config.method == "auto":
+        parts = _convex_components(mesh, config.convex_volume_ratio)
+        if parts is not None:
+            return CollisionShape(
+                parts, "components", f"{len(parts)} convex connected components (exact)"
+            )
     return _cached_coacd(mesh, config)
+
+
+def _convex_components(mesh: trimesh.Trimesh, ratio: float) -> tuple[np.ndarray, ...] | None:
+    """Vertices of each connected component, if there are several and all are convex.
+
+    A mesh made of closed convex pieces (every pybullet ``random_urdfs`` object: 2 to ~120
+    overlapping convex solids) is its own exact decomposition; CoACD would take ~15 s per
+    object (some ran into the 300 s timeout) to approximate it. A component counts as
+    convex when it is watertight and its volume is at least ``ratio`` of its hull's.
+    None when the mesh is one component or any component is open or not convex.
+    """
+    components = mesh.split(only_watertight=False)
+    if len(components) < 2:
+        return None
+    parts = []
+    for component in components:
+        if not component.is_watertight:
+            return None
+        hull = component.convex_hull
+        with np.errstate(invalid="ignore", divide="ignore"):
+            if not float(component.volume / hull.volume) >= ratio:
+                return None
+        parts.append(np.asarray(hull.vertices, dtype=np.float64))
+    return tuple(parts)
 
 
 def _cache_key(mesh: trimesh.Trimesh, config: DecompositionConfig) -> str:
