@@ -120,6 +120,13 @@ def test_generation_resumes_and_gives_the_same_bytes_on_two_workers(tmp_path):
     assert "| gripper | rows | positive | supervisor" in (tmp_path / "a" / "card.md").read_text()
     with pytest.raises(DatasetError, match="another config"):
         generate_heap_dataset(tmp_path / "a", TINY.model_copy(update={"epsilon": 0.5}), "inline")
+    stamp = tmp_path / "a" / "config.json"
+    saved = stamp.read_text()
+    old = json.loads(saved)
+    stamp.write_text(json.dumps({**old, "units": old["units"].rsplit("-v", 1)[0]}))
+    with pytest.raises(DatasetError, match="labelling version"):  # made by older code
+        generate_heap_dataset(tmp_path / "a", TINY, "inline")
+    stamp.write_text(saved)
     # fewer episodes of the same settings reuse the units: the first episode's rows, no rerun
     (tmp_path / "a" / "units" / "episode-00001.npz").unlink()
     one = generate_heap_dataset(tmp_path / "a", TINY.model_copy(update={"episodes": 1}), "inline")

@@ -68,6 +68,12 @@ def _bench_noise() -> NoiseConfig:
     return bench_noise()
 
 
+#: Bump when the heap world, supervisor or judge changes the labels of the same config, so
+#: that a dataset folder is never resumed with rows of two kinds. 2: random_urdfs collided as
+#: their convex solids instead of CoACD parts (2026-12-18).
+LABELS_VERSION = 2
+
+
 class HeapDatasetConfig(BaseModel):
     """Settings of a heap dataset (everything enters the fingerprint)."""
 
@@ -463,10 +469,13 @@ def generate_heap_dataset(
     fp = fingerprint(config)
     # an episode does not depend on how many there are: a run with more (or fewer) episodes
     # reuses the units of the same settings, so a dataset grows without redoing them
-    units_fp = fingerprint(config.model_copy(update={"episodes": 1}))
+    units_fp = f"{fingerprint(config.model_copy(update={'episodes': 1}))}-v{LABELS_VERSION}"
     stamp = out / "config.json"
     if stamp.is_file() and json.loads(stamp.read_text()).get("units") != units_fp:
-        raise DatasetError(f"{out} holds a heap dataset made with another config; use a new folder")
+        raise DatasetError(
+            f"{out} holds a heap dataset made with another config or labelling version "
+            f"(this one: v{LABELS_VERSION}); use a new folder"
+        )
     stamp.write_text(
         json.dumps({"fingerprint": fp, "units": units_fp, "config": config.model_dump(mode="json")})
     )
