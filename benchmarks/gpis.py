@@ -47,11 +47,11 @@ def rendered_figure(key: str, out: Path, frames: int = 5) -> None:
     """A built-in object in its likeliest stable pose, seen from 0.7 m above the table."""
     import dexnet.objects
     from dexnet.gpis import antipodal_planar_grasps, grasp_probability
-    from dexnet.gpis.plot import plot_gpis
     from dexnet.objects.stable_poses import stable_poses
     from dexnet.render import Camera, render
     from dexnet.render.config import NoiseConfig
     from dexnet.render.noise import add_noise
+    from dexnet.viz.gpis import plot_gpis
 
     obj = dexnet.objects.load(key)
     pose = max(stable_poses(obj), key=lambda p: p.probability)

@@ -59,7 +59,7 @@ def main() -> None:
     from dexnet.bench.settings import bench_sim
     from dexnet.data.heap_dataset import HeapDatasetConfig, _label_step, load_heap_objects
     from dexnet.data.seeding import derive_rng
-    from dexnet.policy.defaults import default_model_path
+    from dexnet.shipped_models import default_model_path
     from dexnet.sim import PhysicsWorld, drop_heap
     from dexnet.sim.config import TrialConfig
 

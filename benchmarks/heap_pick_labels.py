@@ -47,7 +47,7 @@ def alternatives(bp, planned, camera, judge, rng, count: int) -> dict:
     from dexnet.policy import Observation
     from dexnet.policy.candidates import grasp_poses
     from dexnet.policy.config import AntipodalSamplerConfig, SuctionSamplerConfig
-    from dexnet.policy.sampling import antipodal_candidates, suction_candidates
+    from dexnet.policy.image_samplers import antipodal_candidates, suction_candidates
 
     if planned.depth is None:
         return {}

@@ -21,7 +21,7 @@ import numpy as np
 
 from dexnet.bench.bin import BinBenchConfig, build_heap, plan_attempt, run_attempt
 from dexnet.bench.policies import resolve_policies
-from dexnet.policy.figures import depth_colors, draw_grasps
+from dexnet.viz.plans import depth_colors, draw_grasps
 
 
 def main() -> None:

@@ -177,7 +177,7 @@ def check_image(name, depth, mask, intr, policies, args) -> list[dict]:
             }
         )
         if args.figures:
-            from dexnet.policy.figures import save_plan_figure
+            from dexnet.viz.plans import save_plan_figure
 
             safe = re.sub(r"[^a-z0-9]+", "-", f"{name}-{label}".lower())
             save_plan_figure(
@@ -245,7 +245,7 @@ def main() -> None:
 
     import dexnet.policy as P
     from dexnet.geometry import CameraIntrinsics
-    from dexnet.policy.inputs import read_image
+    from dexnet.render.image_files import read_image
 
     labels = [p.strip() for p in args.policies.split(",") if p.strip()]
     intrinsics = (

@@ -107,7 +107,7 @@ def rendered_inputs(folder: Path) -> list[str]:
 
 def plan_runtime() -> str:
     """Which runtime the CEM plan's GQ-CNN ran on: onnxruntime (fresh model.onnx) or torch."""
-    from dexnet.policy.defaults import default_model_path
+    from dexnet.shipped_models import default_model_path
 
     try:
         from dexnet.policy.onnx_gqcnn import load_onnx_model

@@ -247,7 +247,7 @@ def test_plan_lists_policies_without_a_depth_image():
     assert result.exit_code == 0, result.output
     lines = {line.split()[0]: line for line in result.output.splitlines() if line.strip()}
     assert set(lines) >= {"cem", "ranking", "fully-convolutional", "igq", "random"}
-    from dexnet.policy.defaults import default_model_path
+    from dexnet.shipped_models import default_model_path
 
     if default_model_path("parallel_jaw") is not None:  # the shipped models are installed
         for name in ("cem", "ranking", "fully-convolutional"):

@@ -29,10 +29,10 @@ _SUBMODULES = (
     "objects",
     "policy",
     "quality",
-    "raycast",
     "render",
     "sampling",
     "serve",
+    "shipped_models",
     "sim",
     "viz",
 )

@@ -25,7 +25,7 @@ from dexnet.commands.grasps import grasps_app
 from dexnet.commands.learn import evaluate_command, train_command
 from dexnet.commands.objects import objects_app
 from dexnet.commands.plan import plan_command, serve_command
-from dexnet.render.commands import render_command
+from dexnet.commands.render import render_command
 
 app = typer.Typer(
     name="dexnet",

@@ -34,6 +34,10 @@ class UnknownNameError(DexnetError, KeyError):
         return str(self.args[0]) if self.args else ""
 
 
+class GeometryError(DexnetError, ValueError):
+    """Geometric input is malformed: wrong shape, non-finite values, non-rigid, zero length."""
+
+
 class IntrinsicsError(DexnetError, ValueError):
     """Camera intrinsics are malformed or inconsistent with the image they are used on."""
 

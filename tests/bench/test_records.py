@@ -67,7 +67,7 @@ def test_a_model_identity_does_not_depend_on_where_the_model_lies(tmp_path):
     import shutil
 
     from dexnet.bench.policies import _model_identity
-    from dexnet.policy.defaults import default_model_path
+    from dexnet.shipped_models import default_model_path
 
     shipped = default_model_path("suction")
     if shipped is None:
@@ -87,7 +87,7 @@ def test_heap_policies_use_the_shipped_heap_models_and_say_which_is_missing(tmp_
     import shutil
 
     from dexnet.bench.policies import resolve_policies
-    from dexnet.policy.defaults import DEFAULT_MODELS, models_dir
+    from dexnet.shipped_models import DEFAULT_MODELS, models_dir
 
     shipped = models_dir() / DEFAULT_MODELS["parallel_jaw"]
     monkeypatch.setenv("DEXNET_MODELS", str(tmp_path))
@@ -121,7 +121,7 @@ def test_a_calibrated_composite_reruns_when_its_calibration_changes(tmp_path, mo
 
     from dexnet.bench.policies import resolve_policies
     from dexnet.policy.calibration import CALIBRATION_FILE, Calibration
-    from dexnet.policy.defaults import DEFAULT_MODELS, models_dir
+    from dexnet.shipped_models import DEFAULT_MODELS, models_dir
 
     shipped = {"heap_parallel_jaw": models_dir() / DEFAULT_MODELS["parallel_jaw"],
                "heap_suction": models_dir() / DEFAULT_MODELS["suction"]}  # fmt: skip

@@ -13,7 +13,8 @@ import numpy as np
 import pytest
 
 from dexnet.bench import resolve_policies
-from dexnet.bench.report import format_table, plot_cumulative
+from dexnet.bench.report import format_table
+from dexnet.viz.bench import plot_cumulative
 
 
 @pytest.fixture

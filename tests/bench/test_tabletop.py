@@ -140,7 +140,7 @@ def test_gqcnn_policies_run_with_models(tmp_path, bench_objects):
 
 
 def test_gqcnn_policies_default_to_the_shipped_models(tmp_path, bench_objects):
-    from dexnet.policy.defaults import DEFAULT_MODELS, default_model_path
+    from dexnet.shipped_models import DEFAULT_MODELS, default_model_path
 
     if default_model_path("parallel_jaw") is None or default_model_path("suction") is None:
         pytest.skip("the shipped models are not installed")

@@ -7,10 +7,10 @@ import trimesh
 
 from dexnet.config import ObjectConfig
 from dexnet.errors import ConfigError, UnknownNameError
+from dexnet.geometry.mesh_rays import MeshRayCaster
 from dexnet.grasps import ParallelJawGrasp, grasp_frames, load_grasps, save_grasps
 from dexnet.grippers import ParallelJawGripper, close_jaws, get_gripper
 from dexnet.objects import make_object
-from dexnet.raycast import MeshRayCaster
 
 FIXTURE = Path(__file__).resolve().parents[3] / "shared/fixtures/original-dexnet/grippers"
 

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import dexnet.learn as learn
-from dexnet.policy.defaults import DEFAULT_MODELS, ROLE_GRIPPERS, models_dir
+from dexnet.shipped_models import DEFAULT_MODELS, ROLE_GRIPPERS, models_dir
 
 ROOT = Path(__file__).resolve().parents[2] / "models"
 

@@ -16,7 +16,7 @@ from dexnet.grippers import ParallelJawGripper
 from dexnet.grippers.collision import GripperCollisionChecker
 from dexnet.policy import AntipodalSamplerConfig, Observation
 from dexnet.policy.collisions import collision_free, gripper_collisions
-from dexnet.policy.sampling import antipodal_candidates
+from dexnet.policy.image_samplers import antipodal_candidates
 from dexnet.render import render
 
 GRIPPER = ParallelJawGripper.yumi()

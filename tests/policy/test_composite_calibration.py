@@ -114,7 +114,7 @@ def test_fit_recovers_a_known_success_rate_per_bin():
 
 def test_the_shipped_composite_is_calibrated_and_picks_the_likelier_gripper(box_scene):
     """The default composite (single-object models) compares calibrated probabilities."""
-    from dexnet.policy.defaults import default_model_path
+    from dexnet.shipped_models import default_model_path
 
     paths = [default_model_path(g) for g in ("parallel_jaw", "suction")]
     if any(p is None or not (p / "calibration.json").is_file() for p in paths):

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from dexnet.policy import AntipodalSamplerConfig, SuctionSamplerConfig
-from dexnet.policy.sampling import antipodal_candidates, depth_edges, suction_candidates
+from dexnet.policy.image_samplers import antipodal_candidates, depth_edges, suction_candidates
 
 
 def test_edges_lie_on_the_object_boundary_with_outward_normals(box_scene):
@@ -138,7 +138,7 @@ def _angle_errors(normals, truth):
 
 @pytest.mark.parametrize("tilt", [0.0, 20.0, 40.0])
 def test_plane_fit_normals_are_exact_on_a_noise_free_plane(tilt):
-    from dexnet.policy.sampling import plane_fit_normals
+    from dexnet.policy.image_samplers import plane_fit_normals
 
     obs, truth = _plane_scene(tilt, 0.0)
     pixels = np.array([[320, 240], [250, 160], [400, 330]])
@@ -148,7 +148,7 @@ def test_plane_fit_normals_are_exact_on_a_noise_free_plane(tilt):
 
 def test_plane_fit_beats_the_cross_product_under_bench_noise():
     """1 mm correlated noise (the benchmark sensor) tilts 4-pixel differences by ~12°."""
-    from dexnet.policy.sampling import _smooth, plane_fit_normals, surface_normals
+    from dexnet.policy.image_samplers import _smooth, plane_fit_normals, surface_normals
 
     errors = {"plane": [], "cross": []}
     rng = np.random.default_rng(0)
@@ -168,7 +168,7 @@ def test_plane_fit_ignores_a_neighbour_across_a_depth_step():
     (as in a heap) also covers the table beside it."""
     from dexnet.geometry import CameraIntrinsics
     from dexnet.policy import Observation
-    from dexnet.policy.sampling import plane_fit_normals
+    from dexnet.policy.image_samplers import plane_fit_normals
 
     intr = CameraIntrinsics(fx=525.0, fy=525.0, cx=319.5, cy=239.5, width=640, height=480)
     depth = np.full((480, 640), 0.65, np.float32)
@@ -183,7 +183,7 @@ def test_plane_fit_ignores_a_neighbour_across_a_depth_step():
 def test_suction_candidates_without_enough_neighbours_are_dropped():
     from dexnet.geometry import CameraIntrinsics
     from dexnet.policy import Observation
-    from dexnet.policy.sampling import suction_at
+    from dexnet.policy.image_samplers import suction_at
 
     intr = CameraIntrinsics(fx=525.0, fy=525.0, cx=319.5, cy=239.5, width=640, height=480)
     depth = np.full((480, 640), 0.65, np.float32)
@@ -205,7 +205,7 @@ def _kd_tree_pairs(points, radius):
 
 @pytest.mark.parametrize("seed", range(6))
 def test_pairs_within_equals_the_kd_tree_pairs(seed):
-    from dexnet.policy.sampling import pairs_within
+    from dexnet.policy.image_samplers import pairs_within
 
     rng = np.random.default_rng(seed)
     for trial in range(40):
@@ -222,7 +222,7 @@ def test_pairs_within_equals_the_kd_tree_pairs(seed):
 
 
 def test_pairs_within_on_depth_edges(box_scene):
-    from dexnet.policy.sampling import pairs_within
+    from dexnet.policy.image_samplers import pairs_within
 
     observation = box_scene.observation()
     pixels, _ = depth_edges(observation, AntipodalSamplerConfig())
@@ -232,7 +232,7 @@ def test_pairs_within_on_depth_edges(box_scene):
 
 
 def test_median_is_numpys_median():
-    from dexnet.policy.sampling import _median
+    from dexnet.policy.image_samplers import _median
 
     rng = np.random.default_rng(0)
     for n in [*range(1, 40), 999, 1000]:

@@ -14,7 +14,7 @@ import pytest
 from policy_helpers import GeometricTestModel
 
 import dexnet.policy as P
-from dexnet.policy.figures import (
+from dexnet.viz.plans import (
     CHOSEN_COLOR,
     depth_colors,
     depth_range,

@@ -94,7 +94,7 @@ def test_refinement_is_seeded_and_leaves_plenty_alone():
 
 def test_cell_size_of_the_shipped_models_grid():
     learn = pytest.importorskip("dexnet.learn")
-    from dexnet.policy.defaults import default_model_path
+    from dexnet.shipped_models import default_model_path
 
     model = learn.load_model(default_model_path("dense"))
     grid = model.image_grid((200, 200), 16)

@@ -18,7 +18,7 @@ from dexnet.policy import (
     PlanarityCentroidQuality,
     SuctionSamplerConfig,
 )
-from dexnet.policy.sampling import antipodal_candidates, suction_candidates
+from dexnet.policy.image_samplers import antipodal_candidates, suction_candidates
 
 
 class RecordingModel:

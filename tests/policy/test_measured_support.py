@@ -11,7 +11,7 @@ from dexnet.geometry import CameraIntrinsics
 from dexnet.policy.candidates import ParallelJawCandidates
 from dexnet.policy.collisions import contacts_supported
 from dexnet.policy.config import AntipodalSamplerConfig, SuctionSamplerConfig
-from dexnet.policy.sampling import antipodal_candidates, suction_candidates
+from dexnet.policy.image_samplers import antipodal_candidates, suction_candidates
 from dexnet.render.image_grasps import ImageGraspBatch
 
 INTRINSICS = CameraIntrinsics(fx=525.0, fy=525.0, cx=319.5, cy=239.5, width=640, height=480)
@@ -163,7 +163,7 @@ def test_the_plan_json_states_its_support(kind):
 
 def test_no_pixels_give_no_suction_candidates():
     """CEM refits may leave no pixel: an empty batch, not an error."""
-    from dexnet.policy.sampling import suction_at
+    from dexnet.policy.image_samplers import suction_at
 
     observation, _ = _scene()
     found = suction_at(observation, SuctionSamplerConfig(), np.zeros((0, 2), int))

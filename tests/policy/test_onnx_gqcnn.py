@@ -19,8 +19,8 @@ from policy_helpers import FIXTURES
 
 import dexnet.policy as P
 from dexnet.errors import DepthImageError, ModelError
-from dexnet.policy.defaults import DEFAULT_MODELS, models_dir
 from dexnet.policy.onnx_gqcnn import ONNX_FILE, OnnxGQCNN, load_onnx_model
+from dexnet.shipped_models import DEFAULT_MODELS, models_dir
 
 pytest.importorskip("onnxruntime")
 
@@ -88,7 +88,7 @@ def _observation(box_scene):
     if not (folder / "depth_0.npy").is_file():
         return box_scene.observation()
     from dexnet.geometry import CameraIntrinsics
-    from dexnet.policy.inputs import read_image
+    from dexnet.render.image_files import read_image
 
     return P.Observation.create(
         read_image(folder / "depth_0.npy"),

@@ -133,7 +133,7 @@ def test_bad_input_gives_one_clear_line(files, extra, match, tmp_path, monkeypat
 
 
 def test_gripper_option_plans_suction_with_the_shipped_model(files):
-    from dexnet.policy.defaults import default_model_path
+    from dexnet.shipped_models import default_model_path
 
     if default_model_path("suction") is None:
         pytest.skip("no shipped suction model")

@@ -199,7 +199,7 @@ def test_json_form_has_the_documented_fields(box_scene, pj_model):
 
 
 def test_shipped_model_is_used_when_none_is_given(tmp_path, monkeypatch):
-    from dexnet.policy.defaults import DEFAULT_MODELS, default_model_path
+    from dexnet.shipped_models import DEFAULT_MODELS, default_model_path
 
     monkeypatch.setenv("DEXNET_MODELS", str(tmp_path))
     assert default_model_path("parallel_jaw") is None

@@ -15,7 +15,7 @@ from policy_helpers import GeometricTestModel, fixture_path
 
 import dexnet.policy as P
 from dexnet.geometry import CameraIntrinsics
-from dexnet.policy.figures import save_plan_figure
+from dexnet.viz.plans import save_plan_figure
 
 IMAGES = [
     ("single_object/primesense", 0, "primesense"),

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from dexnet.errors import CameraError, DepthImageError, IntrinsicsError
-from dexnet.policy.inputs import decode_image, parse_pose, read_image, read_intrinsics
+from dexnet.render.image_files import decode_image, parse_pose, read_image, read_intrinsics
 
 
 def _npy(array) -> bytes:

@@ -4,7 +4,7 @@ import pytest
 
 import dexnet.policy as P
 from dexnet.errors import ConfigError
-from dexnet.policy.defaults import default_model_path
+from dexnet.shipped_models import default_model_path
 
 
 def test_policy_grippers_cover_every_policy():

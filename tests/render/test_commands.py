@@ -7,8 +7,8 @@ import typer
 from render_helpers import fixture_path
 from typer.testing import CliRunner
 
+from dexnet.commands.render import render_app
 from dexnet.render import ImageGraspBatch
-from dexnet.render.commands import render_app
 
 
 def _app() -> typer.Typer:

@@ -94,7 +94,7 @@ def test_serve_without_models_loads_the_shipped_roles(monkeypatch):
 
     import dexnet.serve
     from dexnet.commands.plan import serve_command
-    from dexnet.policy.defaults import default_model_path
+    from dexnet.shipped_models import default_model_path
 
     if any(default_model_path(r) is None for r in ("parallel_jaw", "suction", "dense")):
         pytest.skip("shipped models not installed")

@@ -6,7 +6,7 @@ import pytest
 from sim_helpers import top_down
 
 from dexnet.sim import PhysicsWorld, execute_parallel_jaw
-from dexnet.sim.ids import CUP
+from dexnet.sim.model_ids import CUP
 from dexnet.sim.outcome import OUTCOMES, GraspOutcome, outcome_of
 
 

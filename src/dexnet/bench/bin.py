@@ -41,12 +41,13 @@ from dexnet.bench.judge import BenchPlan, judge_physics
 from dexnet.bench.metrics import wilson_interval
 from dexnet.bench.policies import resolve_policies
 from dexnet.bench.records import RecordLog
-from dexnet.bench.report import outcome_table, plot_cumulative, reason_rows
+from dexnet.bench.report import outcome_table, reason_rows
 from dexnet.bench.settings import BenchSettings, bench_sim
 from dexnet.data.seeding import derive_rng
 from dexnet.errors import DexnetError
 from dexnet.render.config import CameraSamplingConfig
 from dexnet.sim.config import SimConfig, TrialConfig
+from dexnet.viz.bench import save_picks_curve
 
 __all__ = [
     "BIN_COLUMNS",
@@ -494,11 +495,6 @@ def run_bin(
 
 
 def _write_bin_report(out: Path, result: BinResult, config: BinBenchConfig) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
     with (out / "results.csv").open("w", newline="") as f:
         writer = csv.DictWriter(f, fieldnames=list(BIN_COLUMNS))
         writer.writeheader()
@@ -544,14 +540,4 @@ def _write_bin_report(out: Path, result: BinResult, config: BinBenchConfig) -> N
               outcome_table(rows, result.policies)]  # fmt: skip
     lines += [""] + [f"- {n}" for n in result.notes] + ["", "![picks](picks_vs_attempts.png)"]
     (out / "report.md").write_text("\n".join(lines) + "\n")
-    fig, ax = plt.subplots(figsize=(5, 3.5))
-    curves = {
-        name: [a["success"] for r in result.records if r["policy"] == name for a in r["attempts"]]
-        for name in result.policies
-    }
-    plot_cumulative(ax, curves)
-    ax.set_xlabel("attempts")
-    ax.set_ylabel("cumulative picks")
-    fig.tight_layout()
-    fig.savefig(out / "picks_vs_attempts.png", dpi=100)
-    plt.close(fig)
+    save_picks_curve(out, result.records, result.policies)

@@ -34,7 +34,7 @@ In a heap the oracles are the full-state supervisor of
 against the whole heap, unpinned objects first).
 
 A GQ-CNN policy uses the model given (``model_pj`` / ``model_suction``, the ``--model-*``
-flags) or else the shipped default model (:mod:`dexnet.policy.defaults`; ``gqcnn-pj-fc``:
+flags) or else the shipped default model (:mod:`dexnet.shipped_models`; ``gqcnn-pj-fc``:
 the shipped dense model); without either it is skipped with a note. The heap-trained
 ``dexnet-2.1`` / ``dexnet-4.0*`` policies always use the shipped heap models (``models/``
 or ``$DEXNET_MODELS``). A model directory's
@@ -152,7 +152,7 @@ class BenchPolicy:
         return (kinds.pop() if kinds else "parallel_jaw").replace("_", " ")
 
 
-#: model slot → role of :data:`dexnet.policy.defaults.DEFAULT_MODELS`
+#: model slot → role of :data:`dexnet.shipped_models.DEFAULT_MODELS`
 _GRIPPERS = {
     "pj": "parallel_jaw",
     "suction": "suction",
@@ -176,7 +176,7 @@ def resolve_policies(
         Bench names; None for all available (but the :data:`ALIASES`).
     model_pj, model_suction : str, path or model, optional
         GQ-CNN models (paths are loaded with ``dexnet.learn.load_model``); when None, the
-        shipped default model of that gripper (:func:`dexnet.policy.defaults.default_model_path`).
+        shipped default model of that gripper (:func:`dexnet.shipped_models.default_model_path`).
 
     Returns
     -------
@@ -190,7 +190,7 @@ def resolve_policies(
         An unknown bench name (the message lists the known ones).
     """
     from dexnet import policy as P
-    from dexnet.policy.defaults import DEFAULT_MODELS, default_model_path, models_dir
+    from dexnet.shipped_models import DEFAULT_MODELS, default_model_path, models_dir
 
     # the FC policy runs the given parallel-jaw model, else the shipped dense model
     models = dict.fromkeys(_GRIPPERS)

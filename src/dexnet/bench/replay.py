@@ -7,7 +7,7 @@ executes attempt ``attempt`` while :class:`dexnet.sim.frames.FrameRecorder` watc
 into ``out/replay/e<episode>-a<attempt>-<policy>/``:
 
 - ``observation.png``: the depth image with the planned grasp drawn
-  (:func:`dexnet.policy.figures.save_plan_figure`; for a full-state oracle, which sees no
+  (:func:`dexnet.viz.plans.save_plan_figure`; for a full-state oracle, which sees no
   image, the noiseless depth of the heap with the oracle's grasp projected into it);
 - ``1_approach.png``, ``2_closed.png``, ``3_lifted.png``, ``4_transported.png``,
   ``5_end.png``: physics frames of the moments the trial reached (a trial that failed
@@ -111,7 +111,7 @@ def _oracle_action(plan, camera, target: str | None):
 
 def _observation(path: Path, world, camera, planned, config: BinBenchConfig, title: str) -> None:
     from dexnet import render
-    from dexnet.policy.figures import save_plan_figure
+    from dexnet.viz.plans import save_plan_figure
 
     if planned.action is not None:
         save_plan_figure(planned.depth, planned.action, path, planned.mask, title)
@@ -124,7 +124,7 @@ def _observation(path: Path, world, camera, planned, config: BinBenchConfig, tit
         matplotlib.use("Agg", force=False)
         import matplotlib.pyplot as plt
 
-        from dexnet.policy.figures import depth_colors
+        from dexnet.viz.plans import depth_colors
 
         figure, axes = plt.subplots(figsize=(9, 7))
         axes.imshow(depth_colors(depth, mask))

@@ -212,8 +212,8 @@ def _plan_scenes(out: Path, sizes: DemoSizes, seed: int, backend: str) -> list[d
     from dexnet.bench import TabletopConfig, judge_analytic, resolve_policies
     from dexnet.bench.judge import BenchPlan
     from dexnet.bench.tabletop import render_trial
-    from dexnet.commands.demo_report import save_zoomed_plan
     from dexnet.data.seeding import derive_rng
+    from dexnet.viz.plans import save_zoomed_plan
 
     out.mkdir(parents=True, exist_ok=True)
     policies, notes = resolve_policies(["gqcnn-pj", "gqcnn-suction"])

@@ -246,8 +246,9 @@ def dataset_info_command(
 
     Example: dexnet dataset info dataset/
     """
-    from dexnet.data.card import dataset_card, save_card_figure
+    from dexnet.data.card import dataset_card
     from dexnet.data.dataset import TrainingDataset
+    from dexnet.viz.datasets import save_card_figure
 
     ds = TrainingDataset(dataset)
     if verify:

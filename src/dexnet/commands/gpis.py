@@ -45,8 +45,8 @@ def gpis_command(
 
     from dexnet.geometry import CameraIntrinsics
     from dexnet.gpis import antipodal_planar_grasps, gpis_from_depth, grasp_probability
-    from dexnet.gpis.plot import plot_gpis
-    from dexnet.policy.inputs import read_image
+    from dexnet.render.image_files import read_image
+    from dexnet.viz.gpis import plot_gpis
 
     raw = np.asarray(read_image(depth))
     image = raw.astype(np.float64)

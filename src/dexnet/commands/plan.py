@@ -52,7 +52,7 @@ def _in_flags(error: DexnetError) -> DexnetError:
 def _list_policies() -> None:
     """Print each policy with what it scores grasps with."""
     import dexnet.policy as P
-    from dexnet.policy.defaults import default_model_path
+    from dexnet.shipped_models import default_model_path
 
     for name, text in P.describe_policies().items():
         need = ""
@@ -92,7 +92,7 @@ def _camera_pose(path: Path):
 
 def _intrinsics(path, values, shape):
     from dexnet.geometry import CameraIntrinsics
-    from dexnet.policy.inputs import intrinsics_from_values
+    from dexnet.render.image_files import intrinsics_from_values
 
     if path is not None:
         return CameraIntrinsics.load(path)
@@ -214,7 +214,7 @@ def _plan(depth, intrinsics, segmask, camera_pose, policy, model, quality, top_k
     import numpy as np
 
     import dexnet.policy as P
-    from dexnet.policy.inputs import read_image
+    from dexnet.render.image_files import read_image
 
     image = read_image(depth)
     mask = read_image(segmask) if segmask is not None else None
@@ -233,7 +233,7 @@ def _plan(depth, intrinsics, segmask, camera_pose, policy, model, quality, top_k
     argument = models if chosen == "composite" else (models[0] if models else None)
     action = P.load(chosen, argument or None, **options).plan(observation)
     if png is not None:
-        from dexnet.policy.figures import save_plan_figure
+        from dexnet.viz.plans import save_plan_figure
 
         save_plan_figure(observation.depth, action, png, mask=observation.segmask)
     if as_json:
@@ -272,7 +272,7 @@ def serve_command(
         name, _, path = item.partition("=") if "=" in item else (Path(item).name, "", item)
         named[name] = path
     if not named:  # as the CLI: the shipped models, each under its role
-        from dexnet.policy.defaults import default_model_path
+        from dexnet.shipped_models import default_model_path
 
         for role in ("parallel_jaw", "suction", "dense"):
             path = default_model_path(role)

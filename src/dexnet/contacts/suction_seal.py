@@ -23,7 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from dexnet.contacts.soft_finger import tangent_frames
-from dexnet.raycast import MeshRayCaster
+from dexnet.geometry.mesh_rays import MeshRayCaster
 
 __all__ = ["SEAL_REASONS", "SealBatch", "seal_batch"]
 

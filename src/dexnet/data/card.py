@@ -1,15 +1,15 @@
-"""Dataset card: counts per object and pose, label balance, metric histograms, thumbnails."""
+"""Dataset card (markdown): counts per object and pose, label balance, metric summaries.
+
+Its figure is :func:`dexnet.viz.datasets.save_card_figure`.
+"""
 
 from __future__ import annotations
-
-from pathlib import Path
 
 import numpy as np
 
 from dexnet.data.dataset import TrainingDataset
-from dexnet.errors import DatasetError
 
-__all__ = ["dataset_card", "save_card_figure"]
+__all__ = ["dataset_card"]
 
 
 def dataset_card(dataset: TrainingDataset) -> str:
@@ -42,61 +42,3 @@ def dataset_card(dataset: TrainingDataset) -> str:
             name = keys[o] if o < len(keys) else str(o)
             lines.append(f"| {name} | {p} | {int(sel.sum())} | {labels[sel].mean():.1%} |")
     return "\n".join(lines) + "\n"
-
-
-def save_card_figure(
-    dataset: TrainingDataset, path: str | Path, samples: int = 32, seed: int = 0
-) -> Path:
-    """PNG: metric histogram by label, label balance per object, a grid of thumbnails.
-
-    Raises
-    ------
-    DatasetError
-        If the dataset has no rows (there is nothing to draw).
-    """
-    if len(dataset) == 0:
-        failures = dataset.metadata.get("failures") or {}
-        if failures:
-            key, error = next(iter(failures.items()))
-            cause = f"{len(failures)} object(s) failed (first: {key}: {error})"
-        else:
-            cause = "no grasp of any object was visible in its images"
-        raise DatasetError(f"{dataset.root}: the dataset has no rows ({cause}); nothing to draw")
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    labels = dataset.read("labels")
-    metrics = dataset.read("metrics")
-    objects = dataset.read("object_ids")
-    rng = np.random.default_rng(seed)
-    pick = np.sort(rng.choice(len(labels), size=min(samples, len(labels)), replace=False))
-    images = dataset.read("depth_images", pick)[..., 0]
-    fig = plt.figure(figsize=(12, 8))
-    grid = fig.add_gridspec(3, 8)
-    ax = fig.add_subplot(grid[0, :4])
-    bins = np.linspace(metrics.min(), metrics.max() + 1e-12, 40)
-    for value, color in ((0, "tab:red"), (1, "tab:green")):
-        ax.hist(metrics[labels == value], bins=bins, alpha=0.7, color=color, label=f"label {value}")
-    ax.set(xlabel="robust metric", ylabel="rows", yscale="log")
-    ax.legend()
-    ax = fig.add_subplot(grid[0, 4:])
-    unique = np.unique(objects)
-    ax.bar(range(len(unique)), [labels[objects == o].mean() for o in unique], color="tab:blue")
-    ax.set(xlabel="object id", ylabel="positive fraction")
-    for k, index in enumerate(pick[:16]):
-        a = fig.add_subplot(grid[1 + k // 8, k % 8])
-        a.imshow(images[k], cmap="viridis")
-        a.set_title(
-            f"{'+' if labels[index] else '-'} {metrics[index]:.3g}",
-            fontsize=8,
-            color="tab:green" if labels[index] else "tab:red",
-        )
-        a.axis("off")
-    fig.suptitle(f"{len(labels)} rows, {labels.mean():.1%} positive")
-    fig.tight_layout()
-    path = Path(path)
-    fig.savefig(path, dpi=80)
-    plt.close(fig)
-    return path

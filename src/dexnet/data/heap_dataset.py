@@ -9,7 +9,7 @@ camera (the bin benchmark's camera model). Each step
 1. renders the heap with sensor noise (the benchmark's noise) and its object mask;
 2. samples candidates *from the image*, as the policies do: antipodal pairs of depth edges
    for the parallel jaws and mask points with plane-fit approaches for the cup
-   (:mod:`dexnet.policy.sampling`), and adds the supervisor's grasps (its executed one and
+   (:mod:`dexnet.policy.image_samplers`), and adds the supervisor's grasps (its executed one and
    the best-scored of its search, ``supervisor_mixing`` per gripper) that approach along
    the optical axis (jaws) or face the camera (cup): "mixing" (8.2.4);
 3. labels every candidate with full state (:class:`~dexnet.bench.heap_judge.HeapJudge`: one
@@ -259,7 +259,7 @@ def _label_step(world, camera, config, rng, episode, step, checkers=None):
     from dexnet.policy import Observation
     from dexnet.policy.candidates import grasp_poses
     from dexnet.policy.config import AntipodalSamplerConfig, SuctionSamplerConfig
-    from dexnet.policy.sampling import antipodal_candidates, suction_candidates
+    from dexnet.policy.image_samplers import antipodal_candidates, suction_candidates
 
     depth, labels = render.render(world.scene(), camera, backend=config.backend)
     noisy = render.add_noise(depth, rng, config.noise)

@@ -18,7 +18,7 @@ import numpy as np
 from dexnet.grasps import reference_approach
 
 if TYPE_CHECKING:  # the caster (and trimesh) comes with the object, not with this module
-    from dexnet.raycast import MeshRayCaster
+    from dexnet.geometry.mesh_rays import MeshRayCaster
 
 __all__ = ["ClosingResult", "FingerModel", "close_jaws", "disc_offsets"]
 

@@ -21,7 +21,7 @@ import fcl
 import numpy as np
 import trimesh
 
-from dexnet.raycast import MeshRayCaster
+from dexnet.geometry.mesh_rays import MeshRayCaster
 
 __all__ = ["BOX_NAMES", "GripperCollisionChecker"]
 

@@ -187,8 +187,8 @@ class ParallelJawGripper(BaseModel):
         Contacts or None
             None when a jaw closes without touching the object or starts inside it.
         """
+        from dexnet.geometry.mesh_rays import caster_for
         from dexnet.grippers.closing import close_jaws
-        from dexnet.raycast import caster_for
 
         self.check_grasp(grasp)
         result = close_jaws(

@@ -39,8 +39,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from dexnet.geometry.mesh_rays import caster_for
 from dexnet.quality import close_grasps
-from dexnet.raycast import caster_for
 
 __all__ = ["PROJECTIONS", "GraspFeatures", "contact_depthmaps", "grasp_features"]
 

@@ -8,14 +8,14 @@ sphere from top to bottom once. Each view's field of view just holds the boundin
 
 Pixels hold the object's nearness in [0, 1] (1: the bounding sphere's near side, 0: its far
 side) and 0 on the background, the depth analogue of the thesis's renders on a white
-background. Rendering is exact ray casting (Embree through :mod:`dexnet.raycast`).
+background. Rendering is exact ray casting (Embree through :mod:`dexnet.geometry.mesh_rays`).
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from dexnet.raycast import caster_for
+from dexnet.geometry.mesh_rays import caster_for
 
 __all__ = ["NUM_VIEWS", "VIEW_SIZE", "render_views", "view_positions"]
 

@@ -8,7 +8,7 @@
 Every policy implements ``plan(observation) -> GraspAction`` (:class:`Policy`); the action
 holds the image grasp and ``T_camera_grasp`` (OpenCV camera frame, DESIGN.md section 3),
 q, the gripper name, timing and the top-k alternatives. Plotting lives in
-:mod:`dexnet.policy.figures`, file reading in :mod:`dexnet.policy.inputs`. Per-grasp GQ-CNNs
+:mod:`dexnet.viz.plans`, file reading in :mod:`dexnet.render.image_files`. Per-grasp GQ-CNNs
 given as model directories are scored with onnxruntime when the directory holds a fresh
 model.onnx (:mod:`dexnet.policy.onnx_gqcnn`), so planning need not import torch.
 """
@@ -45,18 +45,10 @@ from dexnet.policy.fully_conv import (
     JawClearanceMap,
 )
 from dexnet.policy.gmm import GaussianMixture, fit_gmm
+from dexnet.policy.image_samplers import antipodal_candidates, depth_edges, suction_candidates
 from dexnet.policy.memory import FailureMemory, MemoryPolicy
 from dexnet.policy.observation import Observation
 from dexnet.policy.onnx_gqcnn import OnnxGQCNN, load_onnx_model
-from dexnet.policy.quality import (
-    GQCNNQuality,
-    GraspQualityFunction,
-    IGQQuality,
-    ImageForceClosureQuality,
-    JawClearanceQuality,
-    ModelContractError,
-    PlanarityCentroidQuality,
-)
 from dexnet.policy.ranking import RandomPolicy, RankingPolicy
 from dexnet.policy.registry import (
     canonical_name,
@@ -67,7 +59,15 @@ from dexnet.policy.registry import (
     quality_names,
     requires_model,
 )
-from dexnet.policy.sampling import antipodal_candidates, depth_edges, suction_candidates
+from dexnet.policy.scoring import (
+    GQCNNQuality,
+    GraspQualityFunction,
+    IGQQuality,
+    ImageForceClosureQuality,
+    JawClearanceQuality,
+    ModelContractError,
+    PlanarityCentroidQuality,
+)
 
 __all__ = [
     "AntipodalSamplerConfig",

@@ -30,10 +30,10 @@ from dexnet.policy.candidates import PARALLEL_JAW, ParallelJawCandidates, openin
 from dexnet.policy.collisions import clear_indices, collision_free
 from dexnet.policy.config import CEMConfig, PolicyConfig
 from dexnet.policy.gmm import fit_gmm
+from dexnet.policy.image_samplers import center_depths, depth_limits, suction_at, suction_region
 from dexnet.policy.observation import Observation
-from dexnet.policy.quality import GraspQualityFunction
 from dexnet.policy.ranking import RankingPolicy
-from dexnet.policy.sampling import center_depths, depth_limits, suction_at, suction_region
+from dexnet.policy.scoring import GraspQualityFunction
 from dexnet.render.image_grasps import ImageGraspBatch
 
 __all__ = ["CEMPolicy"]

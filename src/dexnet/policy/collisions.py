@@ -13,7 +13,7 @@ that check, made on the observation alone (no object model):
   that would graze a surface within the sensor noise are pruned too.
 * Points less than ``table_band`` above the support plane are not obstacles
   (:attr:`Observation.support_plane`: the table z = 0 with a camera pose, else a plane fit to
-  the background): :func:`dexnet.policy.sampling.depth_limits` keeps the pads above the
+  the background): :func:`dexnet.policy.image_samplers.depth_limits` keeps the pads above the
   surface under the jaw tips, whereas noisy table pixels would prune every grasp of a flat
   object.
 * Pixels are used on a grid of ``stride`` (every pixel for 1); missing pixels count at the

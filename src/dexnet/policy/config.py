@@ -44,7 +44,7 @@ class AntipodalSamplerConfig(_Model):
         gt=0,
         description="Edge if |∇y| > g, meters per downsampled pixel [Alg. 1]. Algorithm 1 "
         "writes |∇y|² > g; the original code thresholds the magnitude, and only that finds "
-        "object edges with g = 0.0025 (see dexnet.policy.sampling).",
+        "object edges with g = 0.0025 (see dexnet.policy.image_samplers).",
     )
     min_friction_coef: float = Field(0.4, gt=0, description="First μ of the ramp [Alg. 1].")
     friction_coef_step: float = Field(0.2, ge=0, description="μ increment δμ [Alg. 1].")

@@ -30,15 +30,15 @@ from dexnet.policy.base import Policy, ScoredCandidates
 from dexnet.policy.candidates import PARALLEL_JAW, ParallelJawCandidates, opening_pixels
 from dexnet.policy.collisions import clear_indices
 from dexnet.policy.config import AntipodalSamplerConfig, FullyConvolutionalConfig, PolicyConfig
+from dexnet.policy.image_samplers import TIP_HALF_SIZE, _min_filter, center_depths, depth_limits
 from dexnet.policy.observation import Observation
-from dexnet.policy.quality import (
+from dexnet.policy.scoring import (
     GQCNNQuality,
     ModelContractError,
     _model_config,
     clearance_score,
     model_lock,
 )
-from dexnet.policy.sampling import TIP_HALF_SIZE, _min_filter, center_depths, depth_limits
 from dexnet.render.image_grasps import ImageGraspBatch
 
 __all__ = [

@@ -1,6 +1,6 @@
 """Sampling policies: uniform random and ranking (sample candidates, score, take the best).
 
-Both draw candidates with the gripper's sampler (:mod:`dexnet.policy.sampling`): antipodal
+Both draw candidates with the gripper's sampler (:mod:`dexnet.policy.image_samplers`): antipodal
 edge pairs for a parallel-jaw gripper [Alg. 1], masked surface points for suction. The
 ranking policy is the Dex-Net 2.0 planner ``argmax_{u ∈ C(y)} Q(u, y)`` [4.3]; with a
 heuristic quality it is also the IGQ, image force closure and planarity-centroid baselines.
@@ -18,9 +18,9 @@ from dexnet.policy.base import Policy, ScoredCandidates
 from dexnet.policy.candidates import PARALLEL_JAW, SUCTION
 from dexnet.policy.collisions import clear_indices
 from dexnet.policy.config import AntipodalSamplerConfig, PolicyConfig, SuctionSamplerConfig
+from dexnet.policy.image_samplers import antipodal_candidates, suction_candidates
 from dexnet.policy.observation import Observation
-from dexnet.policy.quality import GraspQualityFunction
-from dexnet.policy.sampling import antipodal_candidates, suction_candidates
+from dexnet.policy.scoring import GraspQualityFunction
 
 __all__ = ["RandomPolicy", "RankingPolicy", "SamplingPolicy"]
 

@@ -74,7 +74,7 @@ def _section(cls: type[BaseModel], value: Any, key: str):
 
 def _default_models(key: str, options: dict):
     """The shipped models a GQ-CNN policy uses when given none (None if not installed)."""
-    from dexnet.policy.defaults import default_model_path
+    from dexnet.shipped_models import default_model_path
 
     if key == "composite":
         paths = [default_model_path(g) for g in ("parallel_jaw", "suction")]
@@ -120,7 +120,7 @@ def _as_model(model, dense: bool = False):
 
 
 def _quality(name: str, model, options: dict):
-    from dexnet.policy import quality as Q
+    from dexnet.policy import scoring as Q
 
     quality = options.get("quality")
     heuristic = options.get("heuristic")
@@ -182,7 +182,7 @@ def _cem(model, options, config):
 
 def _fully_convolutional(model, options, config):
     from dexnet.policy import fully_conv as F
-    from dexnet.policy.quality import GQCNNQuality
+    from dexnet.policy.scoring import GQCNNQuality
 
     fc = _section(FullyConvolutionalConfig, options.get("fc"), "fc") or FullyConvolutionalConfig()
     quality = options.get("quality")
@@ -208,7 +208,7 @@ def _composite(model, options, config):
     from dexnet.policy.calibration import model_calibration
     from dexnet.policy.cem import CEMPolicy
     from dexnet.policy.composite import CompositePolicy
-    from dexnet.policy.quality import GQCNNQuality
+    from dexnet.policy.scoring import GQCNNQuality
 
     if model is None:
         members = [
@@ -247,8 +247,8 @@ def _composite(model, options, config):
 
 
 def _igq(model, options, config):
-    from dexnet.policy.quality import IGQQuality
     from dexnet.policy.ranking import RankingPolicy
+    from dexnet.policy.scoring import IGQQuality
 
     heuristic = _section(HeuristicConfig, options.get("heuristic"), "heuristic")
     heuristic = heuristic or HeuristicConfig()
@@ -260,8 +260,8 @@ def _igq(model, options, config):
 
 
 def _planarity_centroid(model, options, config):
-    from dexnet.policy.quality import PlanarityCentroidQuality
     from dexnet.policy.ranking import RankingPolicy
+    from dexnet.policy.scoring import PlanarityCentroidQuality
 
     heuristic = _section(HeuristicConfig, options.get("heuristic"), "heuristic")
     policy = RankingPolicy(
@@ -275,8 +275,8 @@ def _planarity_centroid(model, options, config):
 
 
 def _image_force_closure(model, options, config):
-    from dexnet.policy.quality import ImageForceClosureQuality
     from dexnet.policy.ranking import RankingPolicy
+    from dexnet.policy.scoring import ImageForceClosureQuality
 
     heuristic = _section(HeuristicConfig, options.get("heuristic"), "heuristic")
     mu = (heuristic or HeuristicConfig()).force_closure_friction_coef

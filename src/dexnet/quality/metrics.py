@@ -14,10 +14,10 @@ import numpy as np
 
 from dexnet.contacts import wrench_basis
 from dexnet.errors import UnknownNameError
+from dexnet.geometry.mesh_rays import caster_for
 from dexnet.grippers.closing import close_jaws
 from dexnet.quality.ferrari_canny import epsilon_from_wrenches
 from dexnet.quality.wrench_resistance import gravity_wrench, resist_wrench
-from dexnet.raycast import caster_for
 
 __all__ = ["METRICS", "ClosedGrasps", "close_grasps", "evaluate", "get_metric"]
 

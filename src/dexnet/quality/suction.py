@@ -20,10 +20,10 @@ from dexnet.config import SuctionQualityConfig
 from dexnet.contacts.suction_ring import CONSTRAINT_NAMES, grasp_map, ring_constraints
 from dexnet.contacts.suction_seal import SEAL_REASONS, SealBatch, seal_batch
 from dexnet.geometry import so3_exp
+from dexnet.geometry.mesh_rays import caster_for
 from dexnet.grasps import SuctionGrasp
 from dexnet.quality.robust import RobustResult
 from dexnet.quality.wrench_resistance import GRAVITY
-from dexnet.raycast import caster_for
 
 __all__ = [
     "SealResult",

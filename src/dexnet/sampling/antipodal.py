@@ -30,10 +30,10 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
 from dexnet.errors import ConfigError
+from dexnet.geometry.mesh_rays import caster_for
 from dexnet.grasps import ParallelJawGrasp, grasp_frames, reference_approach
 from dexnet.grippers.closing import close_jaws
 from dexnet.grippers.collision import GripperCollisionChecker
-from dexnet.raycast import caster_for
 from dexnet.sampling.selection import GraspSelector, SelectionOrder
 from dexnet.sampling.surface import sample_surface
 

@@ -144,7 +144,7 @@ class _Planner:
 
     def plan(self, request) -> dict[str, Any]:
         import dexnet.policy as P
-        from dexnet.policy.inputs import intrinsics_from_values
+        from dexnet.render.image_files import intrinsics_from_values
 
         policy_name = P.canonical_name(request.policy or self.default_policy)
         intrinsics = request.intrinsics
@@ -164,7 +164,7 @@ class _Planner:
         out = action.to_dict()
         out["image"] = {"width": observation.shape[1], "height": observation.shape[0]}
         if request.preview:
-            from dexnet.policy.figures import depth_preview_png
+            from dexnet.viz.plans import depth_preview_png
 
             png = depth_preview_png(observation.depth, observation.segmask)
             out["preview_png"] = "data:image/png;base64," + base64.b64encode(png).decode()

@@ -115,7 +115,7 @@ def parse_form(
     max_pixels : int, optional
         Largest depth image accepted, pixels (planning time grows with the image).
     """
-    from dexnet.policy.inputs import decode_image, parse_pose, read_intrinsics
+    from dexnet.render.image_files import decode_image, parse_pose, read_intrinsics
 
     unknown = sorted((set(form) | set(files)) - set(FIELDS))
     if unknown:

@@ -11,8 +11,8 @@
 
 Layers, bottom up (nothing imports a layer above it; ``tests/sim/test_imports.py`` checks):
 configs, ids, tolerances, errors and outcomes; the world (:mod:`~dexnet.sim.world`, built by
-:mod:`~dexnet.sim.model`, settling by :mod:`~dexnet.sim.settle`); queries and motions on a
-world (:mod:`~dexnet.sim.contacts`, :mod:`~dexnet.sim.hands`); the tasks that take a world
+:mod:`~dexnet.sim.mjspec`, settling by :mod:`~dexnet.sim.settle`); queries and motions on a
+world (:mod:`~dexnet.sim.contact_queries`, :mod:`~dexnet.sim.hands`); the tasks that take a world
 (:mod:`~dexnet.sim.trials`, :mod:`~dexnet.sim.jaw_trial`, :mod:`~dexnet.sim.suction_trial`,
 :mod:`~dexnet.sim.execute`, :mod:`~dexnet.sim.heap`).
 

@@ -27,7 +27,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from dexnet.sim import tolerances as tol
-from dexnet.sim.ids import BIN, PJ_PARTS, SUCTION_PARTS, TABLE
+from dexnet.sim.model_ids import BIN, PJ_PARTS, SUCTION_PARTS, TABLE
 from dexnet.sim.world import PhysicsWorld
 
 __all__ = [

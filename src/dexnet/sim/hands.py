@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from dexnet.sim.ids import HandIds
+from dexnet.sim.model_ids import HandIds
 
 __all__ = ["drive", "euler_zyx", "hand_pose", "shake_path", "smooth_path", "teleport"]
 

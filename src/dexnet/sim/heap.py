@@ -17,7 +17,7 @@ from dexnet.geometry import make_transform, random_rotation
 from dexnet.objects import GraspableObject
 from dexnet.sim import tolerances as tol
 from dexnet.sim.config import SimConfig
-from dexnet.sim.contacts import contacts
+from dexnet.sim.contact_queries import contacts
 from dexnet.sim.world import PhysicsWorld
 
 __all__ = [

@@ -17,10 +17,10 @@ import numpy as np
 from dexnet.geometry import is_rigid_transform
 from dexnet.grasps import InvalidGraspError
 from dexnet.sim import tolerances as tol
-from dexnet.sim.contacts import owner_name, touching
+from dexnet.sim.contact_queries import owner_name, touching
 from dexnet.sim.errors import SimulationError
 from dexnet.sim.hands import smooth_path, teleport
-from dexnet.sim.ids import FINGER_L, FINGER_R, PJ_PARTS
+from dexnet.sim.model_ids import FINGER_L, FINGER_R, PJ_PARTS
 from dexnet.sim.outcome import GraspOutcome
 from dexnet.sim.trials import Trial
 from dexnet.sim.world import PhysicsWorld

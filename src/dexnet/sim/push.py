@@ -16,11 +16,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from dexnet.sim.contacts import owner_name
+from dexnet.sim.contact_queries import owner_name
 from dexnet.sim.errors import SimulationError
 from dexnet.sim.hands import smooth_path
-from dexnet.sim.ids import PJ_PARTS
 from dexnet.sim.jaw_trial import place_jaws
+from dexnet.sim.model_ids import PJ_PARTS
 from dexnet.sim.trials import Trial
 from dexnet.sim.world import PhysicsWorld
 

@@ -4,7 +4,7 @@ Nothing here calls the analytic models that label the training data (the spring 
 thesis 7.2.1, the suction-ring wrench limits of 7.2.2). The cup is simulated:
 
 - **Lip.** ``SuctionCupPhysics.lip_elements`` spheres on the cup's ring, each on a spring
-  along the cup axis (:func:`dexnet.sim.model.add_suction`), conform to the surface as the
+  along the cup axis (:func:`dexnet.sim.mjspec.add_suction`), conform to the surface as the
   cup presses on; the rigid cup body stops them after ``lip_travel``.
 - **Seal.** While the approach presses the lip ``TrialConfig.suction_press`` past first
   touch, MuJoCo's contacts decide: the seal forms when every lip element is within
@@ -31,10 +31,10 @@ from __future__ import annotations
 import numpy as np
 
 from dexnet.sim import tolerances as tol
-from dexnet.sim.contacts import owner_name
+from dexnet.sim.contact_queries import owner_name
 from dexnet.sim.hands import smooth_path
-from dexnet.sim.ids import HOUSING
-from dexnet.sim.model import LIP_CONAFFINITY, LIP_CONTYPE
+from dexnet.sim.mjspec import LIP_CONAFFINITY, LIP_CONTYPE
+from dexnet.sim.model_ids import HOUSING
 from dexnet.sim.outcome import GraspOutcome
 from dexnet.sim.trials import approach_with_cup
 from dexnet.sim.world import PhysicsWorld

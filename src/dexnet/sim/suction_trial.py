@@ -29,7 +29,7 @@ from dexnet.contacts.suction_ring import CONSTRAINT_NAMES, ring_constraints
 from dexnet.geometry import invert_transform, rotation_to_quaternion
 from dexnet.grasps import SuctionGrasp
 from dexnet.sim import tolerances as tol
-from dexnet.sim.contacts import owner_name
+from dexnet.sim.contact_queries import owner_name
 from dexnet.sim.errors import SimulationError
 from dexnet.sim.hands import hand_pose
 from dexnet.sim.outcome import GraspOutcome

@@ -23,9 +23,9 @@ import numpy as np
 
 from dexnet.geometry import invert_transform
 from dexnet.sim import tolerances as tol
-from dexnet.sim.contacts import contacts, owner_name, touching
+from dexnet.sim.contact_queries import contacts, owner_name, touching
 from dexnet.sim.hands import drive, euler_zyx, hand_pose, shake_path, smooth_path, teleport
-from dexnet.sim.ids import BIN, CUP, HOUSING, STATIC, SUCTION_PARTS, TABLE, HandIds
+from dexnet.sim.model_ids import BIN, CUP, HOUSING, STATIC, SUCTION_PARTS, TABLE, HandIds
 from dexnet.sim.outcome import GraspOutcome
 from dexnet.sim.world import PhysicsWorld
 

@@ -28,8 +28,7 @@ from dexnet.errors import UnknownNameError
 from dexnet.geometry import is_rigid_transform, quaternion_to_rotation, rotation_to_quaternion
 from dexnet.grippers import ParallelJawGripper, SuctionGripper
 from dexnet.objects import GraspableObject
-from dexnet.sim import ids as codes
-from dexnet.sim import model as build
+from dexnet.sim import mjspec, model_ids
 from dexnet.sim import tolerances as tol
 from dexnet.sim.config import BinConfig, SimConfig
 from dexnet.sim.decompose import CollisionShape, collision_shape
@@ -87,18 +86,18 @@ class PhysicsWorld:
         self.bin = BinConfig() if bin is True else (bin or None)
         self.parallel_jaw = parallel_jaw or ParallelJawGripper.yumi()
         self.suction = suction or SuctionGripper()
-        self._mujoco = build.import_mujoco()
+        self._mujoco = mjspec.import_mujoco()
         physics = self.config.physics
-        self._spec = build.new_spec(physics)
-        build.add_table(self._spec, physics)
+        self._spec = mjspec.new_spec(physics)
+        mjspec.add_table(self._spec, physics)
         if self.bin is not None:
-            build.add_bin(self._spec, self.bin, physics)
-        build.add_parallel_jaw(self._spec, self.parallel_jaw, physics)
-        build.add_suction(self._spec, self.suction, physics)
+            mjspec.add_bin(self._spec, self.bin, physics)
+        mjspec.add_parallel_jaw(self._spec, self.parallel_jaw, physics)
+        mjspec.add_suction(self._spec, self.suction, physics)
         self._entries: dict[str, _Entry] = {}
         self.model = self._spec.compile()
         self.data = self._mujoco.MjData(self.model)
-        self.ids = codes.resolve(self._mujoco, self.model, 0)
+        self.ids = model_ids.resolve(self._mujoco, self.model, 0)
         self._reset_hands()
         self._mujoco.mj_forward(self.model, self.data)
 
@@ -297,7 +296,7 @@ class PhysicsWorld:
     # ------------------------------------------------------------------ rendering
     def bin_mesh(self):
         """The bin walls as a trimesh (``render.scene.bin_walls``), or None without a bin."""
-        return None if self.bin is None else build.bin_mesh(self.bin)
+        return None if self.bin is None else mjspec.bin_mesh(self.bin)
 
     def scene(self):
         """A ``dexnet.render.Scene`` of the objects at their current poses, with the bin."""
@@ -323,7 +322,7 @@ class PhysicsWorld:
         shape = collision_shape(obj.mesh, self.config.decomposition)
         index = len(self._entries)
         inertia = obj.mass_properties.inertia * (mass / obj.mass)
-        parts = build.add_object(
+        parts = mjspec.add_object(
             self._spec,
             index,
             shape.parts,
@@ -341,7 +340,7 @@ class PhysicsWorld:
 
     def _recompile(self) -> None:
         self.model, self.data = self._spec.recompile(self.model, self.data)
-        self.ids = codes.resolve(self._mujoco, self.model, len(self._entries))
+        self.ids = model_ids.resolve(self._mujoco, self.model, len(self._entries))
         for entry in self._entries.values():  # runtime model edits do not survive a compile
             self._apply_flags(entry)
 

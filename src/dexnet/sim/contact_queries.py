@@ -1,6 +1,6 @@
 """Contact queries on a world: who touches whom, and how deep.
 
-Geoms are labeled by owner codes (:mod:`dexnet.sim.ids`): an object's index, or the table,
+Geoms are labeled by owner codes (:mod:`dexnet.sim.model_ids`): an object's index, or the table,
 bin and gripper-part codes. MuJoCo reports contacts with penetration (dist < 0).
 """
 
@@ -10,7 +10,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from dexnet.sim.ids import owner_label
+from dexnet.sim.model_ids import owner_label
 from dexnet.sim.world import PhysicsWorld
 
 __all__ = ["contacts", "owner_name", "touching"]

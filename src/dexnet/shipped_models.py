@@ -43,7 +43,7 @@ ROLE_GRIPPERS = {
 def models_dir() -> Path:
     """``$DEXNET_MODELS`` if set, else ``models/`` at the repository root."""
     env = os.environ.get("DEXNET_MODELS")
-    return Path(env) if env else Path(__file__).resolve().parents[3] / "models"
+    return Path(env) if env else Path(__file__).resolve().parents[2] / "models"
 
 
 def default_model_path(gripper: str = "parallel_jaw") -> Path | None:

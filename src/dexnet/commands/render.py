@@ -68,7 +68,7 @@ def _render(key, stable_pose, seed, camera_intr, camera_pose, noise, grasps, bac
 
     import dexnet.objects
     from dexnet import render as R
-    from dexnet.render.figures import save_depth_figure
+    from dexnet.viz.depth import save_depth_figure
 
     if (camera_intr is None) != (camera_pose is None):
         raise R.CameraError("pass both --camera-intr and --camera-pose, or neither")

@@ -8,6 +8,7 @@ for the web page of :mod:`dexnet.serve`.
 from __future__ import annotations
 
 from os import PathLike
+from pathlib import Path
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -23,6 +24,7 @@ __all__ = [
     "grasp_segments",
     "plan_figure",
     "save_plan_figure",
+    "save_zoomed_plan",
 ]
 
 
@@ -226,4 +228,45 @@ def save_plan_figure(
 
     figure = plan_figure(depth, action, mask, title)
     figure.savefig(path)
+    plt.close(figure)
+
+
+#: Pixels kept around the object's mask in :func:`save_zoomed_plan`.
+ZOOM_MARGIN_PX = 48
+
+
+def save_zoomed_plan(observation, action, path: Path, title: str) -> None:
+    """A PNG of the depth image around the object, the top grasps drawn (best in red).
+
+    :func:`save_plan_figure` shows the whole 640 × 480 image, where a
+    tabletop object is a few dozen pixels wide; this crops to the mask plus a margin.
+    """
+    import matplotlib
+
+    matplotlib.use("Agg", force=False)
+    import matplotlib.pyplot as plt
+
+    rgb = depth_colors(observation.depth, observation.segmask)
+    height, width = rgb.shape[:2]
+    rows, cols = np.nonzero(observation.segmask)
+    if len(rows) == 0:
+        rows, cols = np.array([0, height - 1]), np.array([0, width - 1])
+    v0, v1 = max(rows.min() - ZOOM_MARGIN_PX, 0), min(rows.max() + ZOOM_MARGIN_PX, height - 1)
+    u0, u1 = max(cols.min() - ZOOM_MARGIN_PX, 0), min(cols.max() + ZOOM_MARGIN_PX, width - 1)
+    figure, axes = plt.subplots(figsize=(4.5, 4.5 * (v1 - v0 + 1) / (u1 - u0 + 1) + 0.4))
+    axes.imshow(rgb[v0 : v1 + 1, u0 : u1 + 1], interpolation="nearest",
+                extent=(u0 - 0.5, u1 + 0.5, v1 + 0.5, v0 - 0.5))  # fmt: skip
+    items = list(action.top_k) or [action]
+    for rank, item in reversed(list(enumerate(items))):
+        color = "red" if rank == 0 else "orange"
+        (a, b) = grasp_segments(item)
+        axes.plot([a[0], b[0]], [a[1], b[1]], color=color, linewidth=3 if rank == 0 else 1.5)
+        axes.plot(*item.center_px, "o", color=color, markersize=5 if rank == 0 else 3)
+    axes.set_xlim(u0 - 0.5, u1 + 0.5)
+    axes.set_ylim(v1 + 0.5, v0 - 0.5)
+    axes.set_title(title, fontsize=9)
+    axes.set_xlabel("u (px)")
+    axes.set_ylabel("v (px)")
+    figure.tight_layout()
+    figure.savefig(path, dpi=100)
     plt.close(figure)

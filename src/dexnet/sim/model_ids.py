@@ -1,4 +1,4 @@
-"""Indices into a compiled model, looked up by name (see :mod:`dexnet.sim.model`).
+"""Indices into a compiled model, looked up by name (see :mod:`dexnet.sim.mjspec`).
 
 Geoms are labeled by *owner codes*: an object's code is its index (≥ 0) in the world; the
 table, bin and gripper parts have the negative codes below. Every part of the suction cup
