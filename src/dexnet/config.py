@@ -18,6 +18,7 @@ from dexnet.errors import ConfigError
 
 __all__ = [
     "DexnetConfig",
+    "DexnetModel",
     "ObjectConfig",
     "RobustQualityConfig",
     "StablePoseConfig",
@@ -28,11 +29,16 @@ __all__ = [
 ]
 
 
-class _Model(BaseModel):
+class DexnetModel(BaseModel):
+    """Base of every dexnet configuration: frozen, and unknown keys are errors.
+
+    A typo in a YAML file then names the key instead of being ignored.
+    """
+
     model_config = ConfigDict(extra="forbid", frozen=True)
 
 
-class ObjectConfig(_Model):
+class ObjectConfig(DexnetModel):
     """How meshes become objects: units, repair, frame, center of mass, size, mass."""
 
     scale: float | None = Field(
@@ -85,7 +91,7 @@ class ObjectConfig(_Model):
     )
 
 
-class StablePoseConfig(_Model):
+class StablePoseConfig(DexnetModel):
     """Quasi-static stable resting poses on a plane [4.1, ref 49]."""
 
     min_probability: float = Field(
@@ -94,7 +100,7 @@ class StablePoseConfig(_Model):
     max_poses: int | None = Field(None, ge=1, description="Keep at most this many, likeliest.")
 
 
-class RobustQualityConfig(_Model):
+class RobustQualityConfig(DexnetModel):
     """Monte-Carlo robust grasp quality (thesis eq. 2.2.4, 3.2, 4.1; DESIGN section 5).
 
     Perturbations are zero-mean Gaussians: the grasp pose and the object pose on se(3)
@@ -122,7 +128,7 @@ class RobustQualityConfig(_Model):
     )
 
 
-class SuctionQualityConfig(_Model):
+class SuctionQualityConfig(DexnetModel):
     """Robust suction wrench resistance (Dex-Net 3.0, thesis 7.2.3, 7.7.3, 7.7.4).
 
     All σ are standard deviations of zero-mean Gaussians (the thesis writes N(0, σ I)):
@@ -151,7 +157,7 @@ class SuctionQualityConfig(_Model):
     label_threshold: float = Field(0.5, ge=0, le=1, description="Positive: RWR > τ [7.7.4].")
 
 
-class DexnetConfig(_Model):
+class DexnetConfig(DexnetModel):
     """Top-level configuration file: one section per stage."""
 
     seed: int = Field(0, ge=0, description="Global seed; stages derive their generators.")

@@ -15,9 +15,9 @@ import hashlib
 import json
 from typing import ClassVar
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import Field
 
-from dexnet.config import ObjectConfig, SuctionQualityConfig
+from dexnet.config import DexnetModel, ObjectConfig, SuctionQualityConfig
 from dexnet.data.config import GenerationConfig
 from dexnet.grippers.suction import PAYLOAD_MASS
 from dexnet.render.config import NoiseConfig
@@ -68,10 +68,9 @@ def bench_noise(sigma: float = BENCH_NOISE_SIGMA, multiplicative: bool = False) 
     return NoiseConfig(sigma=sigma, multiplicative=multiplicative)
 
 
-class BenchSettings(BaseModel):
+class BenchSettings(DexnetModel):
     """Fields of every benchmark config; all but ``count_field`` enter the fingerprint."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True)
     #: The field that only says how much to run (more of it extends a run, never changes it).
     count_field: ClassVar[str] = ""
 

@@ -11,9 +11,9 @@ import hashlib
 import json
 from typing import Literal
 
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import BaseModel, Field, model_validator
 
-from dexnet.config import DexnetConfig, ObjectConfig
+from dexnet.config import DexnetConfig, DexnetModel, ObjectConfig
 from dexnet.render.config import (
     CameraSamplingConfig,
     NoiseConfig,
@@ -24,11 +24,7 @@ from dexnet.render.config import (
 __all__ = ["DatabaseConfig", "DatasetConfig", "GenerationConfig", "fingerprint"]
 
 
-class _Model(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
-
-
-class DatabaseConfig(_Model):
+class DatabaseConfig(DexnetModel):
     """Which objects, which grippers, how many grasps per object [4.2.2, 7.7.3]."""
 
     source: str = Field("builtin", description="'builtin', 'pybullet' or a folder of meshes.")
@@ -44,7 +40,7 @@ class DatabaseConfig(_Model):
     )
 
 
-class DatasetConfig(_Model):
+class DatasetConfig(DexnetModel):
     """Rendered images and grasp thumbnails per object stable pose [4.2, 7.3]."""
 
     gripper: Literal["yumi", "suction"] = Field("yumi", description="Whose grasps to render.")

@@ -38,8 +38,9 @@ from pathlib import Path
 from typing import Literal
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import Field
 
+from dexnet.config import DexnetModel
 from dexnet.render.config import CameraSamplingConfig, NoiseConfig, ThumbnailConfig
 
 __all__ = [
@@ -74,10 +75,8 @@ def _bench_noise() -> NoiseConfig:
 LABELS_VERSION = 2
 
 
-class HeapDatasetConfig(BaseModel):
+class HeapDatasetConfig(DexnetModel):
     """Settings of a heap dataset (everything enters the fingerprint)."""
-
-    model_config = ConfigDict(frozen=True, extra="forbid")
 
     episodes: int = Field(10, ge=1, description="Heaps rolled out.")
     num_objects: int = Field(10, ge=1, description="Objects dropped per heap.")

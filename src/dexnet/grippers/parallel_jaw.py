@@ -15,16 +15,16 @@ from typing import Literal
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
+from dexnet.config import DexnetModel
 from dexnet.errors import ConfigError
 from dexnet.grasps import InvalidGraspError, ParallelJawGrasp
 
 __all__ = ["Box", "Contacts", "ParallelJawGripper"]
 
 
-class Box(BaseModel):
+class Box(DexnetModel):
     """An axis-aligned box in the grasp frame: ``center`` (3,) and full ``size`` (3,), meters."""
 
-    model_config = ConfigDict(frozen=True, extra="forbid")
     center: tuple[float, float, float]
     size: tuple[float, float, float]
 
@@ -58,13 +58,11 @@ class Contacts(BaseModel):
         return float(np.linalg.norm(self.points[1] - self.points[0]))
 
 
-class ParallelJawGripper(BaseModel):
+class ParallelJawGripper(DexnetModel):
     """A parallel-jaw gripper. Defaults are the ABB YuMi of Dex-Net 2.0 (orig params.json).
 
     All lengths in meters, forces in newtons.
     """
-
-    model_config = ConfigDict(frozen=True, extra="forbid")
 
     name: str = Field("yumi", description="Name used in datasets and reports.")
     min_width: float = Field(0.0, ge=0, description="Jaws stop at this separation.")

@@ -10,7 +10,9 @@ from __future__ import annotations
 
 import math
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import Field
+
+from dexnet.config import DexnetModel
 
 __all__ = ["HOLDING_PRESSURE", "PAYLOAD_MASS", "SuctionGripper", "ring_limits"]
 
@@ -37,14 +39,12 @@ def ring_limits(radius: float, pressure: float = HOLDING_PRESSURE, payload: floa
 _V, _KAPPA = ring_limits(0.0075)
 
 
-class SuctionGripper(BaseModel):
+class SuctionGripper(DexnetModel):
     """A single suction cup. Defaults are the Dex-Net 3.0 values where the thesis gives them.
 
     ``height`` and the housing size are not given in the thesis; the defaults describe a
     common 15 mm bellows cup on a 2 cm tube.
     """
-
-    model_config = ConfigDict(frozen=True, extra="forbid")
 
     name: str = Field("suction", description="Name used in datasets and reports.")
     radius: float = Field(0.0075, gt=0, description="Ring radius r: 15 mm diameter cup [7.5.2].")

@@ -41,8 +41,9 @@ from __future__ import annotations
 
 from typing import Literal
 
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import Field, model_validator
 
+from dexnet.config import DexnetModel
 from dexnet.errors import UnknownNameError
 
 __all__ = [
@@ -61,11 +62,7 @@ POSE_INPUTS: dict[str, tuple[str, ...]] = {
 }
 
 
-class _Model(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
-
-
-class ConvLayerConfig(_Model):
+class ConvLayerConfig(DexnetModel):
     """One convolution → ReLU → (LRN) → (max pool) block."""
 
     name: str = Field(description="Layer name, e.g. 'conv1_1' (weights are stored under it).")
@@ -77,7 +74,7 @@ class ConvLayerConfig(_Model):
     )
 
 
-class ArchitectureConfig(_Model):
+class ArchitectureConfig(DexnetModel):
     """A GQ-CNN: image stream, pose stream, merge stream [4.2.3, 7.4.1, 8.3.3].
 
     Cross-field checks: the spatial size stays positive and every pooling divides it (so the

@@ -11,9 +11,9 @@ from pathlib import Path
 from typing import Literal
 
 import yaml
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import Field, model_validator
 
-from dexnet.config import _validate
+from dexnet.config import DexnetModel, _validate
 from dexnet.errors import ConfigError
 from dexnet.learn.architectures import ArchitectureConfig, get_architecture
 from dexnet.render.config import NoiseConfig
@@ -21,10 +21,8 @@ from dexnet.render.config import NoiseConfig
 __all__ = ["TrainingConfig", "load_training_config"]
 
 
-class TrainingConfig(BaseModel):
+class TrainingConfig(DexnetModel):
     """How a GQ-CNN is trained: data split, optimizer, schedule, augmentation, runtime."""
-
-    model_config = ConfigDict(extra="forbid", frozen=True)
 
     architecture: str | ArchitectureConfig = Field(
         "gqcnn-4.0-pj-32", description="Registry name or a full architecture mapping."

@@ -26,8 +26,9 @@ from functools import cached_property
 import numpy as np
 import torch
 from numpy.typing import ArrayLike, NDArray
-from pydantic import BaseModel, ConfigDict, model_validator
+from pydantic import model_validator
 
+from dexnet.config import DexnetModel
 from dexnet.errors import DepthImageError, ModelError
 from dexnet.gqcnn_inputs import checked_thumbnails, pose_inputs
 from dexnet.learn.architectures import ArchitectureConfig
@@ -46,10 +47,8 @@ PREDICT_BATCH_PIXELS = 1 << 20
 FC_CANVAS_PIXELS = 1 << 19
 
 
-class ModelConfig(BaseModel):
+class ModelConfig(DexnetModel):
     """What a model needs to score inputs: its architecture and its input normalization."""
-
-    model_config = ConfigDict(extra="forbid", frozen=True)
 
     architecture: ArchitectureConfig
     normalization: Normalization

@@ -14,8 +14,9 @@ from __future__ import annotations
 
 import numpy as np
 from numpy.typing import NDArray
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import Field
 
+from dexnet.config import DexnetModel
 from dexnet.errors import DatasetError
 
 __all__ = ["MIN_STD", "Normalization", "check_finite", "compute_normalization"]
@@ -25,10 +26,8 @@ __all__ = ["MIN_STD", "Normalization", "check_finite", "compute_normalization"]
 MIN_STD = 1e-6
 
 
-class Normalization(BaseModel):
+class Normalization(DexnetModel):
     """Means and standard deviations of the network inputs (training split)."""
-
-    model_config = ConfigDict(extra="forbid", frozen=True)
 
     image_mean: float = Field(description="Mean thumbnail depth, meters.")
     image_std: float = Field(gt=0, description="Standard deviation of thumbnail depth, m.")

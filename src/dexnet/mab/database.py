@@ -29,9 +29,9 @@ from functools import partial
 from pathlib import Path
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, field_validator
+from pydantic import Field, field_validator
 
-from dexnet.config import ObjectConfig
+from dexnet.config import DexnetModel, ObjectConfig
 from dexnet.errors import ConfigError, DexnetError
 from dexnet.mab.features import (
     PATCH_SIZE,
@@ -51,10 +51,8 @@ __all__ = [
 ]
 
 
-class PriorDatabaseConfig(BaseModel):
+class PriorDatabaseConfig(DexnetModel):
     """How each object of a prior database is labelled (thesis 3.2.2, 3.5)."""
-
-    model_config = ConfigDict(frozen=True, extra="forbid")
 
     grasps_per_object: int = Field(250, ge=1, description="K antipodal grasps [3.2.2: ≤ 250].")
     draws: int = Field(

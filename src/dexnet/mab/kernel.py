@@ -16,15 +16,16 @@ descriptions, and ours are chosen on validation objects by
 from __future__ import annotations
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import Field
 from scipy.spatial.distance import cdist
 
+from dexnet.config import DexnetModel
 from dexnet.mab.features import GraspFeatures
 
 __all__ = ["KernelBandwidths", "grasp_kernel", "scaled_features"]
 
 
-class KernelBandwidths(BaseModel):
+class KernelBandwidths(DexnetModel):
     """Inverse bandwidths (diagonals of C_m⁻¹) of the three feature maps.
 
     The thesis's selection (3.5): C_g⁻¹ = diag(0, 0, 3e-5, 3e-5) for (center, axis, ‖ρ₁‖,
@@ -32,8 +33,6 @@ class KernelBandwidths(BaseModel):
     shape features, in the original code's units; ours are in meters and chosen by the CCBP
     log-likelihood on validation objects.
     """
-
-    model_config = ConfigDict(frozen=True, extra="forbid")
 
     center: float = Field(0.0, ge=0, description="Grasp center, 1/m².")
     axis: float = Field(0.0, ge=0, description="Grasp axis (unit vector components).")

@@ -21,8 +21,10 @@ from dataclasses import dataclass
 
 import numpy as np
 import torch
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import Field
 from torch import nn
+
+from dexnet.config import DexnetModel
 
 __all__ = [
     "MultiViewCNN",
@@ -34,10 +36,8 @@ __all__ = [
 ]
 
 
-class SimilarityTrainConfig(BaseModel):
+class SimilarityTrainConfig(DexnetModel):
     """Training of the multi-view CNN."""
-
-    model_config = ConfigDict(frozen=True, extra="forbid")
 
     steps: int = Field(1500, ge=1, description="Optimizer steps.")
     batch_objects: int = Field(32, ge=2, description="Objects per batch (contrastive negatives).")

@@ -23,8 +23,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import Field
 
+from dexnet.config import DexnetModel
 from dexnet.mab.bandit import BetaBelief, CorrelatedBandit, prior_from_data, run_bandit
 from dexnet.mab.kernel import KernelBandwidths, grasp_kernel
 
@@ -37,10 +38,8 @@ __all__ = [
 ]
 
 
-class BanditStudyConfig(BaseModel):
+class BanditStudyConfig(DexnetModel):
     """The study's settings (thesis 3.5 defaults)."""
-
-    model_config = ConfigDict(frozen=True, extra="forbid")
 
     candidates: int = Field(250, ge=2, description="K candidate grasps [3.5: 250].")
     truth_draws: int = Field(500, ge=1, description="Draws behind each true P_F [3.2.2: 500].")

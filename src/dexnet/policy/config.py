@@ -10,7 +10,9 @@ from __future__ import annotations
 import math
 from typing import Literal
 
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import Field, model_validator
+
+from dexnet.config import DexnetModel
 
 __all__ = [
     "AntipodalSamplerConfig",
@@ -25,11 +27,7 @@ __all__ = [
 ]
 
 
-class _Model(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
-
-
-class AntipodalSamplerConfig(_Model):
+class AntipodalSamplerConfig(DexnetModel):
     """Antipodal pairs from depth edges and gradient normals [Alg. 1, orig].
 
     Friction ramp: pairs are drawn ``samples_per_friction`` at a time from the edge pairs
@@ -152,7 +150,7 @@ class AntipodalSamplerConfig(_Model):
         return [self.min_depth_offset + i * self.depth_step for i in range(count)]
 
 
-class SuctionSamplerConfig(_Model):
+class SuctionSamplerConfig(DexnetModel):
     """Suction points on the (masked) surface, approach = inward point-cloud normal (orig)."""
 
     num_grasps: int = Field(1000, ge=1, description="Candidates wanted.")
@@ -216,7 +214,7 @@ class SuctionSamplerConfig(_Model):
     )
 
 
-class HeuristicConfig(_Model):
+class HeuristicConfig(DexnetModel):
     """Baseline heuristics [4.4.3, 5.3.5, 8.4.4]."""
 
     centroid_length_scale: float = Field(
@@ -245,7 +243,7 @@ class HeuristicConfig(_Model):
     )
 
 
-class PolicyConfig(_Model):
+class PolicyConfig(DexnetModel):
     """Options shared by every policy."""
 
     top_k: int = Field(5, ge=1, le=100, description="Actions returned (best first).")
@@ -261,7 +259,7 @@ class PolicyConfig(_Model):
     )
 
 
-class CEMConfig(_Model):
+class CEMConfig(DexnetModel):
     """Cross-entropy method with a Gaussian mixture [Alg. 2]."""
 
     num_iterations: int = Field(3, ge=1, description="CEM rounds m [Alg. 2].")
@@ -280,7 +278,7 @@ class CEMConfig(_Model):
     )
 
 
-class FullyConvolutionalConfig(_Model):
+class FullyConvolutionalConfig(DexnetModel):
     """Dense scoring of every pixel, angle and depth bin (FC-GQ-CNN)."""
 
     num_depth_bins: int = Field(
@@ -314,7 +312,7 @@ class FullyConvolutionalConfig(_Model):
     )
 
 
-class SegmentationConfig(_Model):
+class SegmentationConfig(DexnetModel):
     """Object segments of a heap image and their matching (:mod:`dexnet.policy.segments`)."""
 
     smooth_px: float = Field(
@@ -335,7 +333,7 @@ class SegmentationConfig(_Model):
     )
 
 
-class PushConfig(_Model):
+class PushConfig(DexnetModel):
     """Linear pushes that separate an object from its neighbours [8.4.10, 29]."""
 
     length_m: float = Field(0.06, gt=0, description="How far the push moves past the object, m.")
@@ -360,7 +358,7 @@ class PushConfig(_Model):
     )  # fmt: skip
 
 
-class MemoryConfig(_Model):
+class MemoryConfig(DexnetModel):
     """Failure memory around an image policy [8.4.10] (:mod:`dexnet.policy.memory`)."""
 
     segmentation: SegmentationConfig = Field(default_factory=SegmentationConfig)

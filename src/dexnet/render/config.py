@@ -9,7 +9,9 @@ from __future__ import annotations
 
 import math
 
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import Field, model_validator
+
+from dexnet.config import DexnetModel
 
 __all__ = [
     "CameraSamplingConfig",
@@ -22,9 +24,7 @@ __all__ = [
 Range = tuple[float, float]
 
 
-class _Model(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
-
+class DexnetModel(DexnetModel):
     def _check_ranges(self, *names: str) -> None:
         for name in names:
             low, high = getattr(self, name)
@@ -32,7 +32,7 @@ class _Model(BaseModel):
                 raise ValueError(f"{name} must be (low, high) with low <= high, got {(low, high)}")
 
 
-class CameraSamplingConfig(_Model):
+class CameraSamplingConfig(DexnetModel):
     """Random virtual cameras on a sphere around the table center [4.1, 5.3.5].
 
     Radius, polar angle, azimuth, roll, focal length and principal-point offsets are
@@ -99,7 +99,7 @@ class CameraSamplingConfig(_Model):
         return cls(**(values | overrides))
 
 
-class PlanarPoseConfig(_Model):
+class PlanarPoseConfig(DexnetModel):
     """Planar pose of an object on the table, uniform on each range [5.3.5]."""
 
     x_range: Range = Field((-0.1, 0.1), description="Meters, table frame.")
@@ -112,7 +112,7 @@ class PlanarPoseConfig(_Model):
         return self
 
 
-class NoiseConfig(_Model):
+class NoiseConfig(DexnetModel):
     """Depth noise ``y = α ŷ + ε`` [4.2.3, 5.3.5]; see :mod:`dexnet.render.noise`."""
 
     gamma_shape: float = Field(1000.0, gt=0, description="Shape of α ~ Gamma [5.3.5].")
@@ -129,7 +129,7 @@ class NoiseConfig(_Model):
     additive: bool = Field(True, description="Apply ε (False: ε = 0).")
 
 
-class ThumbnailConfig(_Model):
+class ThumbnailConfig(DexnetModel):
     """Grasp-aligned thumbnails: crop around the grasp, then resize [4.2, 8.3.2]."""
 
     crop_size: int = Field(96, ge=1, description="Side of the square crop, source pixels.")
@@ -152,7 +152,7 @@ class ThumbnailConfig(_Model):
         return self.crop_size / self.size
 
 
-class RenderConfig(_Model):
+class RenderConfig(DexnetModel):
     """Everything needed to turn an object into observations."""
 
     backend: str = Field(

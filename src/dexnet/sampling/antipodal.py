@@ -29,6 +29,7 @@ import logging
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
+from dexnet.config import DexnetModel
 from dexnet.errors import ConfigError
 from dexnet.geometry.mesh_rays import caster_for
 from dexnet.grasps import ParallelJawGrasp, grasp_frames, reference_approach
@@ -48,10 +49,8 @@ __all__ = [
 log = logging.getLogger(__name__)
 
 
-class AntipodalSamplerConfig(BaseModel):
+class AntipodalSamplerConfig(DexnetModel):
     """Parameters of antipodal grasp sampling on meshes. Lengths in meters."""
-
-    model_config = ConfigDict(frozen=True, extra="forbid")
 
     friction_coef: float = Field(
         0.5, gt=0, description="μ of the sampling cone and antipodality test [3.2.2, 4.1; "

@@ -11,8 +11,9 @@ from __future__ import annotations
 import logging
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import Field
 
+from dexnet.config import DexnetModel
 from dexnet.geometry import so3_exp
 from dexnet.grasps import SuctionGrasp
 from dexnet.sampling.surface import sample_surface
@@ -22,10 +23,8 @@ __all__ = ["SuctionSamplerConfig", "suction_grasps"]
 log = logging.getLogger(__name__)
 
 
-class SuctionSamplerConfig(BaseModel):
+class SuctionSamplerConfig(DexnetModel):
     """Settings of :func:`suction_grasps`."""
-
-    model_config = ConfigDict(frozen=True, extra="forbid")
 
     candidates_per_grasp: int = Field(4, ge=1, description="Surface samples drawn per grasp.")
     approach_sigma: float = Field(

@@ -21,8 +21,9 @@ from collections.abc import Mapping
 from importlib import resources
 from typing import Any
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import Field
 
+from dexnet.config import DexnetModel
 from dexnet.errors import DexnetError
 
 __all__ = ["ServeConfig", "create_app"]
@@ -30,10 +31,8 @@ __all__ = ["ServeConfig", "create_app"]
 log = logging.getLogger("dexnet.serve")
 
 
-class ServeConfig(BaseModel):
+class ServeConfig(DexnetModel):
     """Service limits and defaults."""
-
-    model_config = ConfigDict(frozen=True, extra="forbid")
 
     max_upload_bytes: int = Field(
         32 * 2**20,

@@ -10,8 +10,9 @@ import math
 from pathlib import Path
 from typing import Literal
 
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import Field, model_validator
 
+from dexnet.config import DexnetModel
 from dexnet.grippers.suction import HOLDING_PRESSURE
 
 __all__ = [
@@ -26,11 +27,7 @@ __all__ = [
 ]
 
 
-class _Model(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
-
-
-class SuctionCupPhysics(_Model):
+class SuctionCupPhysics(DexnetModel):
     """The simulated suction cup: a compliant lip on springs, and the vacuum it holds.
 
     The cup's ring (``SuctionGripper.radius``) is ``lip_elements`` small spheres, each on a
@@ -106,7 +103,7 @@ class SuctionCupPhysics(_Model):
         return self
 
 
-class PhysicsConfig(_Model):
+class PhysicsConfig(DexnetModel):
     """Engine settings (MuJoCo) and contact parameters."""
 
     timestep: float = Field(
@@ -190,7 +187,7 @@ class PhysicsConfig(_Model):
         return self
 
 
-class DecompositionConfig(_Model):
+class DecompositionConfig(DexnetModel):
     """Collision shapes: convex hull or a convex decomposition (CoACD), cached on disk."""
 
     method: Literal["auto", "coacd", "hull"] = Field(
@@ -252,7 +249,7 @@ class DecompositionConfig(_Model):
     )
 
 
-class BinConfig(_Model):
+class BinConfig(DexnetModel):
     """An open bin standing on the table: the geometry of ``dexnet.render.scene.bin_walls``."""
 
     inner_size: tuple[float, float] = Field((0.4, 0.3), description="Inside x, y length, m.")
@@ -267,7 +264,7 @@ class BinConfig(_Model):
         return self
 
 
-class SettleConfig(_Model):
+class SettleConfig(DexnetModel):
     """When a world is at rest: over a window of time no object moves more than a little.
 
     Poses are compared rather than speeds because resting contacts vibrate at a few mm/s
@@ -284,7 +281,7 @@ class SettleConfig(_Model):
     max_time: float = Field(5.0, gt=0, description="Bound on simulated settling time, s.")
 
 
-class HeapConfig(_Model):
+class HeapConfig(DexnetModel):
     """Heaps for bin picking (Dex-Net 2.1, thesis 5.3.5)."""
 
     drop_height: float = Field(0.2, gt=0, description="Height of the COM at release, m [5.3.5].")
@@ -309,7 +306,7 @@ class HeapConfig(_Model):
     max_redrops: int = Field(3, ge=0, description="Re-drop rounds before giving up.")
 
 
-class TrialConfig(_Model):
+class TrialConfig(DexnetModel):
     """Grasp execution: approach, close or attach, lift, transport, shake, hold check."""
 
     approach_speed: float = Field(0.1, gt=0, description="Mean approach speed, m/s.")
@@ -387,7 +384,7 @@ class TrialConfig(_Model):
         return self
 
 
-class SimConfig(_Model):
+class SimConfig(DexnetModel):
     """Everything a :class:`dexnet.sim.PhysicsWorld` needs."""
 
     physics: PhysicsConfig = Field(default_factory=PhysicsConfig)
