@@ -21,7 +21,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from dexnet.errors import IntrinsicsError
+from dexnet.errors import DepthImageError, GeometryError, IntrinsicsError
 from dexnet.geometry._validation import as_float_array
 
 __all__ = ["CameraIntrinsics"]
@@ -160,7 +160,25 @@ class CameraIntrinsics:
 
     @classmethod
     def from_json(cls, text: str, source: str = "intrinsics JSON") -> CameraIntrinsics:
-        """Parse ``.intr`` JSON text; ``source`` names it in error messages."""
+        """Parse ``.intr`` JSON text.
+
+        Parameters
+        ----------
+        text : str
+            Contents of a gqcnn ``.intr`` file: a JSON object with the keys listed in
+            :meth:`from_dict` (focal lengths and principal point in pixels, sizes in pixels).
+        source : str
+            Where the text came from (a file name), used in error messages.
+
+        Returns
+        -------
+        CameraIntrinsics
+
+        Raises
+        ------
+        IntrinsicsError
+            If the text is not valid JSON or a key is missing or invalid.
+        """
         try:
             data = json.loads(text)
         except json.JSONDecodeError as error:
@@ -283,13 +301,13 @@ class CameraIntrinsics:
 
         Raises
         ------
-        ValueError
+        GeometryError
             If a point is not finite or has z <= 0 (behind or at the camera center).
         """
         p = as_float_array(points, "points", (3,))
         behind = p[..., 2] <= 0.0
         if np.any(behind):
-            raise ValueError(
+            raise GeometryError(
                 f"points (shape {p.shape}): {int(np.count_nonzero(behind))} have z <= 0 and "
                 "cannot be projected; use project_to_pixels to mask them instead"
             )
@@ -349,7 +367,7 @@ class CameraIntrinsics:
                 f"(height, width) = {self.shape}"
             )
         if not np.issubdtype(array.dtype, np.floating):
-            raise ValueError(
+            raise DepthImageError(
                 f"depth image has dtype {array.dtype}; depth must be float meters (convert "
                 "uint16 millimeters at load time: depth.astype(np.float32) / 1000)"
             )
@@ -372,7 +390,7 @@ class CameraIntrinsics:
         ------
         IntrinsicsError
             If the image shape differs from ``(height, width)``.
-        ValueError
+        DepthImageError
             If the image is not of a floating dtype.
         """
         z = self._check_depth_image(depth)
@@ -394,6 +412,13 @@ class CameraIntrinsics:
         -------
         (n, 3) float64
             Points in this camera's frame, meters, one per valid pixel.
+
+        Raises
+        ------
+        IntrinsicsError
+            If the image shape differs from ``(height, width)``.
+        DepthImageError
+            If the image is not of a floating dtype.
         """
         z = self._check_depth_image(depth)
         rows, cols = np.nonzero(np.isfinite(z) & (z > 0.0))
@@ -412,10 +437,15 @@ class CameraIntrinsics:
         -------
         (height, width) float32
             Depth of the nearest point at each pixel, meters; 0 where no point lands.
+
+        Raises
+        ------
+        GeometryError
+            If ``points`` is not a finite (n, 3) array.
         """
         p = as_float_array(points, "points", (3,))
         if p.ndim != 2:
-            raise ValueError(f"points must have shape (n, 3), got shape {p.shape}")
+            raise GeometryError(f"points must have shape (n, 3), got shape {p.shape}")
         pixels, in_image = self.project_to_pixels(p)
         flat = pixels[in_image, 1] * self.width + pixels[in_image, 0]
         buffer = np.full(self.width * self.height, np.inf)

@@ -11,6 +11,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from dexnet.errors import GeometryError
 from dexnet.geometry._validation import as_float_array
 from dexnet.geometry.tolerances import SMALL_ANGLE
 
@@ -173,14 +174,14 @@ def rotation_from_axis_angle(axis: ArrayLike, angle: ArrayLike) -> NDArray[np.fl
 
     Raises
     ------
-    ValueError
-        If an axis has zero length.
+    GeometryError
+        If an axis has zero length (or a shape is wrong or a value non-finite).
     """
     a = as_float_array(axis, "axis", (3,))
     theta = as_float_array(angle, "angle")
     norm = np.linalg.norm(a, axis=-1, keepdims=True)
     if np.any(norm == 0.0):
-        raise ValueError(f"axis (shape {a.shape}) has zero-length entries; axes must be nonzero")
+        raise GeometryError(f"axis (shape {a.shape}) has zero-length entries; axes must be nonzero")
     return so3_exp(a / norm * theta[..., None])
 
 
@@ -226,13 +227,13 @@ def quaternion_to_rotation(quaternion: ArrayLike) -> NDArray[np.float64]:
 
     Raises
     ------
-    ValueError
-        If a quaternion has zero norm.
+    GeometryError
+        If a quaternion has zero norm (or a shape is wrong or a value non-finite).
     """
     q = as_float_array(quaternion, "quaternion", (4,))
     norm = np.linalg.norm(q, axis=-1, keepdims=True)
     if np.any(norm == 0.0):
-        raise ValueError(f"quaternion (shape {q.shape}) has zero-norm entries")
+        raise GeometryError(f"quaternion (shape {q.shape}) has zero-norm entries")
     w, x, y, z = np.moveaxis(q / norm, -1, 0)
     rows = [
         np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)], axis=-1),

@@ -11,6 +11,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from dexnet.errors import GeometryError
 from dexnet.geometry._validation import as_float_array, as_nonnegative_scalar
 from dexnet.geometry.rotations import hat, so3_exp, so3_log
 from dexnet.geometry.tolerances import SMALL_ANGLE
@@ -132,8 +133,10 @@ def perturb_transform(
 
     Raises
     ------
-    ValueError
-        If a sigma is negative or non-finite, or the shapes do not broadcast.
+    ConfigError
+        If a sigma is negative or non-finite.
+    GeometryError
+        If ``transform`` is malformed or its batch shape does not broadcast to ``size``.
     """
     t = as_float_array(transform, "transform", (4, 4))
     sigma_t = as_nonnegative_scalar(sigma_translation, "sigma_translation")
@@ -145,10 +148,10 @@ def perturb_transform(
         try:
             np.broadcast_shapes(t.shape[:-2], batch)
         except ValueError as error:
-            raise ValueError(
+            raise GeometryError(
                 f"transform batch shape {t.shape[:-2]} does not broadcast to size {batch}"
             ) from error
         if np.broadcast_shapes(t.shape[:-2], batch) != batch:
-            raise ValueError(f"transform batch shape {t.shape[:-2]} is larger than size {batch}")
+            raise GeometryError(f"transform batch shape {t.shape[:-2]} is larger than size {batch}")
     xi = rng.standard_normal((*batch, 6)) * np.array([sigma_t] * 3 + [sigma_r] * 3)
     return compose(t, se3_exp(xi))

@@ -14,6 +14,7 @@ from collections.abc import Sequence
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from dexnet.errors import ConfigError, GeometryError
 from dexnet.geometry._validation import as_float_array, as_range
 from dexnet.geometry.rotations import rotation_about_z
 from dexnet.geometry.tolerances import PARALLEL_TOL
@@ -65,7 +66,7 @@ def camera_pose_looking_at(
 
     Raises
     ------
-    ValueError
+    GeometryError
         If ``eye`` equals ``target``, ``up`` is zero, or shapes are wrong.
     """
     e = as_float_array(eye, "eye", (3,))
@@ -73,9 +74,9 @@ def camera_pose_looking_at(
     u = as_float_array(up, "up", (3,))
     view = t - e
     if np.any(np.linalg.norm(view, axis=-1) == 0.0):
-        raise ValueError(f"eye and target coincide (shapes {e.shape}, {t.shape}); no view axis")
+        raise GeometryError(f"eye and target coincide (shapes {e.shape}, {t.shape}); no view axis")
     if np.any(np.linalg.norm(u, axis=-1) == 0.0):
-        raise ValueError(f"up (shape {u.shape}) has zero-length entries")
+        raise GeometryError(f"up (shape {u.shape}) has zero-length entries")
     z_axis = _unit(view)
     z_axis, u = np.broadcast_arrays(z_axis, _unit(u))
     x_axis = np.cross(z_axis, u)
@@ -153,12 +154,12 @@ def camera_pose_from_spherical(
 
     Raises
     ------
-    ValueError
-        If a radius is not positive.
+    GeometryError
+        If a radius is not positive, or an input is malformed or non-finite.
     """
     r = as_float_array(radius, "radius")
     if np.any(r <= 0.0):
-        raise ValueError(f"radius (shape {r.shape}) must be > 0 meters, got min {np.min(r)}")
+        raise GeometryError(f"radius (shape {r.shape}) must be > 0 meters, got min {np.min(r)}")
     p = as_float_array(polar, "polar")
     a = as_float_array(azimuth, "azimuth")
     t = as_float_array(target, "target", (3,))
@@ -206,9 +207,17 @@ def sample_camera_poses(
     -------
     (n, 4, 4) float64
         ``T_world_camera`` for each sample.
+
+    Raises
+    ------
+    ConfigError
+        If ``n`` is not a non-negative integer, a range has low > high, or the radius range
+        is not within (0, inf).
+    GeometryError
+        If ``target`` is not a finite (3,) point.
     """
     if isinstance(n, bool) or not isinstance(n, int | np.integer) or n < 0:
-        raise ValueError(f"n must be a non-negative integer, got {n!r}")
+        raise ConfigError(f"n must be a non-negative integer, got {n!r}")
     ranges = [
         as_range(value, name)
         for value, name in [
@@ -219,9 +228,9 @@ def sample_camera_poses(
         ]
     ]
     if ranges[0][0] <= 0.0:
-        raise ValueError(f"radius_range must be within (0, inf) meters, got {ranges[0]}")
+        raise ConfigError(f"radius_range must be within (0, inf) meters, got {ranges[0]}")
     radius, polar, azimuth, roll = (rng.uniform(low, high, size=n) for low, high in ranges)
     t = as_float_array(target, "target", (3,))
     if t.shape != (3,):
-        raise ValueError(f"target must have shape (3,), got shape {t.shape}")
+        raise GeometryError(f"target must have shape (3,), got shape {t.shape}")
     return camera_pose_from_spherical(radius, polar, azimuth, target=t, roll=roll)

@@ -12,6 +12,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from dexnet.errors import GeometryError
 from dexnet.geometry._validation import as_float_array
 from dexnet.geometry.tolerances import RIGID_TOL
 
@@ -85,11 +86,11 @@ def compose(*transforms: ArrayLike) -> NDArray[np.float64]:
 
     Raises
     ------
-    ValueError
+    GeometryError
         If no transform is given, or one has the wrong shape.
     """
     if not transforms:
-        raise ValueError("compose needs at least one transform")
+        raise GeometryError("compose needs at least one transform")
     result = as_float_array(transforms[0], "transforms[0]", (4, 4))
     for index, transform in enumerate(transforms[1:], start=1):
         result = result @ as_float_array(transform, f"transforms[{index}]", (4, 4))

@@ -16,7 +16,7 @@ from typing import Literal
 import numpy as np
 import trimesh
 
-from dexnet.errors import InvalidMeshError
+from dexnet.errors import ConfigError, InvalidMeshError
 
 __all__ = ["CenterOfMassRule", "MassProperties", "mass_properties"]
 
@@ -79,11 +79,13 @@ def mass_properties(
 
     Raises
     ------
+    ConfigError
+        ``mass`` is not positive or ``center_of_mass`` is not ``"bbox"`` or ``"centroid"``.
     InvalidMeshError
         The solid used for integration has no positive volume (flat or degenerate mesh).
     """
     if not mass > 0:
-        raise ValueError(f"{name}: mass must be positive, got {mass}")
+        raise ConfigError(f"{name}: mass must be positive, got {mass}")
     with np.errstate(invalid="ignore", divide="ignore"):  # flat meshes: checked just below
         closed = bool(mesh.is_watertight and mesh.is_winding_consistent and mesh.volume > 0)
         solid = mesh if closed else mesh.convex_hull
@@ -103,7 +105,7 @@ def mass_properties(
     elif center_of_mass == "centroid":
         com = centroid
     else:
-        raise ValueError(f"center_of_mass must be 'bbox' or 'centroid', got {center_of_mass!r}")
+        raise ConfigError(f"center_of_mass must be 'bbox' or 'centroid', got {center_of_mass!r}")
     inertia = _shift_inertia(inertia_centroid, mass, com - centroid)
     method = "exact (closed surface)" if closed else "convex hull (surface is not closed)"
     return MassProperties(

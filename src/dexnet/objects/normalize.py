@@ -15,7 +15,7 @@ import numpy as np
 import trimesh
 
 from dexnet.constants import MAX_PLAUSIBLE_EXTENT, MIN_PLAUSIBLE_EXTENT
-from dexnet.errors import UnitsError
+from dexnet.errors import ConfigError, UnitsError
 
 __all__ = [
     "PcaWeighting",
@@ -87,6 +87,11 @@ def principal_axes(mesh: trimesh.Trimesh, weighting: PcaWeighting = "vertices") 
     -------
     R_pca_mesh : (3, 3) float64
         Proper rotation mapping mesh-frame directions to the principal frame.
+
+    Raises
+    ------
+    ConfigError
+        If ``weighting`` is not ``"vertices"`` or ``"area"``.
     """
     points, weights, mean, covariance = _moments(mesh, weighting)
     eigenvalues, eigenvectors = np.linalg.eigh(covariance)
@@ -138,7 +143,7 @@ def _moments(
         centered = points - mean
         return points, weights, mean, centered.T @ centered / len(points)
     if weighting != "area":
-        raise ValueError(f"weighting must be 'vertices' or 'area', got {weighting!r}")
+        raise ConfigError(f"weighting must be 'vertices' or 'area', got {weighting!r}")
     triangles = np.asarray(mesh.triangles, dtype=np.float64)
     areas = np.asarray(mesh.area_faces, dtype=np.float64)
     total = areas.sum()

@@ -131,6 +131,22 @@ def sample_heldout(source: str, count: int, rng: np.random.Generator) -> list[st
     For ``"mixed"`` each object first draws its group uniformly (:func:`heldout_groups`),
     so a heap holds bottles and bowls, random solids and household models alike rather
     than the 200 random_urdfs almost only; keys are not repeated while a group has unused ones.
+
+    Parameters
+    ----------
+    source : str
+        Source name as for :func:`heldout_keys` (``"builtin"``, ``"pybullet"``,
+        ``"household"``, ``"adversarial"``, ``"basic"``, ``"mixed"``, ...).
+    count : int
+        Number of keys to draw.
+    rng : numpy.random.Generator
+        Source of randomness.
+
+    Returns
+    -------
+    list of str
+        ``count`` object keys (an empty list if ``source`` has no held-out keys and is
+        not ``"mixed"``).
     """
     if source != MIXED:
         keys = heldout_keys(source)
@@ -154,6 +170,21 @@ def sample_loadable(keys: list[str], count: int, rng: np.random.Generator) -> li
     pool drawn for a benchmark holds only objects a world can take. One permutation of
     ``len(keys)`` is drawn from ``rng``; fewer than ``count`` keys come back only when too few
     load.
+
+    Parameters
+    ----------
+    keys : list of str
+        Candidate object keys.
+    count : int
+        Maximum number of keys to return.
+    rng : numpy.random.Generator
+        Source of randomness (one ``permutation(len(keys))`` call).
+
+    Returns
+    -------
+    list of str
+        At most ``count`` keys whose objects load without :class:`InvalidMeshError`, in
+        permutation order.
     """
     from dexnet import objects
     from dexnet.errors import InvalidMeshError

@@ -58,14 +58,48 @@ class ObjectSource(ABC):
         return len(self.keys())
 
     def load(self, key: str, config: ObjectConfig | None = None) -> GraspableObject:
-        """Read, repair and normalize one object."""
+        """Read, repair and normalize one object.
+
+        Parameters
+        ----------
+        key : str
+            Object key of this source, ``"<source>/<name>"``.
+        config : ObjectConfig, optional
+            Repair, normalization and mass settings; None uses the defaults.
+
+        Returns
+        -------
+        GraspableObject
+            The normalized object: mesh in meters, in its principal (object) frame.
+
+        Raises
+        ------
+        UnknownNameError
+            If ``key`` is not a key of this source.
+        UnitsError, InvalidMeshError
+            As raised by :func:`~dexnet.objects.graspable.make_object`.
+        """
         raw = self.read(key)
         return make_object(raw.mesh, raw.key, config, source=raw.origin, metadata=raw.metadata)
 
     def iter_objects(
         self, keys: list[str] | None = None, config: ObjectConfig | None = None
     ) -> Iterator[GraspableObject]:
-        """Load objects one by one (all of them by default)."""
+        """Load objects one by one (all of them by default).
+
+        Parameters
+        ----------
+        keys : list of str, optional
+            Object keys of this source, loaded in this order; None loads every key of
+            :meth:`keys`.
+        config : ObjectConfig, optional
+            Settings passed to :meth:`load` for every object.
+
+        Yields
+        ------
+        GraspableObject
+            One normalized object per key, as from :meth:`load`.
+        """
         for key in keys if keys is not None else self.keys():
             yield self.load(key, config)
 
