@@ -40,6 +40,16 @@ Record = dict
 def write_record(path: Path, record: Record) -> None:
     """Write a nested record to an HDF5 file atomically (temporary name, then rename).
 
+    Parameters
+    ----------
+    path : Path
+        Destination file; the record is first written to ``<path>.tmp``, fsynced, then
+        renamed onto ``path``.
+    record : dict
+        Nested record: str keys to arrays (stored as datasets with their own shape and
+        dtype) or to nested dicts (stored as groups); the key ``"@attrs"`` holds a dict of
+        the group's HDF5 attributes. Layout and units of an object record: module docstring.
+
     Raises
     ------
     DatasetError
@@ -158,7 +168,20 @@ class ObjectDatabase:
         return read_record(path)
 
     def write(self, key: str, record: Record) -> None:
-        """Store (or replace) one object's record atomically."""
+        """Store (or replace) one object's record atomically.
+
+        Parameters
+        ----------
+        key : str
+            Object key (``builtin/box-00``); the file name is :func:`safe_name` of it.
+        record : dict
+            Nested record as for :func:`write_record` (layout: module docstring).
+
+        Raises
+        ------
+        DatasetError
+            The file could not be written; the previous record, if any, is kept.
+        """
         write_record(self.path(key), record)
 
     def records(self) -> Iterator[tuple[str, Record]]:

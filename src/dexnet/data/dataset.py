@@ -74,7 +74,20 @@ def file_checksum(path: Path) -> str:
 
 
 def write_json_atomic(path: Path, data: dict) -> None:
-    """Write JSON to a temporary file, fsync it, and rename it over ``path``."""
+    """Write JSON to a temporary file, fsync it, and rename it over ``path``.
+
+    Parameters
+    ----------
+    path : Path
+        Destination file; written first as ``<path>.tmp``.
+    data : dict
+        JSON-serializable mapping, written with sorted keys and indent 1.
+
+    Raises
+    ------
+    DatasetError
+        The file could not be written (disk full, permissions); ``path`` is unchanged.
+    """
     tmp = path.with_name(path.name + ".tmp")
     try:
         with open(tmp, "w") as handle:
@@ -318,7 +331,27 @@ class TrainingDataset:
         return self._arrays[name]
 
     def read(self, name: str, indices: np.ndarray | slice | None = None) -> np.ndarray:
-        """Rows of one field, in the order of ``indices`` (all rows by default)."""
+        """Rows of one field, in the order of ``indices`` (all rows by default).
+
+        Parameters
+        ----------
+        name : str
+            Field name (one of :attr:`fields`).
+        indices : (n,) int array or slice, optional
+            Global row indices in ``[0, len(self))``, in any order and with repeats; None
+            reads every row.
+
+        Returns
+        -------
+        (n, *shape) ndarray
+            A copy, with the field's dtype and per-row shape from the schema (units and
+            frame: the field's ``description``).
+
+        Raises
+        ------
+        DatasetError
+            Unknown field, or an index out of range.
+        """
         parts = self._field(name)
         if indices is None:
             return np.concatenate(parts) if parts else np.zeros((0, *self.schema[name].shape))

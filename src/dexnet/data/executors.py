@@ -43,6 +43,20 @@ class InlineExecutor:
         self.workers = 1
 
     def map(self, func: Callable, items: Iterable) -> Iterator:
+        """Run ``func`` on each item in order, in this process.
+
+        Parameters
+        ----------
+        func : callable
+            ``func(item) -> result``.
+        items : iterable
+            Task inputs.
+
+        Yields
+        ------
+        item, result
+            ``result`` is ``func(item)``, or a :class:`TaskFailure` if it raised.
+        """
         for item in items:
             yield item, _call(func, item)
 
@@ -68,6 +82,21 @@ class LocalExecutor:
         )
 
     def map(self, func: Callable, items: Iterable) -> Iterator:
+        """Run ``func`` on each item in the worker processes, at most 2 tasks per worker queued.
+
+        Parameters
+        ----------
+        func : callable
+            ``func(item) -> result``; it and the items must be picklable (spawned workers).
+        items : iterable
+            Task inputs (read in full before the first task is submitted).
+
+        Yields
+        ------
+        item, result
+            In order of completion; ``result`` is ``func(item)``, or a :class:`TaskFailure`
+            if it raised.
+        """
         items = list(items)
         pending = {}
         queue = iter(items)
@@ -109,6 +138,21 @@ class RayExecutor:
         self._remote = ray.remote(_call)
 
     def map(self, func: Callable, items: Iterable) -> Iterator:
+        """Submit every item as a Ray task at once and yield results as they finish.
+
+        Parameters
+        ----------
+        func : callable
+            ``func(item) -> result``; it and the items must be serializable by Ray.
+        items : iterable
+            Task inputs.
+
+        Yields
+        ------
+        item, result
+            In order of completion; ``result`` is ``func(item)``, or a :class:`TaskFailure`
+            if it raised.
+        """
         ray = self._ray
         refs = {self._remote.remote(func, item): item for item in items}
         while refs:
@@ -126,6 +170,21 @@ EXECUTORS = {"inline": InlineExecutor, "local": LocalExecutor, "ray": RayExecuto
 
 def get_executor(name: str, workers: int | None = None, address: str | None = None):
     """Executor by name; ``local`` with 1 worker runs inline.
+
+    Parameters
+    ----------
+    name : str
+        One of :data:`EXECUTORS`: ``"inline"``, ``"local"`` or ``"ray"``.
+    workers : int, optional
+        Worker processes (``local``) or CPUs of a local Ray instance (``ray``); None: the
+        CPU count. Ignored by ``inline``.
+    address : str, optional
+        Address of a running Ray cluster to join (``ray`` only).
+
+    Returns
+    -------
+    InlineExecutor or LocalExecutor or RayExecutor
+        With ``map(func, items)``, ``workers`` and ``close()``.
 
     Raises
     ------

@@ -129,6 +129,28 @@ class GQCNNTensorDataset:
         return out
 
     def read(self, name: str, indices=None) -> np.ndarray:
-        """Rows of one field (dexnet name), all or at ``indices``."""
+        """Rows of one field (dexnet name), all or at ``indices``.
+
+        Parameters
+        ----------
+        name : str
+            Dexnet field name (one of :attr:`fields`); mapped onto the gqcnn field as in the
+            module table. ``labels`` is computed as ``metrics > threshold``.
+        indices : (n,) int array, optional
+            Global row indices (numpy fancy indexing, so negative ones count from the end);
+            None reads every row.
+
+        Returns
+        -------
+        (n, ...) ndarray
+            The stored dtype and per-row shape (``depth_images``: (n, H, W, 1), meters;
+            ``grasp_depths``: float32 meters along the optical axis; ``grasp_angles``:
+            float32 radians; ``labels``: uint8).
+
+        Raises
+        ------
+        DatasetError
+            The field is not in this dataset.
+        """
         values = self._full(name)
         return values if indices is None else values[np.asarray(indices)]

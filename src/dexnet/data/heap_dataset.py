@@ -140,7 +140,22 @@ def training_pool(urdf_pool: int | None = None) -> tuple[list[str], list[str]]:
 def sample_training_heap(
     count: int, rng: np.random.Generator, urdf_pool: int | None = None
 ) -> list[str]:
-    """``count`` training keys: each object draws builtin or random_urdfs alike, then a key."""
+    """``count`` training keys: each object draws builtin or random_urdfs alike, then a key.
+
+    Parameters
+    ----------
+    count : int
+        Keys to draw (with replacement).
+    rng : numpy.random.Generator
+        Draws the group, then the key, of each object.
+    urdf_pool : int, optional
+        Keep random_urdfs below this number only (None: all of 000-799).
+
+    Returns
+    -------
+    list of str
+        Object keys (``builtin/...`` or ``pybullet/random_urdfs/NNN``).
+    """
     groups = list(training_pool(urdf_pool))
     return [_draw_key(groups, rng) for _ in range(count)]
 
@@ -171,6 +186,19 @@ def load_heap_objects(config: HeapDatasetConfig, rng: np.random.Generator) -> li
     on one is replaced by the next draw from the same generator, so the heap stays a
     function of the seed.
 
+    Parameters
+    ----------
+    config : HeapDatasetConfig
+        ``num_objects``, and the pool (``objects``, ``urdf_pool``; :func:`heap_groups`).
+    rng : numpy.random.Generator
+        Draws a group, then a key of it, per object.
+
+    Returns
+    -------
+    list of GraspableObject
+        ``config.num_objects`` objects, loaded with the benchmark's object settings (meters,
+        object frame); keys may repeat.
+
     Raises
     ------
     InvalidMeshError
@@ -195,7 +223,27 @@ def load_heap_objects(config: HeapDatasetConfig, rng: np.random.Generator) -> li
 
 
 def heap_episode(config: HeapDatasetConfig, episode: int) -> tuple[dict, dict, list]:
-    """Roll out one episode: (parallel-jaw rows, suction rows, per-step states)."""
+    """Roll out one episode: (parallel-jaw rows, suction rows, per-step states).
+
+    Parameters
+    ----------
+    config : HeapDatasetConfig
+        Settings of the dataset.
+    episode : int
+        Episode index; the heap, camera and every step derive their generators from
+        ``(config.seed, "heap-dataset", episode[, step])``.
+
+    Returns
+    -------
+    parallel_jaw_rows, suction_rows : dict of str to ndarray
+        Field name to (n, ...) array with the dtype and per-row shape of
+        :func:`~dexnet.data.schema.schema_for` (``config.thumbnail.size``); n may be 0.
+    states : list of dict
+        Per executed step: ``step``, ``image_id``, ``keys``, ``poses`` (key to 4×4
+        ``T_world_obj`` as nested lists, meters, world = table frame), ``T_world_camera``
+        (4×4 nested list), ``action`` ("supervisor" or "random"), ``gripper``,
+        ``reasons`` (label reason counts per gripper), ``success`` and ``outcome``.
+    """
     from dexnet import render
     from dexnet.bench.bin import Planned, execute_attempt
     from dexnet.bench.heap_oracle import CheckerCache
@@ -450,10 +498,31 @@ def generate_heap_dataset(
 ) -> dict:
     """Roll out every episode (resuming), then pack both grippers' datasets.
 
+    Parameters
+    ----------
+    out : str or Path
+        Output folder (created); ``OUT/parallel_jaw/``, ``OUT/suction/``, ``OUT/states/``,
+        ``OUT/units/``, ``config.json`` and the card (module docstring).
+    config : HeapDatasetConfig, optional
+        Settings (default: ``HeapDatasetConfig()``).
+    executor : str
+        Executor name for the episodes (:func:`~dexnet.data.executors.get_executor`).
+    workers : int, optional
+        Worker count of the executor (None: the CPU count).
+    progress : callable, optional
+        Called as ``progress(done, total)`` after each finished episode.
+
     Returns
     -------
     dict
-        Rows per gripper, positive rates per gripper, failed episodes (episode → error).
+        ``failed`` (episode → error), per gripper ``rows``, ``positive_rate``,
+        ``supervisor_rows`` and ``supervisor_positive_rate`` (None without supervisor rows),
+        and ``card`` (:func:`write_heap_card`).
+
+    Raises
+    ------
+    DatasetError
+        ``out`` holds a heap dataset of another config or labelling version.
     """
     import dexnet
     from dexnet.data.config import fingerprint
@@ -537,6 +606,23 @@ def write_heap_card(out: Path, config: HeapDatasetConfig, summary: dict) -> dict
 
     Rows, positive rates and label reasons per gripper, and the executed actions with their
     physics outcomes, from the packed datasets and the states.
+
+    Parameters
+    ----------
+    out : Path
+        Heap dataset folder; its ``states/episode-*.json`` are read.
+    config : HeapDatasetConfig
+        The dataset's settings (quoted in the card).
+    summary : dict
+        Per gripper the packed datasets' ``rows``, ``positive_rate``, ``supervisor_rows``
+        and ``supervisor_positive_rate`` (as :func:`generate_heap_dataset` builds them).
+
+    Returns
+    -------
+    dict
+        ``epsilon``, ``episodes``, ``steps``, ``objects``, per gripper the summary plus
+        ``reasons`` (label reason → count), and ``executed`` ("<action> <gripper>" →
+        ``attempts`` and ``held``).
     """
     from dexnet.bench.heap_judge import HEAP_REASONS
 
@@ -611,8 +697,20 @@ def prepare_heap_objects(
     """Decompose every training object of the heaps once (CoACD, cached on disk).
 
     A heap world decomposes each new object into the convex parts the physics collides
-    (~15 s an object); done once here, rollouts never wait for it. ``urdf_pool`` as in
-    :class:`HeapDatasetConfig`; ``limit`` keeps the first objects only (builtins first).
+    (~15 s an object); done once here, rollouts never wait for it.
+
+    Parameters
+    ----------
+    executor : str
+        Executor name (:func:`~dexnet.data.executors.get_executor`).
+    workers : int, optional
+        Worker count of the executor (None: the CPU count).
+    progress : callable, optional
+        Called as ``progress(done, total)`` after each object.
+    urdf_pool : int, optional
+        As in :class:`HeapDatasetConfig` (None: random_urdfs 000-799).
+    limit : int, optional
+        Keep the first objects only (builtins first); None: all.
 
     Returns
     -------

@@ -10,6 +10,7 @@ each row in its image, object and stable pose (for splits, debugging and evaluat
 from __future__ import annotations
 
 from dexnet.data.dataset import FieldSpec
+from dexnet.errors import ConfigError
 
 __all__ = ["PARALLEL_JAW_FIELDS", "SUCTION_FIELDS", "schema_for"]
 
@@ -33,7 +34,25 @@ def _common(size: int) -> dict[str, FieldSpec]:
 
 
 def schema_for(gripper: str, size: int = 32) -> dict[str, FieldSpec]:
-    """Schema of a ``"parallel_jaw"`` or ``"suction"`` dataset with ``size``² thumbnails."""
+    """Schema of a ``"parallel_jaw"`` or ``"suction"`` dataset with ``size``² thumbnails.
+
+    Parameters
+    ----------
+    gripper : {"parallel_jaw", "suction"}
+        Gripper kind; adds its grasp fields to the common ones.
+    size : int
+        Thumbnail side in pixels (32 for Dex-Net 2.0/3.0, 96 for 4.0).
+
+    Returns
+    -------
+    dict of str to FieldSpec
+        Field name to dtype, per-row shape and description (units in each description).
+
+    Raises
+    ------
+    ConfigError
+        ``gripper`` is neither kind.
+    """
     fields = _common(size)
     if gripper == "parallel_jaw":
         fields["grasp_angles"] = FieldSpec("float32", (), "in-plane axis angle from +u, rad")
@@ -45,7 +64,7 @@ def schema_for(gripper: str, size: int = 32) -> dict[str, FieldSpec]:
             "float32", (), "in-plane angle of the projected approach from +u, rad"
         )
     else:
-        raise ValueError(f"gripper must be 'parallel_jaw' or 'suction', got {gripper!r}")
+        raise ConfigError(f"gripper must be 'parallel_jaw' or 'suction', got {gripper!r}")
     return fields
 
 

@@ -16,11 +16,38 @@ __all__ = ["derive_rng", "derive_seed"]
 
 
 def derive_seed(seed: int, *parts: str | int) -> int:
-    """A 128-bit integer seed from the global seed and naming parts."""
+    """A 128-bit integer seed from the global seed and naming parts.
+
+    Parameters
+    ----------
+    seed : int
+        Global seed of the run.
+    *parts : str or int
+        Naming parts (stage name, object key, index, ...); order matters. Each must be
+        JSON-serializable, since the seed hashes ``json.dumps([seed, *parts])``.
+
+    Returns
+    -------
+    int
+        Non-negative integer below 2**128 (BLAKE2b digest, little-endian).
+    """
     payload = json.dumps([int(seed), *parts], separators=(",", ":")).encode()
     return int.from_bytes(hashlib.blake2b(payload, digest_size=16).digest(), "little")
 
 
 def derive_rng(seed: int, *parts: str | int) -> np.random.Generator:
-    """Generator for ``(seed, *parts)``, e.g. ``derive_rng(0, "grasps", "builtin/box-00")``."""
+    """Generator for ``(seed, *parts)``, e.g. ``derive_rng(0, "grasps", "builtin/box-00")``.
+
+    Parameters
+    ----------
+    seed : int
+        Global seed of the run.
+    *parts : str or int
+        Naming parts, as for :func:`derive_seed`.
+
+    Returns
+    -------
+    numpy.random.Generator
+        Default generator seeded with ``SeedSequence(derive_seed(seed, *parts))``.
+    """
     return np.random.default_rng(np.random.SeedSequence(derive_seed(seed, *parts)))

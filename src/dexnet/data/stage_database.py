@@ -231,12 +231,28 @@ def _suction_part(obj, poses, name: str, config: GenerationConfig) -> dict:
 def grasps_of(record: dict, gripper: str, pose: int) -> dict:
     """Arrays of one gripper's grasps for one stable pose (the dataset stage's input).
 
+    Parameters
+    ----------
+    record : dict
+        An object record as read from the :class:`~dexnet.data.ObjectDatabase` (layout:
+        :mod:`dexnet.data.database`).
+    gripper : str
+        Gripper name under ``record["grippers"]`` (``"yumi"``, ``"suction"``, ...).
+    pose : int
+        Stable pose index of the object.
+
     Returns
     -------
     dict
-        ``kind``, ``metric`` (G,), ``collision_free`` (G,), and for parallel jaw ``centers``,
-        ``axes``, ``widths``, ``approach_angles``, ``aligned``; for suction ``points``,
-        ``approaches``.
+        ``kind`` (str), ``threshold`` (float, the label threshold on ``metric``),
+        ``metric`` (G,) float (parallel jaw: the pose-independent robust label metric;
+        suction: this pose's robust wrench resistance), ``collision_free`` (G,) bool (this
+        pose, gripper and table), and for parallel jaw ``centers`` (G, 3) and ``axes``
+        (G, 3, unit) float64 in meters, object frame, ``widths`` (G,) float64 meters,
+        ``approach_angles`` (G,) float64 radians (approach about the axis that points
+        along gravity in this pose), ``aligned`` (G,) bool (axis parallel to the table
+        within ``axis_table_tolerance``); for suction ``points`` (G, 3) float64 meters and
+        ``approaches`` (G, 3, unit) float64, object frame.
     """
     part = record["grippers"][gripper]
     attrs = part["@attrs"]
