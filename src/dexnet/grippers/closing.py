@@ -15,6 +15,7 @@ from typing import TYPE_CHECKING, Literal
 
 import numpy as np
 
+from dexnet.errors import ConfigError
 from dexnet.grasps import reference_approach
 
 if TYPE_CHECKING:  # the caster (and trimesh) comes with the object, not with this module
@@ -61,6 +62,18 @@ class ClosingResult:
 def disc_offsets(radius: float, rings: int = 2, per_ring: int = 8) -> np.ndarray:
     """Sample points of a finger disc: the center plus ``rings`` rings of ``per_ring`` points.
 
+    Ring ``k`` (1-based) has radius ``radius * k / rings``; odd rings are rotated by half a
+    step so that neighbouring rings interleave.
+
+    Parameters
+    ----------
+    radius : float
+        Disc (finger pad) radius, meters.
+    rings : int
+        Number of concentric rings around the center point.
+    per_ring : int
+        Points on each ring, evenly spaced in angle.
+
     Returns
     -------
     (1 + rings * per_ring, 2) float64
@@ -90,9 +103,9 @@ def close_jaws(
     caster : MeshRayCaster
         Ray caster of the object mesh (same frame as the grasps).
     centers : (n, 3) float
-        Jaw centers, meters.
+        Jaw centers, meters, mesh (object) frame.
     axes : (n, 3) float
-        Unit grasp axes.
+        Unit grasp axes, mesh (object) frame.
     open_widths : (n,) float
         Opening width before closing, meters.
     min_width : float
@@ -105,6 +118,11 @@ def close_jaws(
     Returns
     -------
     ClosingResult
+
+    Raises
+    ------
+    ConfigError
+        If ``finger_model`` is not ``"point"`` or ``"disc"``.
     """
     centers = np.asarray(centers, dtype=np.float64).reshape(-1, 3)
     axes = np.asarray(axes, dtype=np.float64).reshape(-1, 3)
@@ -118,7 +136,7 @@ def close_jaws(
     elif finger_model == "disc":
         offsets = disc_offsets(finger_radius)
     else:
-        raise ValueError(f"finger_model must be 'point' or 'disc', got {finger_model!r}")
+        raise ConfigError(f"finger_model must be 'point' or 'disc', got {finger_model!r}")
     u = reference_approach(axes)  # (n, 3) ⟂ axis
     v = np.cross(axes, u)
     shift = offsets[:, 0, None, None] * u[None] + offsets[:, 1, None, None] * v[None]  # (k, n, 3)

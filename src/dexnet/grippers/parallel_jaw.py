@@ -105,6 +105,19 @@ class ParallelJawGripper(DexnetModel):
         Keys read: ``min_width``, ``max_width``, ``finger_radius``, ``force_limit``; the other
         fields keep their defaults unless given in ``overrides``.
 
+        Parameters
+        ----------
+        params : str, Path or dict
+            A ``params.json`` file, a folder holding one (the folder name becomes the
+            gripper's ``name``), or the parsed dictionary. Widths and radius in meters,
+            force limit in newtons.
+        **overrides
+            Field values that replace the file's values and the defaults.
+
+        Returns
+        -------
+        ParallelJawGripper
+
         Raises
         ------
         ConfigError
@@ -148,7 +161,21 @@ class ParallelJawGripper(DexnetModel):
         return Box(center=(0.0, 0.0, z), size=(span, self.palm_width, self.palm_depth))
 
     def collision_boxes(self, width: float | None = None, swept: bool = True) -> list[Box]:
-        """Fingers and palm; with ``swept`` each is extended back by ``approach_distance``."""
+        """Fingers and palm; with ``swept`` each is extended back by ``approach_distance``.
+
+        Parameters
+        ----------
+        width : float, optional
+            Opening width of the fingers, meters; None uses ``max_width``.
+        swept : bool
+            If True, extend every box by ``approach_distance`` along -z (the straight
+            approach); the box keeps its front face.
+
+        Returns
+        -------
+        list of Box
+            Finger 1, finger 2 and palm, grasp frame, meters.
+        """
         boxes = [*self.finger_boxes(width), self.palm_box()]
         if not swept or self.approach_distance == 0:
             return boxes

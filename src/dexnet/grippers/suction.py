@@ -31,6 +31,23 @@ def ring_limits(radius: float, pressure: float = HOLDING_PRESSURE, payload: floa
     which a ring of linear springs pulled by V and loaded by ``payload`` peels,
     (V − m g)·r / 2 (the physics judge's lip, ``dexnet.sim.suction_physics``), so
     κ = (V − m g) / (√2 π): the cup's own limits instead of free constants (docs/deviations.md).
+
+    Parameters
+    ----------
+    radius : float
+        Contact ring radius r, meters.
+    pressure : float
+        Pressure difference ΔP across the sealed cup, pascals.
+    payload : float
+        Mass m the cup must hold, kilograms.
+
+    Returns
+    -------
+    vacuum : float
+        Vacuum force V, newtons.
+    material_limit : float
+        Elastic limit κ, newtons (so that π r κ is a torque in N·m); negative when the
+        payload's weight exceeds V.
     """
     vacuum = pressure * math.pi * radius**2
     return vacuum, (vacuum - payload * _G) / (math.sqrt(2.0) * math.pi)

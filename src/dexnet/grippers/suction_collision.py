@@ -41,7 +41,26 @@ class SuctionCollisionChecker:
         self._request = fcl.CollisionRequest()
 
     def housing_axes(self, apexes: np.ndarray, approaches: np.ndarray):
-        """Centers (N, 3) and rotations (N, 3, 3) of the swept housing cylinders."""
+        """Centers and rotations of the swept housing cylinders.
+
+        Each cylinder (length ``housing_length + approach_distance``) starts at the apex and
+        runs back against the approach direction.
+
+        Parameters
+        ----------
+        apexes : (N, 3) float
+            Cup apex positions, meters, object frame.
+        approaches : (N, 3) float
+            Approach directions, object frame; normalized here, must be nonzero.
+
+        Returns
+        -------
+        centers : (N, 3) float64
+            Cylinder centers, meters, object frame.
+        rotations : (N, 3, 3) float64
+            ``R_object_cylinder``: columns are two unit tangents and the unit approach, so
+            the cylinder's z axis runs along the approach line.
+        """
         v = np.asarray(approaches, dtype=np.float64).reshape(-1, 3)
         v = v / np.linalg.norm(v, axis=1, keepdims=True)
         t1, t2 = tangent_frames(v)
@@ -57,7 +76,7 @@ class SuctionCollisionChecker:
         apexes : (N, 3) float
             Cup apex positions (e.g. ``SealBatch.apex``), meters, object frame.
         approaches : (N, 3) float
-            Unit approach directions.
+            Approach directions, object frame; normalized here.
 
         Returns
         -------
@@ -75,9 +94,20 @@ class SuctionCollisionChecker:
     ) -> np.ndarray:
         """Whether the swept housing dips below the table plane z = 0 (exact for a cylinder).
 
+        Parameters
+        ----------
+        apexes : (N, 3) float
+            Cup apex positions, meters, object frame.
+        approaches : (N, 3) float
+            Approach directions, object frame; normalized here.
+        T_table_obj : (4, 4) float
+            Pose of the object on the table: maps object-frame points to the table (world)
+            frame, z up, table plane z = 0, meters.
+
         Returns
         -------
         (N,) bool
+            True where the lowest point of the swept cylinder lies below z = 0.
         """
         centers, rotation = self.housing_axes(apexes, approaches)
         T = np.asarray(T_table_obj, dtype=np.float64)

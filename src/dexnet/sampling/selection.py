@@ -21,6 +21,8 @@ from typing import Literal
 
 import numpy as np
 
+from dexnet.errors import ConfigError
+
 __all__ = ["GraspSelector", "SelectionOrder", "grasp_distances"]
 
 SelectionOrder = Literal["farthest_point", "random_order"]
@@ -80,6 +82,11 @@ class GraspSelector:
         Picks the first farthest-point proposal.
     order : {"farthest_point", "random_order"}
         How proposals are ordered (see the module docstring for the trade-off).
+
+    Raises
+    ------
+    ConfigError
+        If ``order`` is not one of the two names.
     """
 
     def __init__(
@@ -92,7 +99,7 @@ class GraspSelector:
         order: SelectionOrder = "farthest_point",
     ):
         if order not in ("farthest_point", "random_order"):
-            raise ValueError(f"order must be 'farthest_point' or 'random_order', got {order!r}")
+            raise ConfigError(f"order must be 'farthest_point' or 'random_order', got {order!r}")
         self._centers = np.asarray(centers, dtype=np.float64).reshape(-1, 3)
         self._axes = np.asarray(axes, dtype=np.float64).reshape(-1, 3)
         self._min_distance = float(min_distance)

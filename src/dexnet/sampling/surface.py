@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import trimesh
 
-from dexnet.errors import InvalidMeshError
+from dexnet.errors import ConfigError, InvalidMeshError
 
 __all__ = ["sample_surface"]
 
@@ -41,11 +41,11 @@ def sample_surface(
     ------
     InvalidMeshError
         The mesh has no faces of positive area.
-    ValueError
+    ConfigError
         ``n`` is negative.
     """
     if n < 0:
-        raise ValueError(f"number of surface samples must be non-negative, got {n}")
+        raise ConfigError(f"number of surface samples must be non-negative, got {n}")
     areas = np.asarray(mesh.area_faces, dtype=np.float64)
     total = areas.sum() if len(areas) else 0.0
     if not (np.isfinite(total) and total > 0):
