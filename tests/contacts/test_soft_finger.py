@@ -1,7 +1,8 @@
 import numpy as np
 import pytest
 
-from dexnet.contacts import friction_cone_edges, tangent_frames, wrench_basis
+from dexnet.contacts import ContactModel, friction_cone_edges, tangent_frames, wrench_basis
+from dexnet.errors import ConfigError
 
 
 def _unit(rng, n):
@@ -83,8 +84,12 @@ def test_wrench_basis_orients_pyramids_the_original_way_by_default(rng):
     normals = _unit(rng, 6).reshape(3, 2, 3)
     points = 0.03 * normals
     default, _ = wrench_basis(points, normals, np.zeros(3), 0.5)
-    original, _ = wrench_basis(points, normals, np.zeros(3), 0.5, tangent_convention="original")
-    continuous, _ = wrench_basis(points, normals, np.zeros(3), 0.5, tangent_convention="continuous")
+    original, _ = wrench_basis(
+        points, normals, np.zeros(3), 0.5, None, ContactModel(tangent_convention="original")
+    )
+    continuous, _ = wrench_basis(
+        points, normals, np.zeros(3), 0.5, None, ContactModel(tangent_convention="continuous")
+    )
     np.testing.assert_array_equal(default, original)
     assert not np.allclose(default, continuous, atol=1e-9)
     edges = friction_cone_edges(-normals, 0.5, 8, "original")
@@ -114,7 +119,8 @@ def test_wrench_columns_are_forces_and_scaled_moments():
     points = np.array([[[-0.02, 0.01, 0.0], [0.02, 0.01, 0.0]]])
     normals = np.array([[[-1.0, 0, 0], [1.0, 0, 0]]])
     com = np.array([0.0, 0.0, 0.005])
-    w, valid = wrench_basis(points, normals, com, 0.5, torque_scaling=1000.0, finger_radius=0.01)
+    model = ContactModel(torque_scaling=1000.0, finger_radius=0.01)
+    w, valid = wrench_basis(points, normals, com, 0.5, None, model)
     assert valid.all()
     assert w.shape == (1, 2, 10, 6)
     forces, torques = w[0, :, :8, :3], w[0, :, :8, 3:]
@@ -139,3 +145,39 @@ def test_closing_direction_outside_the_cone_is_invalid_and_inside_scales(mu):
         assert bool(valid[0]) is ok
         ref, _ = wrench_basis(points, normals, np.zeros(3), mu)
         np.testing.assert_allclose(w, np.cos(angle) * ref, atol=1e-12)
+
+
+@pytest.mark.parametrize(
+    ("field", "value"),
+    [("num_cone_facets", 2), ("finger_radius", -0.01), ("torque_scaling", 0.0),
+     ("tangent_convention", "aligned"), ("friction", 0.5)],
+)  # fmt: skip
+def test_a_contact_model_is_validated_once_at_construction(field, value, tmp_path):
+    from dexnet.config import load_config
+
+    with pytest.raises(Exception, match=field):
+        ContactModel(**{field: value})
+    path = tmp_path / "contact_model.yaml"  # and a YAML typo or bad value names the key
+    path.write_text(f"{field}: {value}\n")
+    with pytest.raises(ConfigError, match=field):
+        load_config(path, ContactModel)
+
+
+def test_the_contact_model_reaches_every_column():
+    """Torsion columns scale with r² and torque rows with torque_scaling, one value each."""
+    points = np.array([[0.0, -0.02, 0.0], [0.0, 0.02, 0.0]])
+    normals = np.array([[0.0, -1.0, 0.0], [0.0, 1.0, 0.0]])
+
+    def basis(**model):
+        return wrench_basis(points, normals, np.zeros(3), 0.5, None, ContactModel(**model))[0]
+
+    base = basis()
+    wide = basis(finger_radius=0.02)
+    np.testing.assert_allclose(wide[:, 8:, 3:], 4 * base[:, 8:, 3:])  # π r² μ: r doubled
+    np.testing.assert_allclose(wide[:, :8], base[:, :8])
+    half = basis(torque_scaling=500.0)
+    np.testing.assert_allclose(half[..., 3:], 0.5 * base[..., 3:])
+    np.testing.assert_allclose(half[..., :3], base[..., :3])
+    assert base.shape == (2, 10, 6)
+    assert basis(soft_fingers=False).shape == (2, 8, 6)
+    assert basis(num_cone_facets=6).shape == (2, 8, 6)

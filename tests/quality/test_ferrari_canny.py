@@ -6,7 +6,7 @@ from scipy.spatial import ConvexHull
 from scipy.spatial.transform import Rotation
 
 from dexnet.config import ObjectConfig
-from dexnet.contacts import wrench_basis
+from dexnet.contacts import ContactModel, wrench_basis
 from dexnet.grasps import InvalidGraspError, ParallelJawGrasp
 from dexnet.grippers import ParallelJawGripper
 from dexnet.objects import make_object
@@ -50,7 +50,8 @@ def test_centered_box_epsilon_by_the_bipyramid_decomposition(box, gripper):
     assert eps == pytest.approx(expected, rel=1e-6)
     assert eps < H  # the support along τx bounds it
     # two point contacts without torsion cannot resist torque about the grasp axis
-    assert ferrari_canny(c.points, c.normals, box.center_of_mass, mu, soft_fingers=False) == 0
+    hard = ContactModel(soft_fingers=False)
+    assert ferrari_canny(c.points, c.normals, box.center_of_mass, mu, None, hard) == 0
 
 
 def _offset_contacts(tan_theta, offset_direction):

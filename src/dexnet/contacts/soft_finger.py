@@ -36,6 +36,8 @@ from typing import Literal
 
 import numpy as np
 
+from dexnet.contacts.model import DEFAULT_CONTACT_MODEL, ContactModel
+
 __all__ = ["TANGENT_CONVENTIONS", "friction_cone_edges", "tangent_frames", "wrench_basis"]
 
 TangentConvention = Literal["original", "continuous"]
@@ -181,11 +183,7 @@ def wrench_basis(
     center_of_mass: np.ndarray,
     friction_coef: np.ndarray | float = 0.5,
     closing_directions: np.ndarray | None = None,
-    num_cone_facets: int = 8,
-    soft_fingers: bool = True,
-    finger_radius: float = 0.01,
-    torque_scaling: float = 1000.0,
-    tangent_convention: TangentConvention = "original",
+    contact_model: ContactModel | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Contact wrenches each contact can apply, scaled as in the original Dex-Net.
 
@@ -201,17 +199,11 @@ def wrench_basis(
         Friction coefficient per grasp.
     closing_directions : (..., k, 3) float, optional
         Direction each finger pushes; defaults to the inward normals (magnitude 1, valid).
-    num_cone_facets : int
-        Friction cone edges l per contact.
-    soft_fingers : bool
-        Add the two torsion columns per contact.
-    finger_radius : float
-        Soft-finger radius r, meters.
-    torque_scaling : float
-        Multiplier of the torque rows (orig 1000): the wrench norm is
-        ‖f‖² + torque_scaling² ‖τ‖².
-    tangent_convention : {"original", "continuous"}
-        Friction-pyramid orientation (module docstring): the original Dex-Net's by default.
+    contact_model : ContactModel, optional
+        Friction pyramid edges l, soft-finger torsion and radius r (meters), torque scaling
+        (the wrench norm is ‖f‖² + torque_scaling² ‖τ‖²) and the pyramids' orientation
+        (module docstring); default :data:`~dexnet.contacts.DEFAULT_CONTACT_MODEL`, the
+        original Dex-Net's.
 
     Returns
     -------
@@ -220,6 +212,7 @@ def wrench_basis(
     valid : (...,) bool
         False where some closing direction lies outside its friction cone.
     """
+    model = DEFAULT_CONTACT_MODEL if contact_model is None else contact_model
     points = np.asarray(points, dtype=np.float64)
     inward = -_unit_normals(normals)
     com = np.asarray(center_of_mass, dtype=np.float64)
@@ -242,13 +235,14 @@ def wrench_basis(
         slips = mu_k * magnitude < tangential
         valid = ~slips.any(axis=-1)
     forces = friction_cone_edges(
-        inward, mu_k, num_cone_facets, tangent_convention
+        inward, mu_k, model.num_cone_facets, model.tangent_convention
     )  # (..., k, l, 3)
     arms = points - com[..., None, :]  # (..., k, 3)
     torques = np.cross(arms[..., None, :], forces)  # (..., k, l, 3)
-    columns = [np.concatenate([forces, torque_scaling * torques], axis=-1)]
-    if soft_fingers:
-        torsion = (np.pi * finger_radius**2 * torque_scaling) * mu_k[..., None] * inward
+    scaling = model.torque_scaling
+    columns = [np.concatenate([forces, scaling * torques], axis=-1)]
+    if model.soft_fingers:
+        torsion = (np.pi * model.finger_radius**2 * scaling) * mu_k[..., None] * inward
         zero = np.zeros_like(torsion)
         columns.append(
             np.stack(

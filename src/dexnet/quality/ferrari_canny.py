@@ -11,8 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from dexnet.contacts import wrench_basis
-from dexnet.contacts.soft_finger import TangentConvention
+from dexnet.contacts import ContactModel, wrench_basis
 from dexnet.quality.hull import origin_depth_in_hull
 
 __all__ = ["epsilon_from_wrenches", "ferrari_canny", "force_closure"]
@@ -53,11 +52,7 @@ def ferrari_canny(
     center_of_mass: np.ndarray,
     friction_coef: np.ndarray | float = 0.5,
     closing_directions: np.ndarray | None = None,
-    num_cone_facets: int = 8,
-    soft_fingers: bool = True,
-    finger_radius: float = 0.01,
-    torque_scaling: float = 1000.0,
-    tangent_convention: TangentConvention = "original",
+    contact_model: ContactModel | None = None,
 ) -> float | np.ndarray:
     """Ferrari-Canny L1 epsilon quality of contact sets.
 
@@ -66,16 +61,17 @@ def ferrari_canny(
     points : (k, 3) or (N, k, 3) float
         Contact points, meters, object frame.
     normals : (k, 3) or (N, k, 3) float
-        Outward unit surface normals at the contacts.
+        Outward unit surface normals at the contacts, object frame.
     center_of_mass : (3,) or (N, 3) float
         Meters, object frame.
     friction_coef : float or (N,) float
         Coulomb friction coefficient.
     closing_directions : same shape as points, optional
-        Direction each finger pushes (a parallel jaw: ±axis). Default: the inward normals.
-    num_cone_facets, soft_fingers, finger_radius, torque_scaling, tangent_convention
-        Contact model (see :func:`dexnet.contacts.wrench_basis`); the friction pyramids are
-        oriented as in the original Dex-Net by default.
+        Direction each finger pushes (a parallel jaw: ±axis), object frame. Default: the
+        inward normals.
+    contact_model : ContactModel, optional
+        Friction pyramids, soft fingers, torque scaling (:class:`dexnet.contacts.ContactModel`);
+        default the original Dex-Net's.
 
     Returns
     -------
@@ -83,16 +79,7 @@ def ferrari_canny(
         epsilon ≥ 0 in wrench units (force N-equivalents with torques × torque_scaling).
     """
     wrenches, valid = wrench_basis(
-        points,
-        normals,
-        center_of_mass,
-        friction_coef,
-        closing_directions,
-        num_cone_facets,
-        soft_fingers,
-        finger_radius,
-        torque_scaling,
-        tangent_convention=tangent_convention,
+        points, normals, center_of_mass, friction_coef, closing_directions, contact_model
     )
     merged = wrenches.reshape(*wrenches.shape[:-3], -1, 6)
     eps = epsilon_from_wrenches(merged, valid)
@@ -105,19 +92,33 @@ def force_closure(
     center_of_mass: np.ndarray,
     friction_coef: np.ndarray | float = 0.5,
     closing_directions: np.ndarray | None = None,
-    **contact_model,
+    contact_model: ContactModel | None = None,
 ) -> bool | np.ndarray:
     """Whether the origin lies strictly inside the contact wrench hull (force closure).
 
-    Parameters are those of :func:`ferrari_canny`.
+    Parameters
+    ----------
+    points : (k, 3) or (N, k, 3) float
+        Contact points, meters, object frame.
+    normals : (k, 3) or (N, k, 3) float
+        Outward unit surface normals at the contacts, object frame.
+    center_of_mass : (3,) or (N, 3) float
+        Meters, object frame.
+    friction_coef : float or (N,) float
+        Coulomb friction coefficient.
+    closing_directions : same shape as points, optional
+        Direction each finger pushes, object frame. Default: the inward normals.
+    contact_model : ContactModel, optional
+        As :func:`ferrari_canny`.
 
     Returns
     -------
     bool or (N,) bool
+        Ferrari-Canny epsilon > 0.
     """
     eps = np.asarray(
         ferrari_canny(
-            points, normals, center_of_mass, friction_coef, closing_directions, **contact_model
+            points, normals, center_of_mass, friction_coef, closing_directions, contact_model
         )
     )
     closed = eps > 0

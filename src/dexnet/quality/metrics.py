@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from dexnet.contacts import wrench_basis
+from dexnet.contacts import ContactModel, wrench_basis
 from dexnet.errors import UnknownNameError
 from dexnet.geometry.mesh_rays import caster_for
 from dexnet.grippers.closing import close_jaws
@@ -68,7 +68,7 @@ def _contact_model(gripper, closed: ClosedGrasps):
         closed.center_of_mass,
         closed.friction_coef,
         closed.directions,
-        finger_radius=gripper.finger_radius,
+        ContactModel(finger_radius=gripper.finger_radius),
     )
 
 

@@ -24,8 +24,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from dexnet.contacts import tangent_frames
-from dexnet.contacts.soft_finger import TangentConvention
+from dexnet.contacts import DEFAULT_CONTACT_MODEL, ContactModel, tangent_frames
 
 __all__ = ["antipodal_force_closure", "force_closure_two_contacts"]
 
@@ -55,8 +54,7 @@ def force_closure_two_contacts(
     normals: np.ndarray,
     friction_coef: np.ndarray | float = 0.5,
     closing_directions: np.ndarray | None = None,
-    num_cone_facets: int = 8,
-    tangent_convention: TangentConvention = "original",
+    contact_model: ContactModel | None = None,
 ) -> np.ndarray:
     """(B,) bool force closure of B two-contact soft-finger grasps.
 
@@ -71,9 +69,15 @@ def force_closure_two_contacts(
     closing_directions : (B, 2, 3) float, optional
         Direction each finger pushes; as :func:`dexnet.contacts.wrench_basis`, a finger
         pushing outside its (continuous) friction cone voids the grasp. Default: none.
-    num_cone_facets, tangent_convention
-        The friction pyramid (:func:`dexnet.contacts.friction_cone_edges`).
+    contact_model : ContactModel, optional
+        Its friction pyramid (``num_cone_facets``, ``tangent_convention``) is used; two
+        contacts' torsion and torque scaling do not change whether they close.
+
+    Returns
+    -------
+    (B,) bool
     """
+    model = DEFAULT_CONTACT_MODEL if contact_model is None else contact_model
     points = np.asarray(points, dtype=np.float64)
     B = len(points)
     inward = -np.asarray(normals, dtype=np.float64)
@@ -83,8 +87,9 @@ def force_closure_two_contacts(
     length = np.linalg.norm(line, axis=1)
     u = line / np.maximum(length, 1e-12)[:, None]
     closed = length > 1e-9
-    closed &= _inside_pyramid(u, inward[:, 0], mu, num_cone_facets, tangent_convention)
-    closed &= _inside_pyramid(-u, inward[:, 1], mu, num_cone_facets, tangent_convention)
+    edges, convention = model.num_cone_facets, model.tangent_convention
+    closed &= _inside_pyramid(u, inward[:, 0], mu, edges, convention)
+    closed &= _inside_pyramid(-u, inward[:, 1], mu, edges, convention)
     if closing_directions is not None:
         d = np.asarray(closing_directions, dtype=np.float64)
         d = d / np.linalg.norm(d, axis=-1, keepdims=True)
@@ -118,8 +123,8 @@ def antipodal_force_closure(closed, gripper) -> np.ndarray:
     result[found[sure]] = 1.0
     if band.any():
         com = closed.center_of_mass[found[band]]
-        hull = force_closure(points[band], normals[band], com, mu[band], directions[band],
-                             finger_radius=gripper.finger_radius)  # fmt: skip
+        model = ContactModel(finger_radius=gripper.finger_radius)
+        hull = force_closure(points[band], normals[band], com, mu[band], directions[band], model)
         result[found[band]] = np.asarray(hull, dtype=np.float64)
     return result
 

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from dexnet.contacts import wrench_basis
+from dexnet.contacts import DEFAULT_CONTACT_MODEL, ContactModel, wrench_basis
 from dexnet.quality.qp import DEFAULT_REGULARIZER, bounded_nonnegative_least_squares
 
 __all__ = ["ResistanceResult", "gravity_wrench", "resist_wrench", "wrench_resistance"]
@@ -114,10 +114,7 @@ def wrench_resistance(
     friction_coef: float = 0.5,
     closing_directions: np.ndarray | None = None,
     force_limit: float = 20.0,
-    num_cone_facets: int = 8,
-    soft_fingers: bool = True,
-    finger_radius: float = 0.01,
-    torque_scaling: float = 1000.0,
+    contact_model: ContactModel | None = None,
 ) -> ResistanceResult:
     """Wrench resistance of one contact set against a disturbing wrench.
 
@@ -128,31 +125,28 @@ def wrench_resistance(
     center_of_mass : (3,) float
     wrench : (6,) float
         Disturbing wrench, e.g. :func:`gravity_wrench`.
-    friction_coef, closing_directions, num_cone_facets, soft_fingers, finger_radius,
-    torque_scaling
-        Contact model (see :func:`dexnet.contacts.wrench_basis`).
+    friction_coef : float
+        Coulomb friction coefficient.
+    closing_directions : (k, 3) float, optional
+        Direction each finger pushes, object frame (default: the inward normals).
     force_limit : float
         Newtons per finger (YuMi: 20).
+    contact_model : ContactModel, optional
+        Friction pyramids, soft fingers, torque scaling (:class:`dexnet.contacts.ContactModel`);
+        the disturbing wrench's torque is scaled the same way.
 
     Returns
     -------
     ResistanceResult
         Not resisted (quality 0) when a finger lies outside its friction cone.
     """
+    model = DEFAULT_CONTACT_MODEL if contact_model is None else contact_model
     wrenches, valid = wrench_basis(
-        points,
-        normals,
-        center_of_mass,
-        friction_coef,
-        closing_directions,
-        num_cone_facets,
-        soft_fingers,
-        finger_radius,
-        torque_scaling,
+        points, normals, center_of_mass, friction_coef, closing_directions, model
     )
     k, m = wrenches.shape[:2]
     basis = wrenches.reshape(k * m, 6)
     groups = np.repeat(np.arange(k), m)
     if not bool(valid):
         return ResistanceResult(False, 0.0, np.zeros(k * m), float(np.sum(np.asarray(wrench) ** 2)))
-    return resist_wrench(basis, wrench, groups, force_limit, torque_scaling)
+    return resist_wrench(basis, wrench, groups, force_limit, model.torque_scaling)
