@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from dexnet.errors import DexnetError
+from dexnet.errors import DatasetError, DexnetError
 
 __all__ = [
     "InvalidGraspError",
@@ -154,13 +154,50 @@ class ParallelJawGrasp:
 
     @classmethod
     def from_endpoints(cls, p1: np.ndarray, p2: np.ndarray, approach_angle: float = 0.0):
-        """Grasp whose open jaws sit at ``p1`` and ``p2`` (axis from p1 to p2)."""
+        """Grasp whose open jaws sit at ``p1`` and ``p2`` (axis from p1 to p2).
+
+        Parameters
+        ----------
+        p1, p2 : (3,) float
+            Open positions of jaw 1 and jaw 2, meters, object frame; must differ.
+        approach_angle : float
+            Radians about the axis, from :func:`reference_approach`.
+
+        Returns
+        -------
+        ParallelJawGrasp
+            Center ``(p1 + p2) / 2``, axis ``p2 - p1`` normalized, width ``|p2 - p1|``.
+
+        Raises
+        ------
+        InvalidGraspError
+            If the points coincide or are not finite.
+        """
         p1, p2 = np.asarray(p1, dtype=np.float64), np.asarray(p2, dtype=np.float64)
         return cls(0.5 * (p1 + p2), p2 - p1, float(np.linalg.norm(p2 - p1)), approach_angle)
 
     @classmethod
     def from_frame(cls, T_obj_grasp: np.ndarray, width: float) -> ParallelJawGrasp:
-        """Grasp with the given frame (x = axis, z = approach) and opening width."""
+        """Grasp with the given frame (x = axis, z = approach) and opening width.
+
+        Parameters
+        ----------
+        T_obj_grasp : (4, 4) float
+            Grasp frame in the object frame: column 0 the grasp axis, column 2 the approach,
+            translation the jaw center (meters). The approach angle is the one whose approach
+            is closest to column 2 (see :meth:`with_approach`).
+        width : float
+            Opening width, meters (> 0).
+
+        Returns
+        -------
+        ParallelJawGrasp
+
+        Raises
+        ------
+        InvalidGraspError
+            If the center is not finite, the axis is zero or the width is not positive.
+        """
         T = np.asarray(T_obj_grasp, dtype=np.float64)
         axis = T[:3, 0]
         return cls(T[:3, 3], axis, width).with_approach(T[:3, 2])
@@ -223,6 +260,22 @@ def save_grasps(path, grasps: list, metadata: dict | None = None, **arrays):
     (meters / radians, object frame). Every extra array given (first axis N) and a JSON
     ``metadata`` string are stored too. Written to a temporary name and renamed, so a file is
     never partial.
+
+    Parameters
+    ----------
+    path : str or Path
+        Output ``.npz`` file.
+    grasps : list of ParallelJawGrasp or list of SuctionGrasp
+        N grasps, object frame, all of one kind.
+    metadata : dict, optional
+        JSON-serializable facts stored with the grasps (object key, gripper, ...).
+    **arrays : (N, ...) array_like
+        Per-grasp arrays (metrics, labels, ...), stored under their keyword names.
+
+    Raises
+    ------
+    DatasetError
+        If an extra array does not have N rows, or the grasps are of mixed kinds.
     """
     import json
     import os
@@ -232,7 +285,7 @@ def save_grasps(path, grasps: list, metadata: dict | None = None, **arrays):
     n = len(grasps)
     for name, value in arrays.items():
         if len(value) != n:
-            raise ValueError(f"array {name!r} has {len(value)} rows for {n} grasps")
+            raise DatasetError(f"array {name!r} has {len(value)} rows for {n} grasps")
     if n and all(isinstance(g, SuctionGrasp) for g in grasps):
         fields = {
             "points": np.array([g.point for g in grasps]).reshape(n, 3),
@@ -246,7 +299,7 @@ def save_grasps(path, grasps: list, metadata: dict | None = None, **arrays):
             "approach_angles": np.array([g.approach_angle for g in grasps]).reshape(n),
         }
     else:
-        raise ValueError("grasps must be all ParallelJawGrasp or all SuctionGrasp")
+        raise DatasetError("grasps must be all ParallelJawGrasp or all SuctionGrasp")
     data = {
         **fields,
         "metadata": np.array(json.dumps(metadata or {})),

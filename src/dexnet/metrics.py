@@ -113,7 +113,25 @@ def roc_curve(labels: ArrayLike, scores: ArrayLike) -> tuple[NDArray, NDArray, N
 
 
 def roc_auc(labels: ArrayLike, scores: ArrayLike) -> float:
-    """Area under the ROC curve (NaN if a class is absent); arguments as :func:`roc_curve`."""
+    """Area under the ROC curve (NaN if a class is absent), by the trapezoidal rule.
+
+    Parameters
+    ----------
+    labels : (N,) bool or int, 0/1
+        True classes.
+    scores : (N,) float
+        Predicted scores; larger means more likely positive.
+
+    Returns
+    -------
+    float
+        AUC in [0, 1]; NaN if only one class is present.
+
+    Raises
+    ------
+    MetricInputError
+        If a label is not 0/1, a score is not finite, or the lengths differ.
+    """
     fpr, tpr, _ = roc_curve(labels, scores)
     if np.isnan(fpr).any() or np.isnan(tpr).any():
         return float("nan")
