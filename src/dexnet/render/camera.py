@@ -67,7 +67,28 @@ class Camera:
 
     @classmethod
     def from_pose(cls, intrinsics: CameraIntrinsics, T_world_camera: ArrayLike) -> Camera:
-        """Camera from its pose ``T_world_camera`` (as returned by the geometry samplers)."""
+        """Camera from its pose ``T_world_camera`` (as returned by the geometry samplers).
+
+        Parameters
+        ----------
+        intrinsics : CameraIntrinsics
+            Focal lengths, principal point and image size, pixels.
+        T_world_camera : (4, 4) float
+            Rigid transform mapping camera-frame points (OpenCV: x right, y down, z forward)
+            into the world frame, meters: the camera's pose in the world.
+
+        Returns
+        -------
+        Camera
+            With ``T_camera_world`` the closed-form inverse of ``T_world_camera``.
+
+        Raises
+        ------
+        GeometryError
+            If ``T_world_camera`` is not a finite (4, 4) array.
+        CameraError
+            If it is not a proper rigid transform.
+        """
         return cls(intrinsics, invert_transform(np.asarray(T_world_camera, dtype=np.float64)))
 
     @property

@@ -82,9 +82,19 @@ def _decode_png(data: bytes, name: str) -> NDArray:
 def decode_image(data: bytes, name: str = "image") -> NDArray:
     """Array of an ``.npy`` or PNG file's bytes (format from the magic number).
 
+    Parameters
+    ----------
+    data : bytes
+        Whole file contents: an ``.npy`` file (numeric dtype, no pickles) or a PNG.
+    name : str
+        The file or form field the bytes came from, used in error messages.
+
     Returns
     -------
-    (H, W) or (H, W, C) array, the stored dtype (PNG: uint8 or uint16).
+    (H, W) or (H, W, C) array
+        The stored dtype, unconverted (PNG: uint8 or uint16; a 16-bit depth PNG is usually
+        millimeters), image pixel rows ``v`` by columns ``u``; C is 1, 3 or 4 (color PNGs
+        in RGB(A) order). At most :data:`MAX_PIXELS` pixels.
 
     Raises
     ------
@@ -119,6 +129,18 @@ def read_image(path: str | PathLike[str]) -> NDArray:
 def read_intrinsics(data: bytes | str, name: str = "intrinsics") -> CameraIntrinsics:
     """Intrinsics from ``.intr`` JSON text or bytes.
 
+    Parameters
+    ----------
+    data : bytes or str
+        gqcnn ``.intr`` JSON (``_fx _fy _cx _cy _width _height``, optional ``_skew``,
+        ``_frame``; pixels); bytes must be UTF-8.
+    name : str
+        The file or form field the data came from, used in error messages.
+
+    Returns
+    -------
+    CameraIntrinsics
+
     Raises
     ------
     IntrinsicsError
@@ -135,12 +157,46 @@ def read_intrinsics(data: bytes | str, name: str = "intrinsics") -> CameraIntrin
 def intrinsics_from_values(
     fx: float, fy: float, cx: float, cy: float, width: int, height: int
 ) -> CameraIntrinsics:
-    """Intrinsics from numbers (pixels); the image size comes from the depth image."""
+    """Intrinsics from numbers (pixels); the image size comes from the depth image.
+
+    Parameters
+    ----------
+    fx, fy : float
+        Focal lengths, pixels, > 0.
+    cx, cy : float
+        Principal point ``(u, v)`` = (column, row), pixels.
+    width, height : int
+        Image size, pixels (the depth image's ``(H, W)`` reversed).
+
+    Returns
+    -------
+    CameraIntrinsics
+        Zero skew, frame ``"camera"``.
+
+    Raises
+    ------
+    IntrinsicsError
+        If a focal length is not positive, a value is not finite, or a size is not a
+        positive integer.
+    """
     return CameraIntrinsics(fx=fx, fy=fy, cx=cx, cy=cy, width=width, height=height)
 
 
 def parse_pose(text: str, name: str = "camera pose") -> NDArray[np.float64]:
     """(4, 4) float64 ``T_world_camera`` from JSON text (nested lists or 16 numbers).
+
+    Parameters
+    ----------
+    text : str
+        JSON of the camera pose in the world, meters: a 4 × 4 nested list, or 16 numbers
+        in row-major order. Rigidity is not checked here.
+    name : str
+        The file or form field the text came from, used in error messages.
+
+    Returns
+    -------
+    (4, 4) float64
+        ``T_world_camera``: maps camera-frame points into the world frame.
 
     Raises
     ------

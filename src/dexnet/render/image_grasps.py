@@ -27,6 +27,7 @@ from os import PathLike
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from dexnet.errors import GeometryError
 from dexnet.geometry import CameraIntrinsics, transform_points, transform_vectors
 from dexnet.grasps import ParallelJawGrasp, SuctionGrasp
 from dexnet.render.tolerances import TABLE_PARALLEL_MAX_ANGLE
@@ -45,7 +46,7 @@ __all__ = [
 def _array(value: ArrayLike, shape: tuple[int, ...], name: str) -> NDArray[np.float64]:
     array = np.asarray(value, dtype=np.float64)
     if array.shape[1:] != shape[1:] or not np.all(np.isfinite(array)):
-        raise ValueError(f"{name} must be a finite array of shape {shape}, got {array.shape}")
+        raise GeometryError(f"{name} must be a finite array of shape {shape}, got {array.shape}")
     return array
 
 
@@ -116,7 +117,26 @@ class ImageGraspBatch:
     def to_grasps(
         self, intrinsics: CameraIntrinsics, T_frame_camera: ArrayLike | None = None
     ) -> list[ParallelJawGrasp]:
-        """3D grasps in the frame of ``T_frame_camera`` (default: the camera frame)."""
+        """3D grasps in the frame of ``T_frame_camera`` (default: the camera frame).
+
+        Each grasp is lifted as in :meth:`poses`: center = deprojected center pixel, axis
+        perpendicular to the optical axis, approach along the optical axis (+z).
+
+        Parameters
+        ----------
+        intrinsics : CameraIntrinsics
+            Of the camera the image grasps are in, pixels.
+        T_frame_camera : (4, 4) float, optional
+            Rigid transform mapping camera-frame points into the wanted frame (e.g.
+            ``T_world_camera`` or ``T_obj_camera``), meters; None keeps the camera frame.
+
+        Returns
+        -------
+        list of ParallelJawGrasp
+            N grasps: centers in meters, unit axes, opening widths in meters, all in the
+            frame of ``T_frame_camera``; the approach angle is the one whose approach is
+            closest to the camera's optical axis.
+        """
         T, widths = self.poses(intrinsics)
         if T_frame_camera is not None:
             T = np.asarray(T_frame_camera, dtype=np.float64) @ T
@@ -136,7 +156,11 @@ class ImageGraspBatch:
 
 def _project(points: NDArray, intrinsics: CameraIntrinsics) -> NDArray[np.float64]:
     if np.any(points[..., 2] <= 0):
-        raise ValueError("grasp points lie at or behind the camera plane (z <= 0)")
+        behind = int(np.count_nonzero(points[..., 2] <= 0))
+        raise GeometryError(
+            f"{behind} of {points[..., 2].size} grasp points lie at or behind the camera plane "
+            "(camera-frame z <= 0)"
+        )
     return intrinsics.project(points)
 
 
@@ -157,15 +181,24 @@ def project_grasps(
     T_camera_obj : (4, 4) float
         Maps object-frame points into the camera frame.
     intrinsics : CameraIntrinsics
+        Of that camera, pixels.
     centers, axes : (N, 3) float, optional
         Jaw centers (meters) and unit axes, object frame, when ``grasps`` is None.
     widths : (N,) float, optional
         Opening widths, meters.
 
+    Returns
+    -------
+    ImageGraspBatch
+        Center pixels ``(u, v)``, image angles of the axes (radians from +u towards +v),
+        camera-frame depths of the centers (meters) and widths between the projected jaw
+        tips (pixels).
+
     Raises
     ------
-    ValueError
-        If a jaw tip lies at or behind the camera plane.
+    GeometryError
+        If ``centers`` or ``axes`` are not finite (N, 3) arrays, or a jaw center or tip lies
+        at or behind the camera plane.
     """
     if grasps is not None:
         centers = np.array([g.center for g in grasps]).reshape(-1, 3)
@@ -226,7 +259,22 @@ class ImageSuctionGraspBatch:
     def to_grasps(
         self, intrinsics: CameraIntrinsics, T_frame_camera: ArrayLike | None = None
     ) -> list[SuctionGrasp]:
-        """3D suction grasps in the frame of ``T_frame_camera`` (default: camera frame)."""
+        """3D suction grasps in the frame of ``T_frame_camera`` (default: camera frame).
+
+        Parameters
+        ----------
+        intrinsics : CameraIntrinsics
+            Of the camera the image grasps are in, pixels.
+        T_frame_camera : (4, 4) float, optional
+            Rigid transform mapping camera-frame points into the wanted frame (e.g.
+            ``T_world_camera`` or ``T_obj_camera``), meters; None keeps the camera frame.
+
+        Returns
+        -------
+        list of SuctionGrasp
+            N grasps: contact points (meters) and unit approaches (:meth:`poses`), in the
+            frame of ``T_frame_camera``.
+        """
         points, approaches = self.poses(intrinsics)
         if T_frame_camera is not None:
             points = transform_points(T_frame_camera, points)
@@ -237,7 +285,31 @@ class ImageSuctionGraspBatch:
 def project_suction_grasps(
     points: ArrayLike, approaches: ArrayLike, T_camera_obj: ArrayLike, intrinsics: CameraIntrinsics
 ) -> ImageSuctionGraspBatch:
-    """Project suction grasps: (N, 3) contact points (m) and approaches, object frame."""
+    """Project suction grasps: (N, 3) contact points (m) and approaches, object frame.
+
+    Parameters
+    ----------
+    points : (N, 3) float
+        Contact points, meters, object frame.
+    approaches : (N, 3) float
+        Approach directions (normalized here), object frame.
+    T_camera_obj : (4, 4) float
+        Maps object-frame points into the camera frame.
+    intrinsics : CameraIntrinsics
+        Of that camera, pixels.
+
+    Returns
+    -------
+    ImageSuctionGraspBatch
+        Center pixels ``(u, v)``, in-plane approach angles and approach angles to the
+        optical axis (radians), and camera-frame depths of the contact points (meters).
+
+    Raises
+    ------
+    GeometryError
+        If ``points`` or ``approaches`` are not finite (N, 3) arrays, or a contact point lies
+        at or behind the camera plane.
+    """
     p = transform_points(T_camera_obj, _array(points, (0, 3), "points"))
     a = transform_vectors(T_camera_obj, _array(approaches, (0, 3), "approaches"))
     a = a / np.linalg.norm(a, axis=-1, keepdims=True)
@@ -248,7 +320,24 @@ def project_suction_grasps(
 
 
 def in_image(centers: ArrayLike, shape: tuple[int, int], margin: float = 0.0) -> NDArray:
-    """(N,) bool: center pixels at least ``margin`` pixels inside a (height, width) image."""
+    """(N,) bool: center pixels at least ``margin`` pixels inside a (height, width) image.
+
+    A pixel's area is ``[u - 0.5, u + 0.5) × [v - 0.5, v + 0.5)``, so ``margin = 0`` keeps
+    every center that rounds to a pixel of the image.
+
+    Parameters
+    ----------
+    centers : (N, 2) float
+        Image pixel coordinates ``(u, v)`` = (column, row).
+    shape : (int, int)
+        ``(height, width)`` of the image, pixels.
+    margin : float
+        Required distance from the image border, pixels.
+
+    Returns
+    -------
+    (N,) bool
+    """
     c = np.asarray(centers, dtype=np.float64).reshape(-1, 2)
     height, width = shape
     return (
@@ -266,6 +355,21 @@ def unoccluded(
     lie: a few millimeters for suction contacts (on the surface), about the object's
     half-thickness for parallel-jaw centers (inside the object). Centers outside the image
     or on missing pixels are False.
+
+    Parameters
+    ----------
+    centers : (N, 2) float
+        Image pixel coordinates ``(u, v)``; each is read at its nearest pixel.
+    depths : (N,) float
+        Camera-frame z of the grasp points, meters.
+    depth_image : (H, W) float
+        Rendered or sensor depth, camera-frame z in meters; 0 or non-finite = missing.
+    tolerance : float
+        Meters, see above.
+
+    Returns
+    -------
+    (N,) bool
     """
     image = np.asarray(depth_image)
     c = np.asarray(centers, dtype=np.float64).reshape(-1, 2)

@@ -60,7 +60,22 @@ def sample_multiplicative_noise(
     rng: np.random.Generator, size: int | tuple[int, ...] | None = None,
     config: NoiseConfig | None = None,
 ) -> NDArray[np.float64] | float:  # fmt: skip
-    """Draw α ~ Gamma(config.gamma_shape, config.gamma_scale); shape ``size``."""
+    """Draw α ~ Gamma(config.gamma_shape, config.gamma_scale); shape ``size``.
+
+    Parameters
+    ----------
+    rng : numpy.random.Generator
+        Source of randomness.
+    size : int or tuple of int, optional
+        Output shape (e.g. one α per image of a batch); None draws a single value.
+    config : NoiseConfig, optional
+        ``gamma_shape`` k and ``gamma_scale`` θ; thesis values (mean k θ = 1) by default.
+
+    Returns
+    -------
+    float or float64 array of shape ``size``
+        Dimensionless multiplicative factors for depth.
+    """
     config = config or NoiseConfig()
     return rng.gamma(config.gamma_shape, config.gamma_scale, size=size)
 
@@ -73,6 +88,7 @@ def sample_correlated_noise(
     Parameters
     ----------
     rng : numpy.random.Generator
+        Source of randomness.
     shape : (height, width) or (n, height, width)
         Output shape, pixels.
     config : NoiseConfig, optional

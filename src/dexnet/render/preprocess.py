@@ -68,7 +68,28 @@ def missing_pixels(depth: ArrayLike) -> NDArray[np.bool_]:
 
 
 def as_segmask(mask: ArrayLike, shape: tuple[int, int], name: str = "segmask") -> NDArray:
-    """(H, W) bool from a bool, 0/1 or 0/255 mask (or (H, W, 1)); checks the shape."""
+    """(H, W) bool from a bool, 0/1 or 0/255 mask (or (H, W, 1)); checks the shape.
+
+    Parameters
+    ----------
+    mask : (H, W), (H, W, 1), (H, W, 3) or (H, W, 4) array
+        Any numeric or bool dtype; pixels > 0 are in the mask. Of a multi-channel image
+        only the first channel is used.
+    shape : (int, int)
+        ``(H, W)`` of the depth image the mask belongs to, pixels.
+    name : str
+        Used in error messages.
+
+    Returns
+    -------
+    (H, W) bool
+        True on the pixels of the mask, image pixel (row v, column u) order.
+
+    Raises
+    ------
+    DepthImageError
+        If the mask's shape differs from ``shape``.
+    """
     array = np.asarray(mask)
     if array.ndim == 3 and array.shape[2] in (1, 3, 4):
         array = array[..., 0]
@@ -141,11 +162,33 @@ def prepare_depth(
 ) -> tuple[NDArray[np.float32], NDArray[np.bool_] | None]:  # fmt: skip
     """Real image → float32 meters without holes, plus an optional boolean mask.
 
+    Parameters
+    ----------
+    image : (H, W) or (H, W, 1) array
+        Sensor depth: uint16 millimeters or float meters; 0, NaN, inf or <= 0 = missing
+        (see :func:`as_depth_image`).
+    segmask : array, optional
+        Object mask, checked and converted by :func:`as_segmask`.
+    inpaint : bool
+        Fill missing pixels with :func:`inpaint_depth`; if False they stay 0.
+    rescale_factor : float
+        In (0, 1]; downscale factor of the inpainting (:func:`inpaint_depth`).
+    method : {"ns", "telea"}
+        OpenCV inpainting method (:func:`inpaint_depth`).
+
     Returns
     -------
     depth : (H, W) float32
-        Meters; inpainted if ``inpaint``.
+        Camera-frame z, meters; inpainted if ``inpaint``, else 0 = missing.
     segmask : (H, W) bool or None
+        None when no ``segmask`` is given.
+
+    Raises
+    ------
+    DepthImageError
+        Wrong shape or dtype of the image or the mask, float depths that look like
+        millimeters, or (when inpainting) no valid pixel or an invalid ``rescale_factor``
+        or ``method``.
     """
     depth = as_depth_image(image)
     mask = None if segmask is None else as_segmask(segmask, depth.shape)

@@ -79,5 +79,31 @@ def render(
 def depth(
     scene: SceneLike, camera: Camera, *, table: bool | None = None, backend: str = "auto"
 ) -> NDArray[np.float32]:
-    """Depth image only, (height, width) float32 meters; see :func:`render`."""
+    """Depth image only, (height, width) float32 meters; see :func:`render`.
+
+    Parameters
+    ----------
+    scene : Scene or sequence of (trimesh.Trimesh, (4, 4) float)
+        A :class:`~dexnet.render.Scene`, or meshes (meters, own frames) with their poses
+        ``T_world_mesh``.
+    camera : Camera
+        Intrinsics and ``T_camera_world``.
+    table : bool, optional
+        For a mesh list: add the table plane z = 0 (default True). For a Scene leave None.
+    backend : str
+        Render backend name, ``"auto"`` by default (see :func:`render`).
+
+    Returns
+    -------
+    (height, width) float32
+        Camera-frame z of the nearest surface at each pixel center, meters; 0 where nothing
+        is hit.
+
+    Raises
+    ------
+    SceneError
+        Empty scene or invalid meshes/poses.
+    BackendUnavailableError
+        The backend's libraries are not installed (the message says what to install).
+    """
     return render(scene, camera, table=table, backend=backend)[0]

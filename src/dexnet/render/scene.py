@@ -146,7 +146,29 @@ class Scene:
     def from_meshes(
         cls, items: Sequence[tuple[trimesh.Trimesh, ArrayLike]], table: bool = True, **kwargs
     ) -> Scene:
-        """Scene from ``[(mesh, T_world_mesh), ...]`` (the DESIGN.md ``render`` call form)."""
+        """Scene from ``[(mesh, T_world_mesh), ...]`` (the DESIGN.md ``render`` call form).
+
+        Parameters
+        ----------
+        items : sequence of (trimesh.Trimesh, (4, 4) float)
+            Meshes in their own frames, meters, and their poses ``T_world_mesh`` (map mesh
+            points into the world frame, z up, table z = 0). Item ``i`` becomes the object
+            named ``"mesh i"``, label ``LABEL_FIRST_OBJECT + i``.
+        table : bool
+            Render the table plane z = 0.
+        **kwargs
+            Other :class:`Scene` fields (``table_half_extent``, ``bin``).
+
+        Returns
+        -------
+        Scene
+
+        Raises
+        ------
+        SceneError
+            If a mesh has no faces or non-finite vertices, a pose is not a finite rigid
+            (4, 4) transform, or the scene is empty.
+        """
         objects = tuple(SceneObject(mesh, T, name=f"mesh {i}") for i, (mesh, T) in enumerate(items))
         return cls(objects=objects, table=table, **kwargs)
 
@@ -201,7 +223,20 @@ def bin_walls(
 
 
 def planar_pose(x: float, y: float, theta: float) -> NDArray[np.float64]:
-    """(4, 4) float64 ``Trans(x, y, 0) · Rz(θ)``: meters and radians, table frame."""
+    """(4, 4) float64 ``Trans(x, y, 0) · Rz(θ)``: meters and radians, table frame.
+
+    Parameters
+    ----------
+    x, y : float
+        Translation on the table plane, meters, table (world) frame.
+    theta : float
+        Rotation about the table's +z axis, radians.
+
+    Returns
+    -------
+    (4, 4) float64
+        Rigid transform of the planar pose, table frame.
+    """
     return make_transform(rotation_about_z(float(theta)), [float(x), float(y), 0.0])
 
 
@@ -222,7 +257,9 @@ def place_on_table(
     T_table_obj : (4, 4) float
         ``StablePose.T_table_obj``: object on z = 0 with its COM above the origin.
     x, y, theta : float
-        Planar pose, meters and radians.
+        Planar pose, meters and radians, table frame.
+    name : str
+        Object name, for messages and figures.
 
     Returns
     -------
@@ -236,7 +273,24 @@ def place_on_table(
 def sample_planar_poses(
     rng: np.random.Generator, n: int, config: PlanarPoseConfig | None = None
 ) -> NDArray[np.float64]:
-    """(n, 3) float64 planar poses ``(x, y, θ)``, uniform on the config ranges [5.3.5]."""
+    """(n, 3) float64 planar poses ``(x, y, θ)``, uniform on the config ranges [5.3.5].
+
+    Parameters
+    ----------
+    rng : numpy.random.Generator
+        Source of randomness.
+    n : int
+        Number of poses.
+    config : PlanarPoseConfig, optional
+        ``x_range``, ``y_range`` (meters) and ``theta_range`` (radians); thesis values by
+        default.
+
+    Returns
+    -------
+    (n, 3) float64
+        Columns ``x, y`` (meters, table frame) and ``θ`` (radians about +z); pass a row to
+        :func:`planar_pose` or :func:`place_on_table`.
+    """
     config = config or PlanarPoseConfig()
     return np.stack(
         [

@@ -86,7 +86,17 @@ def read_tf(path: str | PathLike[str]) -> FrameTransform:
 
 
 def write_tf(path: str | PathLike[str], transform: FrameTransform) -> None:
-    """Write ``transform`` as a ``.tf`` file readable by :func:`read_tf` and the original code."""
+    """Write ``transform`` as a ``.tf`` file readable by :func:`read_tf` and the original code.
+
+    Parameters
+    ----------
+    path : path
+        File to write (overwritten).
+    transform : FrameTransform
+        ``from_frame``, ``to_frame`` and the (4, 4) ``matrix`` ``T_to_from`` (meters); the
+        translation and rotation rows are written with 6 decimals, and rigidity is not
+        checked.
+    """
     m = np.asarray(transform.matrix, dtype=np.float64)
     rows = [m[:3, 3], *m[:3, :3]]
     text = [transform.from_frame, transform.to_frame]

@@ -30,7 +30,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from dexnet.errors import DepthImageError
+from dexnet.errors import ConfigError, DepthImageError
 from dexnet.render.config import ThumbnailConfig
 
 __all__ = [
@@ -139,7 +139,16 @@ def extract_thumbnails(
 
     Returns
     -------
-    (N, size, size) float32, meters.
+    (N, size, size) float32
+        Depth, meters; thumbnail pixel ``(q_u, q_v)`` = (column, row), see the module
+        docstring.
+
+    Raises
+    ------
+    DepthImageError
+        If ``depth`` is not a float (H, W) image.
+    ConfigError
+        If ``method`` is not ``"remap"`` or ``"numpy"``.
     """
     config = config or ThumbnailConfig()
     image = np.asarray(depth)
@@ -153,7 +162,7 @@ def extract_thumbnails(
     if method == "numpy":
         return _bilinear(image, u, v)
     if method != "remap":
-        raise ValueError(f"unknown thumbnail method {method!r}; use 'remap' or 'numpy'")
+        raise ConfigError(f"unknown thumbnail method {method!r}; use 'remap' or 'numpy'")
     import cv2
 
     out = np.empty((n, size, size), dtype=np.float32)
@@ -170,7 +179,29 @@ def extract_thumbnails(
 
 def grasp_thumbnails(depth: ArrayLike, grasps, config: ThumbnailConfig | None = None,
                      method: str = "remap") -> NDArray[np.float32]:  # fmt: skip
-    """(N, size, size) thumbnails of parallel-jaw image grasps, axis along the middle row."""
+    """(N, size, size) thumbnails of parallel-jaw image grasps, axis along the middle row.
+
+    Parameters
+    ----------
+    depth : (H, W) float
+        Depth image, camera-frame z in meters, without missing pixels.
+    grasps : ImageGraspBatch
+        Its ``centers`` (N, 2) pixels ``(u, v)`` and ``angles`` (N,) radians are used.
+    config : ThumbnailConfig, optional
+        Default crop 96, size 32.
+    method : {"remap", "numpy"}
+        See :func:`extract_thumbnails`.
+
+    Returns
+    -------
+    (N, size, size) float32
+        Depth, meters, the grasp axis running along the middle row towards +u.
+
+    Raises
+    ------
+    DepthImageError, ConfigError
+        As :func:`extract_thumbnails`.
+    """
     return extract_thumbnails(depth, grasps.centers, grasps.angles, config, method)
 
 
@@ -180,5 +211,27 @@ def suction_thumbnails(depth: ArrayLike, grasps, config: ThumbnailConfig | None 
 
     The approach direction ``angle`` goes to thumbnail +v, i.e. the middle row holds the
     direction ``angle - π/2``.
+
+    Parameters
+    ----------
+    depth : (H, W) float
+        Depth image, camera-frame z in meters, without missing pixels.
+    grasps : ImageSuctionGraspBatch
+        Its ``centers`` (N, 2) pixels ``(u, v)`` and ``angles`` (N,) radians (in-plane
+        approach direction) are used.
+    config : ThumbnailConfig, optional
+        Default crop 96, size 32.
+    method : {"remap", "numpy"}
+        See :func:`extract_thumbnails`.
+
+    Returns
+    -------
+    (N, size, size) float32
+        Depth, meters, the projected approach running along the middle column towards +v.
+
+    Raises
+    ------
+    DepthImageError, ConfigError
+        As :func:`extract_thumbnails`.
     """
     return extract_thumbnails(depth, grasps.centers, grasps.angles - 0.5 * np.pi, config, method)

@@ -26,7 +26,7 @@ import numpy as np
 import trimesh
 from numpy.typing import NDArray
 
-from dexnet.errors import BackendUnavailableError, UnknownNameError
+from dexnet.errors import BackendUnavailableError, ConfigError, UnknownNameError
 
 __all__ = [
     "AUTO_ORDER",
@@ -73,8 +73,10 @@ class Backend(ABC):
         Parameters
         ----------
         items : sequence of (trimesh.Trimesh, (4, 4) float, int)
-            Meshes in their own frames, their poses ``T_world_mesh`` and labels (1..65535).
+            Meshes in their own frames (meters), their poses ``T_world_mesh`` and labels
+            (1..65535).
         camera : dexnet.render.Camera
+            Intrinsics (image size, pixels) and ``T_camera_world``.
 
         Returns
         -------
@@ -86,9 +88,27 @@ class Backend(ABC):
 
 
 def register_backend(name: str, target: str) -> None:
-    """Register ``"package.module:ClassName"`` (a :class:`Backend`) under ``name``."""
+    """Register ``"package.module:ClassName"`` (a :class:`Backend`) under ``name``.
+
+    The module is imported and the class instantiated only when :func:`get_backend` first
+    asks for ``name``. Registering an existing name replaces it and drops its instance.
+
+    Parameters
+    ----------
+    name : str
+        Name to pass to :func:`get_backend` (and ``backend=`` of :func:`dexnet.render.render`).
+    target : str
+        ``"package.module:ClassName"`` of a :class:`Backend` subclass whose constructor takes
+        no arguments and raises :class:`~dexnet.errors.BackendUnavailableError` when its
+        libraries are missing.
+
+    Raises
+    ------
+    ConfigError
+        If ``name`` is ``"auto"`` (reserved for the automatic choice).
+    """
     if name == "auto":
-        raise ValueError("'auto' is reserved: it picks one of the registered backends")
+        raise ConfigError("'auto' is reserved: it picks one of the registered backends")
     _REGISTRY[name] = target
     _INSTANCES.pop(name, None)
     _UNAVAILABLE.pop(name, None)

@@ -63,6 +63,21 @@ def projection_matrix(intrinsics, near: float, far: float) -> NDArray[np.float32
     ``x_ndc = 2 (u + 0.5) / width - 1`` and ``y_ndc = 2 (v + 0.5) / height - 1`` with
     ``(u, v)`` the pixel coordinates of :class:`~dexnet.geometry.CameraIntrinsics`; camera z
     in ``[near, far]`` maps to ``z_ndc`` in ``[-1, 1]``; ``w_clip = z``.
+
+    Parameters
+    ----------
+    intrinsics : CameraIntrinsics
+        ``fx, fy, skew, cx, cy`` and ``width, height``, pixels.
+    near, far : float
+        Camera-frame z of the near and far clipping planes, meters, ``0 < near < far``
+        (not checked).
+
+    Returns
+    -------
+    (4, 4) float32
+        Maps homogeneous camera-frame points (meters, OpenCV frame: x right, y down,
+        z forward) to clip coordinates; pixel ``(u, v)`` lands at window coordinate
+        ``(u + 0.5, v + 0.5)``, so the read-back image starts with row ``v = 0``.
     """
     w, h = intrinsics.width, intrinsics.height
     return np.array(
@@ -230,7 +245,30 @@ class OpenGLBackend(Backend):
     def render(
         self, items: Sequence[RenderItem], camera
     ) -> tuple[NDArray[np.float32], NDArray[np.uint16]]:
-        """Render ``items`` seen by ``camera``; see :meth:`Backend.render`."""
+        """Render ``items`` seen by ``camera``; see :meth:`Backend.render`.
+
+        Parameters
+        ----------
+        items : sequence of (trimesh.Trimesh, (4, 4) float, int)
+            Meshes in their own frames (meters), their poses ``T_world_mesh`` and labels
+            (1..65535).
+        camera : dexnet.render.Camera
+            Intrinsics (image size, pixels) and ``T_camera_world``.
+
+        Returns
+        -------
+        depth : (height, width) float32
+            Camera-frame z of the nearest surface at each pixel center, meters; 0 = nothing.
+        labels : (height, width) uint16
+            Label of the nearest surface; 0 where nothing is hit.
+
+        Raises
+        ------
+        RenderError
+            In a process forked from one that had created this backend's context.
+        BackendUnavailableError
+            On a new thread whose own context cannot be created.
+        """
         height, width = camera.shape
         depth_range = visible_depth_range(items, camera)
         if depth_range is None:

@@ -44,7 +44,24 @@ class RaycastBackend(Backend):
     def render(
         self, items: Sequence[RenderItem], camera
     ) -> tuple[NDArray[np.float32], NDArray[np.uint16]]:
-        """Render ``items`` seen by ``camera``; see :meth:`Backend.render`."""
+        """Render ``items`` seen by ``camera``; see :meth:`Backend.render`.
+
+        Parameters
+        ----------
+        items : sequence of (trimesh.Trimesh, (4, 4) float, int)
+            Meshes in their own frames (meters), their poses ``T_world_mesh`` and labels
+            (1..65535).
+        camera : dexnet.render.Camera
+            Intrinsics (image size, pixels) and ``T_camera_world``.
+
+        Returns
+        -------
+        depth : (height, width) float32
+            Camera-frame z of the first surface hit by the ray through each pixel center,
+            meters (computed in float64, then cast); 0 = nothing hit.
+        labels : (height, width) uint16
+            Label of the hit surface; 0 where nothing is hit.
+        """
         height, width = camera.shape
         depth = np.zeros(height * width, np.float32)
         labels = np.zeros(height * width, np.uint16)
