@@ -21,6 +21,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.special import betaincinv
 
+from dexnet.errors import ConfigError, DatasetError, GeometryError
+
 __all__ = [
     "SELECTIONS",
     "BanditTrace",
@@ -44,7 +46,20 @@ class BetaBelief:
 
     @classmethod
     def uniform(cls, K: int, alpha0: float = 1.0, beta0: float = 1.0) -> BetaBelief:
-        """K independent Beta(α₀, β₀) (thesis 3.5: α₀ = β₀ = 1)."""
+        """K independent Beta(α₀, β₀) (thesis 3.5: α₀ = β₀ = 1).
+
+        Parameters
+        ----------
+        K : int
+            Number of arms.
+        alpha0, beta0 : float
+            Prior pseudo-counts of successes and failures (> 0 for a proper Beta).
+
+        Returns
+        -------
+        BetaBelief
+            ``alpha`` and ``beta`` of shape (K,) float64, filled with α₀ and β₀.
+        """
         return cls(np.full(K, float(alpha0)), np.full(K, float(beta0)))
 
     def __len__(self) -> int:
@@ -79,23 +94,57 @@ def prior_from_data(
         N: draws behind each Z_i (thesis: 500).
     alpha0, beta0 : float
         The Beta prior before any data.
+
+    Returns
+    -------
+    BetaBelief
+        (K,) float64 ``alpha = α₀ + kernel @ Z`` and ``beta = β₀ + kernel @ (N − Z)``.
+
+    Raises
+    ------
+    GeometryError
+        If ``kernel`` is not (K, D) with D the length of ``successes``.
+    DatasetError
+        If some prior grasp has Z < 0 or Z > N.
     """
     kernel = np.asarray(kernel, dtype=np.float64)
     successes = np.asarray(successes, dtype=np.float64)
     failures = np.broadcast_to(np.asarray(trials, dtype=np.float64), successes.shape) - successes
     if kernel.ndim != 2 or kernel.shape[1] != len(successes):
-        raise ValueError(
+        raise GeometryError(
             f"kernel must be (K, D) with D = {len(successes)} prior grasps, got {kernel.shape}"
         )
     if (failures < 0).any() or (successes < 0).any():
-        raise ValueError("prior data needs 0 ≤ Z ≤ N for every grasp")
+        bad = int(np.flatnonzero((failures < 0) | (successes < 0))[0])
+        raise DatasetError(
+            f"prior data needs 0 ≤ Z ≤ N for every grasp; grasp {bad} has "
+            f"Z = {successes[bad]:g}, N = {successes[bad] + failures[bad]:g}"
+        )
     return BetaBelief(alpha0 + kernel @ successes, beta0 + kernel @ failures)
 
 
 def lower_confidence_bound(belief: BetaBelief, q: float = 0.75) -> np.ndarray:
-    """(K,) the θ below which 1 − q of each Beta belief lies (q of it lies above)."""
+    """The θ below which 1 − q of each Beta belief lies (q of it lies above).
+
+    Parameters
+    ----------
+    belief : BetaBelief
+        K Beta beliefs.
+    q : float
+        Confidence in (0, 1): the fraction of each belief above the bound (thesis 3.5: 0.75).
+
+    Returns
+    -------
+    (K,) float64
+        Lower bounds on the success probabilities, in [0, 1].
+
+    Raises
+    ------
+    ConfigError
+        If ``q`` is not in (0, 1).
+    """
     if not 0.0 < q < 1.0:
-        raise ValueError(f"confidence q must be in (0, 1), got {q}")
+        raise ConfigError(f"confidence q must be in (0, 1), got {q}")
     return betaincinv(belief.alpha, belief.beta, 1.0 - q)
 
 
@@ -108,6 +157,11 @@ class CorrelatedBandit:
         The prior (copied; uniform Beta(1, 1) or :func:`prior_from_data`).
     kernel : (K, K) float, optional
         k between the arms, 1 on the diagonal; None: independent arms.
+
+    Raises
+    ------
+    GeometryError
+        If ``kernel`` is not (K, K) or its diagonal is not 1.
     """
 
     def __init__(self, belief: BetaBelief, kernel: np.ndarray | None = None):
@@ -116,9 +170,13 @@ class CorrelatedBandit:
         if kernel is not None:
             kernel = np.asarray(kernel, dtype=np.float64)
             if kernel.shape != (K, K):
-                raise ValueError(f"kernel must be ({K}, {K}) for {K} arms, got {kernel.shape}")
+                raise GeometryError(f"kernel must be ({K}, {K}) for {K} arms, got {kernel.shape}")
             if not np.allclose(np.diag(kernel), 1.0):
-                raise ValueError("an arm's kernel with itself must be 1 (its own reward counts)")
+                diagonal = np.diag(kernel)
+                raise GeometryError(
+                    "an arm's kernel with itself must be 1 (its own reward counts); the "
+                    f"diagonal lies in [{diagonal.min():g}, {diagonal.max():g}]"
+                )
             # columns are what a pull of arm j adds to every arm: contiguous rows of k.T
             kernel = np.ascontiguousarray(kernel.T)
         self._columns = kernel
@@ -127,15 +185,43 @@ class CorrelatedBandit:
         return len(self.belief)
 
     def select(self, rule: str, rng: np.random.Generator) -> int:
-        """The arm to pull next: Thompson sampling, or uniform allocation."""
+        """The arm to pull next: Thompson sampling, or uniform allocation.
+
+        Parameters
+        ----------
+        rule : str
+            One of :data:`SELECTIONS`: ``"thompson"`` (the argmax of one draw from every
+            belief) or ``"uniform"`` (an arm uniformly at random).
+        rng : numpy.random.Generator
+            Source of the draw.
+
+        Returns
+        -------
+        int
+            Arm index in [0, K).
+
+        Raises
+        ------
+        ConfigError
+            If ``rule`` is not one of :data:`SELECTIONS`.
+        """
         if rule == "thompson":
             return int(np.argmax(rng.beta(self.belief.alpha, self.belief.beta)))
         if rule == "uniform":
             return int(rng.integers(len(self)))
-        raise ValueError(f"unknown selection rule {rule!r}; expected one of {SELECTIONS}")
+        raise ConfigError(f"unknown selection rule {rule!r}; expected one of {SELECTIONS}")
 
     def update(self, arm: int, reward: int) -> None:
-        """Add reward ``reward`` ∈ {0, 1} of ``arm`` to every arm, weighted by the kernel."""
+        """Add reward ``reward`` ∈ {0, 1} of ``arm`` to every arm, weighted by the kernel.
+
+        Parameters
+        ----------
+        arm : int
+            Index of the pulled arm, in [0, K).
+        reward : int
+            1 (success: adds ``k(ℓ, arm)`` to every α_ℓ) or 0 (failure: to every β_ℓ);
+            any truthy value counts as a success.
+        """
         if self._columns is None:
             if reward:
                 self.belief.alpha[arm] += 1.0
@@ -204,15 +290,27 @@ def run_bandit(
     record : sequence of int, optional
         Iterations (1 to ``iterations``) after which to find the best arm (its lower bounds
         cost more than the rest of an iteration); default every one.
+
+    Returns
+    -------
+    BanditTrace
+
+    Raises
+    ------
+    ConfigError
+        If ``iterations`` is negative or a recorded iteration lies outside [1, iterations].
     """
     if iterations < 0:
-        raise ValueError(f"iterations must be non-negative, got {iterations}")
+        raise ConfigError(f"iterations must be non-negative, got {iterations}")
     if record is None:
         recorded = np.arange(1, iterations + 1)
     else:
         recorded = np.unique(np.asarray(record, dtype=np.int64))
         if len(recorded) and (recorded[0] < 1 or recorded[-1] > iterations):
-            raise ValueError(f"recorded iterations must lie in [1, {iterations}]")
+            raise ConfigError(
+                f"recorded iterations must lie in [1, {iterations}], got "
+                f"{recorded[0]} to {recorded[-1]}"
+            )
     marks = np.zeros(iterations + 1, dtype=bool)
     marks[recorded] = True
     pulled = np.zeros(iterations, dtype=np.int64)

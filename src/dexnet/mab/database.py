@@ -200,6 +200,21 @@ class LabelledGrasps:
 def label_object(key: str, config: PriorDatabaseConfig, gripper=None) -> LabelledGrasps:
     """Sample, featurize and label one object's grasps (seeded by ``config.seed`` and ``key``).
 
+    Parameters
+    ----------
+    key : str
+        Object key (normalized by ``config.objects``).
+    config : PriorDatabaseConfig
+        Grasps per object, draws, perturbations, depthmap settings and seed.
+    gripper : ParallelJawGripper, optional
+        Samples and closes the grasps; None uses the YuMi.
+
+    Returns
+    -------
+    LabelledGrasps
+        The sampled grasps whose jaws both met the object (object frame, meters), their
+        features and their force-closure counts out of ``config.draws``.
+
     Raises
     ------
     DexnetError

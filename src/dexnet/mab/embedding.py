@@ -42,7 +42,26 @@ def family_label(key: str) -> int:
 
 
 def views_of(key: str, objects_config=None) -> np.ndarray:
-    """(50, 48, 48) uint8 renders of one object (normalized as the databases do)."""
+    """Renders of one object (normalized as the databases do).
+
+    Parameters
+    ----------
+    key : str
+        Object key.
+    objects_config : ObjectConfig, optional
+        Normalization of the object; None uses the prior databases' default
+        (``PriorDatabaseConfig().objects``).
+
+    Returns
+    -------
+    (50, 48, 48) uint8
+        :func:`~dexnet.mab.views.render_views` nearness images × 255, rounded (0: background).
+
+    Raises
+    ------
+    DexnetError
+        If the object does not load (unknown key, broken mesh).
+    """
     import dexnet.objects
     from dexnet.mab.database import PriorDatabaseConfig
 
@@ -77,10 +96,32 @@ def render_all(
 ) -> np.ndarray:
     """Render every key into ``root/views.npy`` (resuming), and return it as a memmap.
 
+    Parameters
+    ----------
+    root : str or Path
+        Output directory (see the module docstring).
+    keys : list of str
+        Objects to render, in row order.
+    objects_config : ObjectConfig
+        Normalization of every object.
+    executor : str
+        :func:`dexnet.data.executors.get_executor` name: ``"inline"``, ``"local"`` or
+        ``"ray"``.
+    workers : int, optional
+        Worker count for the executor; None: the CPU count.
+    progress : callable, optional
+        ``progress(done, total)`` after each chunk of objects.
+
+    Returns
+    -------
+    (N, 50, 48, 48) uint8 numpy.memmap
+        Renders of ``keys``; rows of objects that did not load are zeros (listed in
+        ``views_failed.json``).
+
     Raises
     ------
     DexnetError
-        ``root`` holds renders of other keys.
+        ``root`` holds renders of other keys, or a rendering task failed.
     """
     from dexnet.data.executors import TaskFailure, get_executor
     from dexnet.errors import DexnetError

@@ -39,6 +39,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from dexnet.errors import ConfigError, GeometryError
 from dexnet.geometry.mesh_rays import caster_for
 from dexnet.quality import close_grasps
 
@@ -94,10 +95,17 @@ class GraspFeatures:
         Contacts are ordered by their largest magnitude (smaller first), so the row is
         invariant to rotating a map about its projection direction and to swapping c₁, c₂.
         Along the grasp axis a magnitude is the tangent of the surface's tilt from the axis.
+
+        Raises
+        ------
+        ConfigError
+            If ``window`` is not in 1..m or its parity differs from m's.
         """
         m = self.depthmaps.shape[-1]
         if not 1 <= window <= m or window % 2 != m % 2:
-            raise ValueError(f"tilt window must be 1..{m} pixels with the parity of {m}")
+            raise ConfigError(
+                f"tilt window must be 1..{m} pixels with the parity of {m}, got {window}"
+            )
         lo = (m - window) // 2
         g = self.gradients[..., lo : lo + window, lo : lo + window]  # (K, 2, 2, w, w)
         magnitude = np.hypot(g[:, :, 0], g[:, :, 1]).reshape(len(self), 2, -1)
@@ -136,9 +144,19 @@ def grasp_features(
     projection : str
         One of :data:`PROJECTIONS`: project each depthmap along the jaw's closing direction
         (``"axis"``) or toward the center of mass.
+
+    Returns
+    -------
+    GraspFeatures
+        K rows in the order of ``grasps``; rows whose jaws missed are zeros.
+
+    Raises
+    ------
+    ConfigError
+        If ``projection`` is not one of :data:`PROJECTIONS`.
     """
     if projection not in PROJECTIONS:
-        raise ValueError(f"unknown depthmap projection {projection!r}; expected {PROJECTIONS}")
+        raise ConfigError(f"unknown depthmap projection {projection!r}; expected {PROJECTIONS}")
     grasps = list(grasps)
     K = len(grasps)
     if K == 0:
@@ -185,8 +203,13 @@ def contact_depthmaps(
     size, width
         Pixels per side and side length (m) of the window.
     directions : (B, 3) float, optional
-        Projection directions into the surface (normalized here); default toward the center
-        of mass, aᵢ = z − cᵢ.
+        Projection directions into the surface, object frame (normalized here); default
+        toward the center of mass, aᵢ = z − cᵢ.
+
+    Raises
+    ------
+    GeometryError
+        If ``directions`` does not have the shape of ``contacts``.
     """
     contacts = np.asarray(contacts, dtype=np.float64).reshape(-1, 3)
     B = len(contacts)
@@ -195,7 +218,9 @@ def contact_depthmaps(
     else:
         toward = np.asarray(directions, dtype=np.float64).reshape(-1, 3)
         if toward.shape != contacts.shape:
-            raise ValueError(f"directions must be ({B}, 3) like the contacts, got {toward.shape}")
+            raise GeometryError(
+                f"directions must be ({B}, 3) like the contacts, got {toward.shape}"
+            )
     norm = np.linalg.norm(toward, axis=1, keepdims=True)
     toward = np.where(norm > 1e-9, toward / np.maximum(norm, 1e-12), [0.0, 0.0, 1.0])
     u, w = _perpendicular_pair(toward)

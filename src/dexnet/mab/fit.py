@@ -27,6 +27,7 @@ import numpy as np
 from scipy.spatial.distance import cdist
 from scipy.special import betaln, gammaln
 
+from dexnet.errors import ConfigError
 from dexnet.mab.kernel import KernelBandwidths, _gradient_mask
 
 __all__ = [
@@ -48,7 +49,22 @@ MAX_SWEEPS = 4
 
 
 def beta_binomial_loglik(successes, trials, alpha, beta) -> np.ndarray:
-    """(K,) log BetaBinomial(Z; N, α, β)."""
+    """Log Beta-binomial probability of each arm's observed successes.
+
+    Parameters
+    ----------
+    successes : (K,) float
+        Z: successes observed per arm (need not be integer: the formula uses gamma functions).
+    trials : (K,) float or float
+        N: draws behind each Z.
+    alpha, beta : (K,) float or float
+        Parameters (> 0) of each arm's Beta prior.
+
+    Returns
+    -------
+    (K,) float64
+        ``log BetaBinomial(Z; N, α, β)``, natural log.
+    """
     z = np.asarray(successes, dtype=np.float64)
     n = np.broadcast_to(np.asarray(trials, dtype=np.float64), z.shape)
     choose = gammaln(n + 1) - gammaln(z + 1) - gammaln(n - z + 1)
@@ -75,10 +91,33 @@ def _pairs(validation, database, index, psis, neighbors):
 
 
 def cap_counts(alpha, beta, alpha0: float, beta0: float, cap: float):
-    """Scale each arm's prior pseudo-counts (α − α₀ + β − β₀) down to at most ``cap``."""
+    """Scale each arm's prior pseudo-counts (α − α₀ + β − β₀) down to at most ``cap``.
+
+    The pseudo-counts above the base prior are multiplied by ``min(1, cap / total)``, so the
+    prior mean of the added counts is kept.
+
+    Parameters
+    ----------
+    alpha, beta : (K,) float
+        Beta parameters of each arm's prior.
+    alpha0, beta0 : float
+        The base prior the pseudo-counts were added to.
+    cap : float
+        Largest total pseudo-count per arm (> 0; inf leaves the prior unchanged).
+
+    Returns
+    -------
+    alpha, beta : (K,) float64
+        The capped Beta parameters.
+
+    Raises
+    ------
+    ConfigError
+        If ``cap`` is not positive.
+    """
     alpha, beta = np.asarray(alpha, dtype=np.float64), np.asarray(beta, dtype=np.float64)
     if not cap > 0:
-        raise ValueError(f"the prior cap must be positive, got {cap}")
+        raise ConfigError(f"the prior cap must be positive, got {cap}")
     a, b = alpha - alpha0, beta - beta0
     total = a + b
     scale = np.minimum(1.0, cap / np.maximum(total, 1e-300))
@@ -86,7 +125,31 @@ def cap_counts(alpha, beta, alpha0: float, beta0: float, cap: float):
 
 
 def distance_blocks(validation, database, index, psis, neighbors: int, tilt_window: int = 5):
-    """Per validation object: (Z, N, [({term: D²}, Z_i, N_i) per neighbor]), for the search."""
+    """Squared feature distances of every validation object to its neighbors, for the search.
+
+    Parameters
+    ----------
+    validation : list of LabelledGrasps
+        Validation objects' candidates with their counts.
+    database : PriorDatabase
+        Where the neighbors' labelled grasps are read.
+    index : ShapeIndex
+        Embeddings of the database objects.
+    psis : (V, d) float
+        The validation objects' embeddings in ``index``'s space.
+    neighbors : int
+        M: database objects per validation object (the object itself is excluded).
+    tilt_window : int
+        Central window of the tilt term, pixels.
+
+    Returns
+    -------
+    list of tuple
+        Per validation object ``(Z, N, entries)``: Z (K,) float64 successes, N float draws,
+        and per neighbor ``({term: D²}, Z_i, N_i)`` with D² (K, K_i) float64 squared
+        distances per term (``"moment_arm"`` in m², ``"shape"``, ``"tilt"`` and
+        ``"gradient@σ"`` for each σ of :data:`SIGMAS`).
+    """
     blocks = []
     for candidates, near in _pairs(validation, database, index, psis, neighbors):
         arms_a = candidates.features.params[:, 6:8]
@@ -141,11 +204,20 @@ def select_bandwidths(
         Central window of the tilt term, pixels.
     blocks : list, optional
         :func:`distance_blocks` of these arguments, computed once for several caps.
+
+    Returns
+    -------
+    BandwidthFit
+
+    Raises
+    ------
+    ConfigError
+        If there is no validation object.
     """
     if blocks is None:
         blocks = distance_blocks(validation, database, index, psis, neighbors, tilt_window)
     if not blocks:
-        raise ValueError("bandwidth selection needs at least one validation object")
+        raise ConfigError("bandwidth selection needs at least one validation object")
 
     def median(name):
         values = np.concatenate([np.ravel(e[0][name]) for b in blocks for e in b[2]])

@@ -20,6 +20,7 @@ from pydantic import Field
 from scipy.spatial.distance import cdist
 
 from dexnet.config import DexnetModel
+from dexnet.errors import ConfigError
 from dexnet.mab.features import GraspFeatures
 
 __all__ = ["KernelBandwidths", "grasp_kernel", "scaled_features"]
@@ -48,9 +49,15 @@ class KernelBandwidths(DexnetModel):
     tilt_window: int = Field(5, ge=1, description="Side of the central window of the tilts, px.")
 
     def scaled(self, factor: float) -> KernelBandwidths:
-        """Every inverse bandwidth × ``factor`` (> 1: a narrower kernel; thesis Fig. 3.8)."""
+        """Every inverse bandwidth × ``factor`` (> 1: a narrower kernel; thesis Fig. 3.8).
+
+        Raises
+        ------
+        ConfigError
+            If ``factor`` is not positive.
+        """
         if not factor > 0:
-            raise ValueError(f"the bandwidth factor must be positive, got {factor}")
+            raise ConfigError(f"the bandwidth factor must be positive, got {factor}")
         names = ("center", "axis", "moment_arm", "gradient_peak", "shape", "tilt")
         return self.model_copy(update={n: getattr(self, n) * factor for n in names})
 
@@ -63,7 +70,23 @@ def _gradient_mask(size: int, peak: float, sigma: float) -> np.ndarray:
 
 
 def scaled_features(features: GraspFeatures, bandwidths: KernelBandwidths) -> np.ndarray:
-    """(K, D) float64: φ₁, φ₂ multiplied by √C⁻¹, so that the kernel is exp(−½ ‖a − b‖²)."""
+    """φ₁, φ₂ (and the tilts) multiplied by √C⁻¹, so that the kernel is exp(−½ ‖a − b‖²).
+
+    Parameters
+    ----------
+    features : GraspFeatures
+        K grasps on one object (parameters in meters, object frame; depthmaps m × m).
+    bandwidths : KernelBandwidths
+        Inverse bandwidths; a zero inverse bandwidth gives columns of zeros (the tilt
+        columns are left out entirely when ``bandwidths.tilt`` is 0).
+
+    Returns
+    -------
+    (K, D) float64
+        Dimensionless rows: the 8 grasp parameters, the ``4 * m * m`` masked depthmap
+        gradients (m pixels per side), then ``2 * tilt_window**2`` tilts if
+        ``bandwidths.tilt > 0``.
+    """
     b = bandwidths
     weights = np.array([b.center] * 3 + [b.axis] * 3 + [b.moment_arm] * 2)
     params = features.params * np.sqrt(weights)
@@ -92,9 +115,14 @@ def grasp_kernel(
     shape_a, shape_b : (d,) float, optional
         The objects' embeddings ψ (φ₃); both or neither. Grasps on one object share ψ, so the
         shape term is one factor exp(−½ c_s ‖ψ_a − ψ_b‖²) for the whole block.
+
+    Raises
+    ------
+    ConfigError
+        If only one of ``shape_a`` and ``shape_b`` is given.
     """
     if (shape_a is None) != (shape_b is None):
-        raise ValueError("give both objects' shape embeddings or neither")
+        raise ConfigError("give both objects' shape embeddings or neither")
     d2 = cdist(scaled_features(a, bandwidths), scaled_features(b, bandwidths), "sqeuclidean")
     if shape_a is not None:
         gap = np.asarray(shape_a, dtype=np.float64) - np.asarray(shape_b, dtype=np.float64)

@@ -17,6 +17,7 @@ have relatives in the databases but never a copy (a different seed per name).
 from __future__ import annotations
 
 from dexnet.data.seeding import derive_rng
+from dexnet.errors import ConfigError
 
 __all__ = ["prior_keys", "test_keys", "validation_keys"]
 
@@ -73,14 +74,14 @@ def prior_keys(size: int) -> list[str]:
 
     Raises
     ------
-    ValueError
-        ``size`` exceeds the pool (12,680 objects).
+    ConfigError
+        ``size`` is below 1 or exceeds the pool (12,680 objects).
     """
     from dexnet.objects.sources import list_keys
 
     held = set(validation_keys())
     pool = [k for k in _urdfs(0, 700) + list_keys("procedural") if k not in held]
     if not 0 < size <= len(pool):
-        raise ValueError(f"a prior database holds 1 to {len(pool)} objects, not {size}")
+        raise ConfigError(f"a prior database holds 1 to {len(pool)} objects, not {size}")
     order = derive_rng(_SEED, "mab-prior-pool").permutation(len(pool))
     return [pool[int(i)] for i in order[:size]]

@@ -18,6 +18,7 @@ from __future__ import annotations
 import numpy as np
 
 from dexnet.config import RobustQualityConfig
+from dexnet.errors import ConfigError
 from dexnet.quality import robust
 from dexnet.quality.two_contact import antipodal_force_closure
 
@@ -35,6 +36,24 @@ def uncertainty_config(
 
     Object and gripper translation σ_t (m), object and gripper rotation σ_r (rad), friction σ_γ
     about the nominal γ = 0.5 (3.1); the center of mass is not perturbed (chapter 3 does not).
+
+    Parameters
+    ----------
+    sigma_translation : float
+        σ_t of the object and gripper translations, meters [3.5: 0.005].
+    sigma_rotation : float
+        σ_r of the object and gripper rotations, radians [3.5: 0.1].
+    sigma_friction : float
+        σ_γ of the friction coefficient (dimensionless) [3.5: 0.1].
+    friction_coef : float
+        Nominal Coulomb friction coefficient γ (dimensionless) [3.1: 0.5].
+    num_samples : int
+        Perturbation draws per grasp.
+
+    Returns
+    -------
+    RobustQualityConfig
+        Force-closure metric with these perturbations.
     """
     return RobustQualityConfig(
         metric="force_closure",
@@ -64,14 +83,19 @@ class ForceClosureArms:
         Perturbation σs (default :func:`uncertainty_config`); ``num_samples`` is ignored.
     block : int
         Draws closed at once per arm when its stream runs out.
+
+    Raises
+    ------
+    ConfigError
+        If ``block`` is below 1 or there is no grasp.
     """
 
     def __init__(self, obj, grasps, gripper, rng, uncertainty=None, block: int = 32):
         if block < 1:
-            raise ValueError(f"block must be at least 1, got {block}")
+            raise ConfigError(f"block must be at least 1, got {block}")
         self.obj, self.grasps, self.gripper = obj, list(grasps), gripper
         if not self.grasps:
-            raise ValueError("a bandit needs at least one candidate grasp")
+            raise ConfigError("a bandit needs at least one candidate grasp")
         self.rng = rng
         self.uncertainty = uncertainty or uncertainty_config()
         self.block = block
@@ -83,7 +107,22 @@ class ForceClosureArms:
         return len(self.grasps)
 
     def draw(self, arms: np.ndarray, count: int, rng: np.random.Generator) -> np.ndarray:
-        """(len(arms), count) uint8: ``count`` fresh force-closure draws of each arm."""
+        """``count`` fresh force-closure draws of each arm.
+
+        Parameters
+        ----------
+        arms : (A,) int
+            Arm (grasp) indices, in [0, K).
+        count : int
+            Perturbation draws per arm.
+        rng : numpy.random.Generator
+            Source of the perturbations.
+
+        Returns
+        -------
+        (A, count) uint8
+            1 where the perturbed grasp is in force closure, else 0.
+        """
         config = self.uncertainty.model_copy(update={"num_samples": int(count)})
         grasps = [self.grasps[int(a)] for a in arms]
         result = robust(antipodal_force_closure, self.obj, grasps, self.gripper, config, rng)
@@ -110,5 +149,18 @@ class ForceClosureArms:
         return stream.pop()
 
     def true_probability(self, truth_samples: int, rng: np.random.Generator) -> np.ndarray:
-        """(K,) float: P_F of every arm from ``truth_samples`` draws independent of the pulls."""
+        """P_F of every arm from ``truth_samples`` draws independent of the pulls.
+
+        Parameters
+        ----------
+        truth_samples : int
+            Draws per arm (thesis 3.2.2: 500).
+        rng : numpy.random.Generator
+            A generator other than the pulls' (``self.rng``), so the truth is independent.
+
+        Returns
+        -------
+        (K,) float64
+            Fraction of draws in force closure, in [0, 1].
+        """
         return self.draw(np.arange(len(self)), truth_samples, rng).mean(axis=1)

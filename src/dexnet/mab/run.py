@@ -55,7 +55,30 @@ def _file(key: str) -> str:
 
 
 def prior_index(index, database, size: int):
-    """``index`` restricted to the first ``size`` prior objects that ``database`` holds."""
+    """``index`` restricted to the first ``size`` prior objects that ``database`` holds.
+
+    Parameters
+    ----------
+    index : ShapeIndex
+        Embeddings of (at least) every object of the database.
+    database : PriorDatabase
+        The labelled prior objects.
+    size : int
+        Prior size n: the first n keys of :func:`~dexnet.mab.objects.prior_keys`, of which
+        those the database holds are kept.
+
+    Returns
+    -------
+    ShapeIndex
+        The kept keys' rows, with ``index``'s PCA basis.
+
+    Raises
+    ------
+    ConfigError
+        If ``size`` is below 1 or exceeds the pool of prior objects.
+    DexnetError
+        If a kept key has no embedding in ``index``.
+    """
     from dexnet.mab.objects import prior_keys
     from dexnet.mab.similarity import ShapeIndex
 
@@ -101,7 +124,22 @@ def _with_uncertainty(labelling, scale: float):
 
 
 def embed_keys(keys: list[str], views_root: Path, index) -> np.ndarray:
-    """(n, d) ψ of objects outside the index (rendered and embedded by the trained MV-CNN)."""
+    """ψ of objects outside the index (rendered and embedded by the trained MV-CNN).
+
+    Parameters
+    ----------
+    keys : list of str
+        n object keys.
+    views_root : Path
+        Directory holding ``mvcnn.pt`` (:mod:`dexnet.mab.embedding`).
+    index : ShapeIndex
+        Its PCA basis projects the embeddings.
+
+    Returns
+    -------
+    (n, d) float64
+        The objects' embeddings in ``index``'s space.
+    """
     from dexnet.mab.embedding import load_model, views_of
     from dexnet.mab.similarity import embed_views
 
@@ -128,11 +166,38 @@ def select_study_bandwidths(
     :func:`~dexnet.mab.tune.log_area` on the validation objects (the simulations run on
     ``executor``); the best of those settings is the study's.
 
+    Parameters
+    ----------
+    out : Path
+        The study directory; ``bandwidths.json`` is read from or written to it, and the
+        validation objects' candidates are cached in ``out/candidates``.
+    validation : list of str
+        Validation object keys.
+    database : PriorDatabase
+        The prior database (its config labels the validation candidates).
+    index : ShapeIndex
+        Embeddings of the prior objects the priors come from.
+    views_root : Path
+        Directory of the trained MV-CNN that embeds the validation objects.
+    config : BanditStudyConfig
+        Neighbors M, α₀, β₀ and the simulated bandit's settings.
+    executor : str
+        :func:`dexnet.data.executors.get_executor` name for the simulations.
+    workers : int, optional
+        Worker count for the executor; None: the CPU count.
+
     Returns
     -------
     dict
         ``bandwidths`` (KernelBandwidths, the scale applied), ``prior_cap`` (float),
         ``update`` (one of :data:`~dexnet.mab.tune.UPDATES`).
+
+    Raises
+    ------
+    ConfigError
+        If the stored ``bandwidths.json`` was fitted on other validation objects.
+    DexnetError
+        If a simulation task failed.
     """
     from dexnet.data.executors import TaskFailure, get_executor
     from dexnet.mab.fit import distance_blocks, select_bandwidths
@@ -480,6 +545,26 @@ def aggregate(out: str | Path, config: BanditStudyConfig, prior_methods: list[st
 
     The mean over objects of each object's mean over trials, with a 95 % interval over
     objects (t distribution): trials of one object are not independent evidence.
+
+    Parameters
+    ----------
+    out : str or Path
+        The study directory holding ``results/<key>.npz``.
+    config : BanditStudyConfig
+        Its ``iterations`` and ``recorded`` give the recorded iterations.
+    prior_methods : list of str
+        Names of the Dex-Net methods, drawn thicker in the figure.
+
+    Returns
+    -------
+    dict
+        ``objects`` (count), ``iterations`` (0, then the recorded ones) and ``methods``:
+        method → ``mean`` and ``half_width`` (1 + R,) lists of normalized P_F.
+
+    Raises
+    ------
+    DexnetError
+        If ``out/results`` holds no results.
     """
     from scipy import stats
 
@@ -565,10 +650,30 @@ def run_sensitivity(
     their rewards drawn under it), runs Dex-Net 1.0 only, and resumes like the study. Writes
     ``STUDY/sensitivity.csv`` (variant, iteration, mean, interval) and ``sensitivity.png``.
 
+    Parameters
+    ----------
+    study : str or Path
+        A finished study's directory (``config.json`` and ``bandwidths.json``).
+    views_root : str or Path
+        The shape index and MV-CNN (:mod:`dexnet.mab.embedding`).
+    executor : str
+        :func:`dexnet.data.executors.get_executor` name.
+    workers : int, optional
+        Worker count for the executor; None: the CPU count.
+    progress : callable, optional
+        ``progress(variant, done, total)``.
+    variants : dict, optional
+        Variant name → :class:`BanditStudyConfig` changes; None: :data:`SENSITIVITY`.
+
     Returns
     -------
     dict
         variant → :func:`aggregate`'s summary (``"default"``: the study's own curve).
+
+    Raises
+    ------
+    DexnetError
+        If ``study`` holds no finished study.
     """
     import shutil
 

@@ -25,6 +25,7 @@ from pydantic import Field
 from torch import nn
 
 from dexnet.config import DexnetModel
+from dexnet.errors import ConfigError
 
 __all__ = [
     "MultiViewCNN",
@@ -125,6 +126,16 @@ def train_mvcnn(
     config : SimilarityTrainConfig, optional
     progress : callable, optional
         ``progress(step, total, loss)``.
+
+    Returns
+    -------
+    MultiViewCNN
+        The trained model, in eval mode.
+
+    Raises
+    ------
+    ConfigError
+        If the objects have fewer than ``2 * config.views_per_subset`` views.
     """
     config = config or SimilarityTrainConfig()
     torch.manual_seed(config.seed)
@@ -132,7 +143,7 @@ def train_mvcnn(
     labels = torch.as_tensor(np.asarray(labels), dtype=torch.long)
     N, V = views.shape[:2]
     if 2 * config.views_per_subset > V:
-        raise ValueError(
+        raise ConfigError(
             f"two subsets of {config.views_per_subset} views need {V} ≥ "
             f"{2 * config.views_per_subset} views per object"
         )
@@ -172,7 +183,22 @@ def train_mvcnn(
 
 @torch.no_grad()
 def embed_views(model: MultiViewCNN, views, batch: int = 16) -> np.ndarray:
-    """(N, feature_dim) float32 max-pooled embeddings of every object's views."""
+    """Max-pooled embeddings of every object's views.
+
+    Parameters
+    ----------
+    model : MultiViewCNN
+        Trained model (switched to eval mode here).
+    views : (N, V, H, W) uint8 or float32
+        Renders of N objects: uint8 nearness × 255 (divided by 255 here) or float32 in [0, 1].
+    batch : int
+        Objects per forward pass.
+
+    Returns
+    -------
+    (N, feature_dim) float32
+        Per object, the max over its views of the penultimate-layer features.
+    """
     model.eval()
     out = [
         model.pooled(_as_float(views[i : i + batch])).numpy() for i in range(0, len(views), batch)
@@ -201,7 +227,22 @@ class ShapeIndex:
 
     @classmethod
     def fit(cls, keys, embeddings: np.ndarray, dims: int = 100) -> ShapeIndex:
-        """PCA of ``embeddings`` (N, D) to ``dims`` (thesis: 100) and the index of ``keys``."""
+        """PCA of ``embeddings`` to ``dims`` (thesis: 100) and the index of ``keys``.
+
+        Parameters
+        ----------
+        keys : sequence of str
+            N object keys, one per row of ``embeddings``.
+        embeddings : (N, D) float
+            Pooled MV-CNN embeddings.
+        dims : int
+            d, the PCA dimensions kept (fewer if N or D is smaller).
+
+        Returns
+        -------
+        ShapeIndex
+            ``vectors`` (N, d) float64: the centred embeddings projected on the basis.
+        """
         X = np.asarray(embeddings, dtype=np.float64)
         mean = X.mean(axis=0)
         _, _, vt = np.linalg.svd(X - mean, full_matrices=False)
@@ -221,7 +262,22 @@ class ShapeIndex:
         return rows
 
     def nearest(self, psi: np.ndarray, count: int, exclude=()) -> list[tuple[str, float]]:
-        """The ``count`` nearest prior objects to ψ (d,), as (key, distance), nearest first."""
+        """The ``count`` nearest prior objects to ψ, nearest first (KD-tree, Euclidean).
+
+        Parameters
+        ----------
+        psi : (d,) float
+            Query embedding in this index's PCA space.
+        count : int
+            Neighbors wanted (fewer when the index holds fewer).
+        exclude : iterable of str
+            Keys never returned (e.g. the query object itself).
+
+        Returns
+        -------
+        list of (str, float)
+            ``(key, distance)`` pairs, distance in ψ space (dimensionless).
+        """
         from scipy.spatial import cKDTree
 
         tree = self.__dict__.get("_tree")

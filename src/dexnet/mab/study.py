@@ -26,6 +26,7 @@ import numpy as np
 from pydantic import Field
 
 from dexnet.config import DexnetModel
+from dexnet.errors import DatasetError
 from dexnet.mab.bandit import BetaBelief, CorrelatedBandit, prior_from_data, run_bandit
 from dexnet.mab.kernel import KernelBandwidths, grasp_kernel
 
@@ -66,7 +67,20 @@ class BanditStudyConfig(DexnetModel):
 
 
 def record_iterations(iterations: int, count: int) -> np.ndarray:
-    """(≤ count,) int64 log-spaced iterations from 1 to ``iterations`` (both included)."""
+    """Log-spaced iterations from 1 to ``iterations`` (both included).
+
+    Parameters
+    ----------
+    iterations : int
+        T, the last iteration (≥ 1).
+    count : int
+        Points of the geometric grid before rounding; duplicates after rounding are merged.
+
+    Returns
+    -------
+    (≤ count,) int64
+        Distinct, increasing iterations in [1, T].
+    """
     grid = np.unique(np.round(np.geomspace(1, iterations, count)).astype(np.int64))
     return grid[(grid >= 1) & (grid <= iterations)]
 
@@ -132,10 +146,31 @@ def object_prior(
 
 
 def normalized_quality(true_probability: np.ndarray, arms: np.ndarray) -> np.ndarray:
-    """P_F of the reported arms over the best candidate's (thesis Fig. 3.5's y axis)."""
+    """P_F of the reported arms over the best candidate's (thesis Fig. 3.5's y axis).
+
+    Parameters
+    ----------
+    true_probability : (K,) float
+        True P_F of every candidate.
+    arms : (R,) int
+        Reported arm after each recorded iteration.
+
+    Returns
+    -------
+    (R,) float64
+        ``true_probability[arms] / max(true_probability)``, in [0, 1].
+
+    Raises
+    ------
+    DatasetError
+        If no candidate has a positive P_F.
+    """
     best = float(np.max(true_probability))
     if best <= 0:
-        raise ValueError("no candidate has a positive P_F: the object cannot be normalized")
+        raise DatasetError(
+            f"no candidate has a positive P_F (largest {best:g} of {len(true_probability)}): "
+            "the object cannot be normalized"
+        )
     return true_probability[np.asarray(arms)] / best
 
 

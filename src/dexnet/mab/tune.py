@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from dexnet.errors import ConfigError
 from dexnet.mab.bandit import CorrelatedBandit, run_bandit
 from dexnet.mab.study import normalized_quality, record_iterations
 
@@ -38,11 +39,31 @@ def log_area(iterations: np.ndarray, curve: np.ndarray) -> float:
 
     Every decade of the budget weighs the same: a grasp found after 10 pulls matters as
     much as one after 1,000, as on Fig. 3.5's log axis.
+
+    Parameters
+    ----------
+    iterations : (R,) int or float
+        Recorded iterations, strictly increasing, ≥ 1.
+    curve : (R,) float
+        The value (e.g. normalized P_F) after each of them.
+
+    Returns
+    -------
+    float
+        ``∫ curve d(log t) / (log t_R − log t_1)``, by the trapezoidal rule.
+
+    Raises
+    ------
+    ConfigError
+        If there are fewer than two iterations or they do not increase.
     """
     x = np.log(np.asarray(iterations, dtype=np.float64))
     y = np.asarray(curve, dtype=np.float64)
     if len(x) < 2 or np.any(np.diff(x) <= 0):
-        raise ValueError("log_area needs at least two increasing iterations ≥ 1")
+        raise ConfigError(
+            "log_area needs at least two increasing iterations ≥ 1, got "
+            f"{np.asarray(iterations).reshape(-1)[:6].tolist()}"
+        )
     return float(np.trapezoid(y, x) / (x[-1] - x[0]))
 
 
