@@ -184,7 +184,28 @@ class Planned:
 
 
 def plan_attempt(world, camera, bp, rng, config: BinBenchConfig) -> Planned:
-    """Plan one attempt on the heap as it is now (the plan's time excludes rendering)."""
+    """Plan one attempt on the heap as it is now (the plan's time excludes rendering).
+
+    Parameters
+    ----------
+    world : PhysicsWorld
+        The heap in the bin (world = table frame, z up, meters); not changed.
+    camera : dexnet.render.Camera
+        Its intrinsics and ``T_world_camera``; image policies see its noisy depth render.
+    bp : BenchPolicy
+        The policy; an oracle (``bp.oracle_kind``) plans on the true heap instead.
+    rng : numpy.random.Generator
+        Sensor noise and the policy's (or oracle's) sampling.
+    config : BinBenchConfig
+        ``backend``, ``noise``, ``oracle_samples`` and ``oracle_objects``.
+
+    Returns
+    -------
+    Planned
+        The plan (``pose`` is ``T_camera_grasp``, meters) and, for image policies, what they
+        saw. A policy that raises a :class:`~dexnet.errors.DexnetError` gives a declined
+        plan with the error's message.
+    """
     from dexnet import render
     from dexnet.policy import Observation
 
@@ -219,6 +240,26 @@ def execute_attempt(world, camera, planned: Planned, rng) -> dict:
     The record's ``outcome`` is a :data:`~dexnet.sim.outcome.OUTCOMES` name; a failed
     attempt after which an object the gripper touched lies outside the bin is ``left_bin``
     (the trial's own outcome is kept in ``trial_outcome``).
+
+    Parameters
+    ----------
+    world : PhysicsWorld
+        The heap; changed in place (a held object removed, the heap settled, escaped
+        objects re-dropped).
+    camera : dexnet.render.Camera
+        Its ``T_world_camera`` (4, 4) float64 maps the plan's camera-frame pose to the world.
+    planned : Planned
+        What :func:`plan_attempt` returned.
+    rng : numpy.random.Generator
+        Re-drop positions of escaped objects.
+
+    Returns
+    -------
+    dict
+        ``q``, ``declined``, ``planning_time`` (s), ``gripper``, ``success``, ``reason``,
+        ``detail``, ``outcome``, ``trial_outcome``, ``phase``, ``collision_with``,
+        ``collided``, ``escaped`` (keys), ``object`` (the held key), ``target``,
+        ``touched`` (first key contacted), and ``q_raw`` for a calibrated composite.
     """
     from dexnet.sim import escaped, redrop_escaped
 
@@ -268,6 +309,29 @@ def run_attempt(
     is planned on a fresh image and executed (:func:`push_step`) and its record appended to
     ``pushes``; a push is not a grasp attempt (success rates count grasps), but picks per
     hour charge it the motion time and its planning.
+
+    Parameters
+    ----------
+    world : PhysicsWorld
+        The heap; changed in place by the attempt (and the push, if any).
+    camera : dexnet.render.Camera
+        The episode's fixed camera.
+    bp : BenchPolicy
+        The policy.
+    config : BinBenchConfig
+        Benchmark settings (seed, noise, backend, oracle settings).
+    episode, attempt : int
+        Indices that, with the seed and ``bp.name``, derive the attempt's generators
+        (:func:`attempt_rng`).
+    pushes : list, optional
+        Receives the record of a push made before this attempt (:func:`push_step`).
+    before_execute : callable, optional
+        ``before_execute(planned)``, called with the :class:`Planned` before execution.
+
+    Returns
+    -------
+    dict
+        The record of :func:`execute_attempt`, plus ``memory`` for a memory policy.
     """
     from dexnet.sim import bin_scale, picked_by_scale
 
@@ -297,6 +361,27 @@ def push_step(world, camera, bp, config: BinBenchConfig, episode: int, attempt: 
     The record: ``attempt``, ``planning_time``, the push (world frame) or None when no
     segment matched a failure, and what it did: objects touched, the largest planar
     displacement of an object, which objects moved more than 5 mm, any that escaped.
+
+    Parameters
+    ----------
+    world : PhysicsWorld
+        The heap; changed in place by the push (settled, escaped objects re-dropped).
+    camera : dexnet.render.Camera
+        The episode's fixed camera.
+    bp : BenchPolicy
+        A memory policy (``bp.policy.plan_push``).
+    config : BinBenchConfig
+        Seed, noise and backend.
+    episode, attempt : int
+        Indices that derive the push's generator (noise, re-drops).
+
+    Returns
+    -------
+    dict
+        ``attempt``, ``planning_time`` (s), ``push`` (``PushAction.to_dict()``: start and end
+        of the fingertips, world frame, meters; or None), ``touched`` (keys), ``max_moved``
+        (largest planar displacement, m), ``moved`` (keys moved > 5 mm), ``blocked`` (what
+        stopped the descent, or None) and ``escaped`` (keys).
     """
     from dexnet import render
     from dexnet.policy import Observation
@@ -333,12 +418,53 @@ def start_episode(bp) -> None:
 
 
 def attempt_rng(config: BinBenchConfig, episode: int, policy: str, attempt: int):
-    """The generator of one attempt (planning, sensor noise, re-drops)."""
+    """The generator of one attempt (planning, sensor noise, re-drops).
+
+    Parameters
+    ----------
+    config : BinBenchConfig
+        Its ``seed``.
+    episode : int
+        Episode index.
+    policy : str
+        Bench name of the policy.
+    attempt : int
+        Attempt index in the episode.
+
+    Returns
+    -------
+    numpy.random.Generator
+        ``derive_rng(config.seed, "bench-bin", episode, policy, attempt)``.
+    """
     return derive_rng(config.seed, "bench-bin", episode, policy, attempt)
 
 
 def build_heap(config: BinBenchConfig, episode: int):
-    """``(world, camera, snapshot)`` of episode ``episode``'s settled heap."""
+    """``(world, camera, snapshot)`` of episode ``episode``'s settled heap.
+
+    Parameters
+    ----------
+    config : BinBenchConfig
+        Objects (``objects`` or held-out ones of ``source``), ``num_objects``, physics and
+        camera settings, and the seed.
+    episode : int
+        Episode index; the heap and camera come from ``derive_rng(seed, "bench-bin",
+        episode)``.
+
+    Returns
+    -------
+    world : PhysicsWorld
+        The settled heap in the bin.
+    camera : dexnet.render.Camera
+        The sampled camera (``T_world_camera``, world = table frame).
+    snapshot
+        ``world.snapshot()`` of the settled heap, for ``world.restore``.
+
+    Raises
+    ------
+    DexnetError
+        The source has no evaluation objects.
+    """
     return _heap(config, episode)
 
 
@@ -411,7 +537,24 @@ def repeated_failures(attempts: Sequence[dict]) -> int:
 
 
 def summarize_bin(records: Sequence[dict], policies: Sequence[str], motion_time: float):
-    """One row per policy (columns :data:`BIN_COLUMNS`)."""
+    """One row per policy (columns :data:`BIN_COLUMNS`).
+
+    Parameters
+    ----------
+    records : sequence of dict
+        Episode records (``policy``, ``objects``, ``remaining``, ``attempts``, optional
+        ``pushes``) as :func:`run_bin` writes them.
+    policies : sequence of str
+        Bench names, in row order.
+    motion_time : float
+        Sensing and motion charged per attempt and per executed push, seconds.
+
+    Returns
+    -------
+    list of dict
+        Keys :data:`BIN_COLUMNS`; rates are fractions (NaN without attempts), times are
+        seconds, ``picks_per_hour`` per hour of planning plus motion.
+    """
     rows = []
     for name in policies:
         eps = [r for r in records if r["policy"] == name]

@@ -86,7 +86,20 @@ class HeapJudge:
         self.obstacles = _Obstacles(world, world.parallel_jaw, world.suction, checkers)
 
     def judge(self, plan: BenchPlan, rng: np.random.Generator) -> HeapVerdict:
-        """The label of one plan (declined or pose-less plans: ``missed``)."""
+        """The label of one plan (declined or pose-less plans: ``missed``).
+
+        Parameters
+        ----------
+        plan : BenchPlan
+            ``pose`` is ``T_camera_grasp`` (4, 4) float, meters, in the camera of
+            ``T_world_camera``; ``kind`` picks the gripper; ``width_m`` the jaw opening.
+        rng : numpy.random.Generator
+            The robust metric's Monte-Carlo perturbations.
+
+        Returns
+        -------
+        HeapVerdict
+        """
         return self.judge_many([plan], rng)[0]
 
     def judge_many(self, plans, rng: np.random.Generator) -> list[HeapVerdict]:
@@ -95,6 +108,18 @@ class HeapJudge:
         The robust metric of every plan on one object (and gripper) is one call of
         :func:`dexnet.quality.robust` / :func:`dexnet.quality.robust_suction`, in plan order,
         so the labels are a deterministic function of the plans and ``rng``'s state.
+
+        Parameters
+        ----------
+        plans : iterable of BenchPlan
+            As for :meth:`judge` (poses ``T_camera_grasp``, meters), of either gripper.
+        rng : numpy.random.Generator
+            The robust metrics' Monte-Carlo perturbations.
+
+        Returns
+        -------
+        list of HeapVerdict
+            One per plan, in plan order.
         """
         plans = list(plans)
         verdicts: list[HeapVerdict | None] = [None] * len(plans)
@@ -236,11 +261,36 @@ class HeapJudge:
         The box spans the opening along the closing axis x, the finger width plus
         :data:`~dexnet.bench.heap_oracle.PINCH_MARGIN` each side along y, the finger length
         along z (the supervisor's pinch region, at this opening).
+
+        Parameters
+        ----------
+        T_world_grasp : (4, 4) float64
+            Grasp frame in the world (x closing axis, z approach; meters).
+        width : float
+            Jaw opening, meters.
+
+        Returns
+        -------
+        list of str
+            Keys in the world's object order.
         """
         return self.between_jaws_many(np.asarray(T_world_grasp)[None], np.array([width]))[0]
 
     def between_jaws_many(self, T_world_grasp: np.ndarray, widths: np.ndarray) -> list[list[str]]:
-        """:meth:`between_jaws` of (P, 4, 4) world grasp frames at (P,) openings."""
+        """:meth:`between_jaws` of (P, 4, 4) world grasp frames at (P,) openings.
+
+        Parameters
+        ----------
+        T_world_grasp : (P, 4, 4) float64
+            Grasp frames in the world (x closing axis, z approach; meters).
+        widths : (P,) float
+            Jaw openings, meters.
+
+        Returns
+        -------
+        list of list of str
+            Per grasp, the keys of the objects with a surface sample point in its pinch box.
+        """
         g = self.world.parallel_jaw
         finger = g.finger_boxes(g.max_width)[0]  # the z extent does not depend on the opening
         half_x = 0.5 * np.asarray(widths, dtype=np.float64)[:, None]
@@ -267,13 +317,41 @@ class HeapJudge:
     def first_hit(self, origin: np.ndarray, direction: np.ndarray, with_distance: bool = False):
         """The object whose mesh the ray (world frame, unit direction) meets first, or None.
 
-        With ``with_distance``: (key or None, distance along the ray, m).
+        Parameters
+        ----------
+        origin : (3,) float
+            Ray origin, world frame, meters.
+        direction : (3,) float
+            Unit ray direction, world frame.
+        with_distance : bool
+            Also return the distance along the ray.
+
+        Returns
+        -------
+        str or None, or (str or None, float)
+            The key; with ``with_distance`` also the distance in meters (inf if no hit).
         """
         keys, distances = self.first_hits(np.asarray(origin)[None], np.asarray(direction)[None])
         return (keys[0], float(distances[0])) if with_distance else keys[0]
 
     def first_hits(self, origins: np.ndarray, directions: np.ndarray):
-        """Per ray (N, 3 world origins and unit directions): the first object met, distance."""
+        """Per ray (N, 3 world origins and unit directions): the first object met, distance.
+
+        Parameters
+        ----------
+        origins : (N, 3) float
+            Ray origins, world frame, meters (any shape reshaped to (N, 3)).
+        directions : (N, 3) float
+            Unit ray directions, world frame (not normalized here: the distance is in
+            units of their length).
+
+        Returns
+        -------
+        keys : list of (str or None)
+            Per ray, the first object's mesh met at a non-negative distance, or None.
+        distances : (N,) float64
+            Distance along each ray to that hit, meters; inf where there is none.
+        """
         origins = np.asarray(origins, dtype=np.float64).reshape(-1, 3)
         directions = np.asarray(directions, dtype=np.float64).reshape(-1, 3)
         best = np.full(len(origins), np.inf)

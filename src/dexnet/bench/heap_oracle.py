@@ -41,6 +41,7 @@ import numpy as np
 
 from dexnet.bench.judge import BenchPlan
 from dexnet.bench.oracle import best_candidate, jaw_candidates, suction_candidates
+from dexnet.errors import ConfigError
 from dexnet.geometry import invert_transform
 
 __all__ = [
@@ -71,7 +72,20 @@ class HeapPick:
 
 
 def top_objects(world, max_objects: int) -> list[str]:
-    """Keys of the ``max_objects`` objects whose highest vertex is highest (world z), top first."""
+    """Keys of the ``max_objects`` objects whose highest vertex is highest (world z), top first.
+
+    Parameters
+    ----------
+    world : dexnet.sim.PhysicsWorld
+        The heap (world = table frame, z up); not changed.
+    max_objects : int
+        How many keys to return at most.
+
+    Returns
+    -------
+    list of str
+        Keys sorted by their mesh's highest world z, highest first (ties: world order).
+    """
     heights = []
     for key in world.keys:
         T = world.pose(key)
@@ -416,9 +430,14 @@ def plan_heap_oracle(
     -------
     HeapPick
         ``plan.pose`` is ``T_camera_grasp``; declined when no collision-free grasp exists.
+
+    Raises
+    ------
+    ConfigError
+        ``kind`` is not one of :data:`KINDS`.
     """
     if kind not in KINDS:
-        raise ValueError(f"unknown supervisor kind {kind!r}; expected one of {KINDS}")
+        raise ConfigError(f"unknown supervisor kind {kind!r}; expected one of {KINDS}")
     start = time.perf_counter()
     obstacles = _Obstacles(world, world.parallel_jaw, world.suction, checkers)
     kinds = ("parallel_jaw", "suction") if kind == "composite" else (kind,)

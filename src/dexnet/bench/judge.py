@@ -56,7 +56,20 @@ class BenchPlan:
 
     @classmethod
     def from_action(cls, action, planning_time: float) -> BenchPlan:
-        """Wrap a :class:`dexnet.policy.GraspAction`."""
+        """Wrap a :class:`dexnet.policy.GraspAction`.
+
+        Parameters
+        ----------
+        action : dexnet.policy.GraspAction
+            Its ``kind``, ``pose`` (``T_camera_grasp`` (4, 4), meters; copied as float64),
+            ``q``, ``width_m`` (meters) and ``declined``.
+        planning_time : float
+            Wall seconds of planning.
+
+        Returns
+        -------
+        BenchPlan
+        """
         return cls(
             kind=action.kind,
             pose=np.asarray(action.pose, dtype=np.float64),
@@ -90,7 +103,22 @@ class AnalyticVerdict:
 
 
 def grasp_in_object(plan: BenchPlan, T_world_camera: np.ndarray, T_world_obj: np.ndarray):
-    """``T_obj_grasp`` of a plan (camera frame) for an object at ``T_world_obj``."""
+    """``T_obj_grasp`` of a plan (camera frame) for an object at ``T_world_obj``.
+
+    Parameters
+    ----------
+    plan : BenchPlan
+        With a ``pose`` (``T_camera_grasp`` (4, 4) float64, meters).
+    T_world_camera : (4, 4) float64
+        Camera pose in the world (world = table frame, z up), meters.
+    T_world_obj : (4, 4) float64
+        Object pose in the world, meters.
+
+    Returns
+    -------
+    (4, 4) float64
+        ``T_obj_grasp = inv(T_world_obj) @ T_world_camera @ T_camera_grasp``, meters.
+    """
     return invert_transform(T_world_obj) @ T_world_camera @ plan.pose
 
 
@@ -156,7 +184,24 @@ def judge_analytic(
 
 
 def judge_physics(world, plan: BenchPlan, T_world_camera: np.ndarray):
-    """Execute a plan in ``world`` (world frame) and return the :class:`GraspOutcome`."""
+    """Execute a plan in ``world`` (world frame) and return the :class:`GraspOutcome`.
+
+    Parameters
+    ----------
+    world : dexnet.sim.PhysicsWorld
+        The scene; changed in place by the trial (the caller settles or restores it).
+    plan : BenchPlan
+        With a ``pose`` (``T_camera_grasp`` (4, 4) float64, meters); a jaw opening
+        ``width_m`` (meters; None: the maximum) is clipped to the gripper's range.
+    T_world_camera : (4, 4) float64
+        Camera pose in the world (world = table frame, z up), meters.
+
+    Returns
+    -------
+    dexnet.sim.GraspOutcome
+        Suction: the cup at the grasp origin along its z axis; parallel jaw: the jaws at
+        ``T_world_grasp = T_world_camera @ T_camera_grasp``.
+    """
     from dexnet.sim import execute_parallel_jaw, execute_suction
 
     T_world_grasp = T_world_camera @ plan.pose

@@ -472,7 +472,20 @@ def collect_records(
 
 
 def spearman(labels: np.ndarray, scores: np.ndarray) -> float:
-    """Spearman's ρ of scores with 0/1 labels (ties: average ranks); NaN if one is constant."""
+    """Spearman's ρ of scores with 0/1 labels (ties: average ranks); NaN if one is constant.
+
+    Parameters
+    ----------
+    labels : (n,) bool or float
+        Outcomes (1 = physics success), cast to float64.
+    scores : (n,) float
+        Metric values, any units (only their ranks count).
+
+    Returns
+    -------
+    float
+        ρ in [-1, 1]; NaN for fewer than 2 rows or constant labels or scores.
+    """
     from scipy.stats import spearmanr
 
     labels = np.asarray(labels, dtype=np.float64)
@@ -484,6 +497,14 @@ def spearman(labels: np.ndarray, scores: np.ndarray) -> float:
 
 def best_threshold_accuracy(labels: np.ndarray, scores: np.ndarray) -> tuple[float, float]:
     """The highest accuracy of ``scores >= t`` over all thresholds t, and that t.
+
+    Parameters
+    ----------
+    labels : (n,) bool
+        Outcomes (truthy = success).
+    scores : (n,) float
+        Metric values (the metric's own units); thresholds tried are their unique values
+        and +inf.
 
     Returns
     -------
@@ -671,7 +692,18 @@ def _bins(scores: np.ndarray, labels: np.ndarray, num_bins: int = 6):
 
 
 def plot_agreement(path: Path, records: list[dict], specs: tuple[MetricSpec, ...]) -> None:
-    """Metric value vs physics success rate in bins, one panel per metric (PNG)."""
+    """Metric value vs physics success rate in bins, one panel per metric (PNG).
+
+    Parameters
+    ----------
+    path : Path
+        PNG file to write.
+    records : list of dict
+        Grasp records with ``physics_success`` and a value under each ``spec.name``.
+    specs : tuple of MetricSpec
+        The metrics, one panel each (at most 6 quantile bins of the value, 95 % normal
+        error bars on the rate).
+    """
     import matplotlib
 
     matplotlib.use("Agg")
@@ -707,6 +739,19 @@ def format_offset_table(records: list[dict], specs: tuple[MetricSpec, ...]) -> s
     The offset is the distance from the object's center of mass to the approach line
     (suction) or the jaw axis (parallel jaw): the lever arm of gravity the grasp must carry.
     Cells give the fraction of grasps predicted (or found, for physics) successful.
+
+    Parameters
+    ----------
+    records : list of dict
+        Grasp records with ``com_offset`` (meters), ``physics_success`` and a value under
+        each ``spec.name``.
+    specs : tuple of MetricSpec
+        The metrics (one column each, predicted at their natural threshold).
+
+    Returns
+    -------
+    str
+        A Markdown table, one row per non-empty bin of :data:`OFFSET_EDGES` (shown in mm).
     """
     offsets = np.array([r["com_offset"] for r in records], dtype=np.float64)
     labels = np.array([r["physics_success"] for r in records], dtype=np.float64)
@@ -751,7 +796,17 @@ def format_seal_agreement(records: list[dict]) -> str:
 
 
 def write_agreement_report(out: Path, result: AgreementResult, config) -> None:
-    """``metrics.csv`` (the table), ``report.md`` and ``metric-vs-physics.png`` in ``out``."""
+    """``metrics.csv`` (the table), ``report.md`` and ``metric-vs-physics.png`` in ``out``.
+
+    Parameters
+    ----------
+    out : Path
+        Existing report folder; the three files are overwritten.
+    result : AgreementResult
+        Its ``table``, ``records``, ``notes``, ``reused`` and ``seconds``.
+    config : MetricAgreementConfig
+        The run's settings (gripper, counts, mass in kg, seed, metric specs).
+    """
     import csv
     from collections import Counter
 

@@ -34,7 +34,20 @@ SUMMARY_COLUMNS = (
 def wilson_interval(successes: int, n: int, z: float = 1.959963984540054) -> tuple[float, float]:
     """Wilson score interval of a binomial proportion (95% by default).
 
-    Returns ``(nan, nan)`` for ``n == 0``.
+    Parameters
+    ----------
+    successes : int
+        Successes, in [0, n].
+    n : int
+        Trials.
+    z : float
+        Standard-normal quantile of the confidence level (1.96: 95 %).
+
+    Returns
+    -------
+    low, high : float
+        Bounds of the proportion in [0, 1] (exactly 0 at no successes, 1 at all);
+        ``(nan, nan)`` for ``n == 0``.
     """
     if n == 0:
         return math.nan, math.nan
@@ -54,7 +67,23 @@ def _mean(values) -> float:
 
 
 def summarize(records: Sequence[dict], policies: Sequence[str]) -> list[dict]:
-    """One summary row per policy (columns :data:`SUMMARY_COLUMNS`) from trial records."""
+    """One summary row per policy (columns :data:`SUMMARY_COLUMNS`) from trial records.
+
+    Parameters
+    ----------
+    records : sequence of dict
+        Tabletop trial records with ``policy``, ``physics_success``, ``analytic_success``,
+        ``robust``, ``q`` (or None), ``declined`` and ``planning_time`` (s).
+    policies : sequence of str
+        Bench names, in row order.
+
+    Returns
+    -------
+    list of dict
+        Keys :data:`SUMMARY_COLUMNS`: rates are fractions (NaN when empty), ``ap`` is the
+        average precision of q for physics success, ``planning_time_s`` the mean in
+        seconds, ``ci_low``/``ci_high`` the Wilson interval of the physics success rate.
+    """
     rows = []
     for name in policies:
         rs = [r for r in records if r["policy"] == name]

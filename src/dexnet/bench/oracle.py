@@ -15,6 +15,7 @@ import numpy as np
 
 from dexnet.bench.judge import FC_THRESHOLD, RWR_THRESHOLD, BenchPlan
 from dexnet.bench.settings import BENCH_SUCTION_QUALITY
+from dexnet.errors import ConfigError
 
 __all__ = [
     "POSITIVE_THRESHOLD",
@@ -113,6 +114,21 @@ def best_candidate(candidates: list[tuple], gripper: str):
 
     Best by the candidates' metric (mean robust Ferrari-Canny, or robust wrench
     resistance); positive when that metric exceeds the gripper's :data:`POSITIVE_THRESHOLD`.
+
+    Parameters
+    ----------
+    candidates : list of (metric, q, T_grasp, width)
+        As :func:`jaw_candidates` or :func:`suction_candidates` return them: ``T_grasp``
+        (4, 4) float64 in whatever frame the caller used (object frame there, world frame
+        in :mod:`dexnet.bench.heap_oracle`), ``width`` in meters or None for suction.
+    gripper : str
+        ``"parallel_jaw"`` or ``"suction"``: the key of :data:`POSITIVE_THRESHOLD`.
+
+    Returns
+    -------
+    tuple or None
+        ``(positive: bool, q: float, T_grasp, width)`` of the highest metric (first on
+        ties); None for no candidates.
     """
     if not candidates:
         return None
@@ -159,11 +175,16 @@ def plan_oracle(
     BenchPlan
         ``pose`` is ``T_camera_grasp``; declined when no collision-free grasp exists. Its q
         is the uncalibrated q.
+
+    Raises
+    ------
+    ConfigError
+        ``kind`` is not ``"parallel_jaw"``, ``"suction"`` or ``"composite"``.
     """
     from dexnet.geometry import invert_transform
 
     if kind not in ("parallel_jaw", "suction", "composite"):
-        raise ValueError(f"unknown oracle kind {kind!r}")
+        raise ConfigError(f"unknown oracle kind {kind!r}")
     start = time.perf_counter()
     if calibration is None and kind == "composite":
         from dexnet.bench.calibration import default_calibration

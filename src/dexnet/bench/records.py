@@ -76,7 +76,22 @@ class RecordLog:
         self._sink = None
 
     def get(self, fingerprint: str, index: int, policy: str) -> dict | None:
-        """The stored record of this key (counted in ``reused``), or None."""
+        """The stored record of this key (counted in ``reused``), or None.
+
+        Parameters
+        ----------
+        fingerprint : str
+            Settings fingerprint the record was made with.
+        index : int
+            Its value of ``index_field`` (trial, episode or grasp index).
+        policy : str
+            Bench name of the policy.
+
+        Returns
+        -------
+        dict or None
+            The record as it was read when the log was opened.
+        """
         hit = self._old.get((fingerprint, index, policy))
         if hit is not None:
             self.reused += 1

@@ -131,7 +131,21 @@ def reason_rows(records: Sequence[dict], policies: Sequence[str], nested: bool) 
 
 
 def outcome_table(rows: Sequence[dict], policies: Sequence[str]) -> str:
-    """A markdown table of :func:`reason_rows`: one row per outcome, one column per policy."""
+    """A markdown table of :func:`reason_rows`: one row per outcome, one column per policy.
+
+    Parameters
+    ----------
+    rows : sequence of dict
+        Rows of :func:`reason_rows` (``policy``, ``outcome``, ``count``, ``share``).
+    policies : sequence of str
+        Column order.
+
+    Returns
+    -------
+    str
+        Markdown: outcomes that occurred, in :data:`~dexnet.sim.outcome.OUTCOMES` order,
+        with "count (share %)" cells and the outcome's meaning.
+    """
     from dexnet.sim.outcome import OUTCOMES
 
     cells = {(r["policy"], r["outcome"]): r for r in rows}

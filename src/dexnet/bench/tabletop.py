@@ -131,19 +131,28 @@ def _make_trial(config: TabletopConfig, scene: _Scene, t: int):
 def render_trial(config: TabletopConfig, t: int):
     """The scene of trial ``t``, as every policy of a run sees it.
 
+    Parameters
+    ----------
+    config : TabletopConfig
+        Objects, planar pose, camera, noise, physics and render settings, and the seed.
+    t : int
+        Trial index; the object, its stable pose, planar pose, camera and noise come from
+        ``derive_rng(config.seed, "bench", t)``.
+
     Returns
     -------
     world : dexnet.sim.PhysicsWorld
         With the object settled on the table.
     obj : GraspableObject
     T_world_obj : (4, 4) float64
-        Settled pose (world = table frame, z up).
-    camera : dexnet.render camera
-        ``camera.T_world_camera``, ``camera.intrinsics``.
+        Settled pose (world = table frame, z up), meters.
+    camera : dexnet.render.Camera
+        ``camera.T_world_camera`` (4, 4) float64, ``camera.intrinsics``.
     observation : dexnet.policy.Observation or None
-        Noisy depth and mask (None when the object is out of view).
+        Noisy depth (float32 meters) and mask (None when the object is out of view).
     info : dict
-        ``object`` key, ``stable_pose`` index, ``planar`` pose (x, y, θ).
+        ``object`` key, ``stable_pose`` index (-1: none computed), ``planar`` pose
+        (x, y in meters, θ in radians, world frame).
     """
     return _make_trial(config, _Scene(config), t)
 
