@@ -175,20 +175,97 @@ def test_qp_residual_matches_cvxopt(rng):
         assert np.all(A @ alpha <= b + 1e-7)
 
 
-def test_robust_is_seeded_and_zero_noise_equals_nominal(box):
-    grasps = [_top(), _top(x=0.03), _top(x=0.049)]
-    quiet = SuctionQualityConfig(num_samples=4, **NO_NOISE)
-    cup = SuctionGripper(vacuum_force=250.0, material_limit=200.0)
+def _ring_wrench_by_hand(offset, height, wrench, mu, cup):
+    """Contact wrench and thesis 7.2.2 slacks of a cup pulling straight down on a flat top face.
+
+    Written out from the thesis, independently of ``dexnet.contacts.suction_ring``: the
+    contact sits at c = (dx, dy, h) from the COM with axes t1 = x, t2 = n × t1 = -y and
+    approach n = -z (``tangent_frames``: t1 is the tangent closest to the object x axis).
+    Balance G α + w = 0 means the cup applies force -F and torque -T about the COM, so in
+    the contact frame f = (-Fx, Fy, Fz) and, with τ' = -T + c × F about the contact,
+    τ = (τ'x, -τ'y, -τ'z). Returns α (6,) and the slack of each inequality in the order of
+    ``CONSTRAINT_NAMES`` (11,): μ f_N ∓ √3 f_x, μ f_N ∓ √3 f_y, r μ f_N ∓ √3 τ_z,
+    π r κ ∓ √2 τ_x, π r κ ∓ √2 τ_y and f_z + V, with f_N = f_z + V.
+    """
+    F, T = np.asarray(wrench[:3], float), np.asarray(wrench[3:], float)
+    c = np.array([offset[0], offset[1], height])
+    moment = -T + np.cross(c, F)
+    f = np.array([-F[0], F[1], F[2]])
+    tau = np.array([moment[0], -moment[1], -moment[2]])
+    V, r, kappa = cup.vacuum_force, cup.radius, cup.material_limit
+    normal = f[2] + V
+    s3, s2 = np.sqrt(3), np.sqrt(2)
+    slack = [
+        mu * normal - s3 * f[0],
+        mu * normal + s3 * f[0],
+        mu * normal - s3 * f[1],
+        mu * normal + s3 * f[1],
+        r * mu * normal - s3 * tau[2],
+        r * mu * normal + s3 * tau[2],
+        np.pi * r * kappa - s2 * tau[0],
+        np.pi * r * kappa + s2 * tau[0],
+        np.pi * r * kappa - s2 * tau[1],
+        np.pi * r * kappa + s2 * tau[1],
+        normal,
+    ]
+    return np.r_[f, tau], np.array(slack)
+
+
+def test_contact_frame_on_a_top_face_is_x_minus_y_minus_z(box):
+    seal = suction_seal(box, CUP, _top(x=0.01, y=-0.005))
+    np.testing.assert_allclose(seal.frame, np.diag([1.0, -1.0, -1.0]), atol=1e-12)
+    np.testing.assert_allclose(seal.center, [0.01, -0.005, 0.02], atol=1e-12)
+
+
+def test_off_center_wrenches_match_the_ring_model_by_hand(box, rng):
+    """Forces and torques in every direction, off-center: α and the 11 slacks by hand."""
+    cup = SuctionGripper(vacuum_force=20.0, material_limit=5.0)
+    mu = 0.6
+    outcomes = set()
+    for _ in range(40):
+        offset = rng.uniform(-0.02, 0.02, 2)
+        wrench = np.r_[rng.normal(scale=3.0, size=3), rng.normal(scale=0.02, size=3)]
+        seal, res = suction_wrench_resistance(box, cup, _top(*offset), wrench, mu)
+        assert seal
+        alpha, slack = _ring_wrench_by_hand(offset, 0.02, wrench, mu, cup)
+        np.testing.assert_allclose(res.alpha[0], alpha, rtol=1e-9, atol=1e-12)
+        np.testing.assert_allclose(res.slack[0], slack, rtol=1e-9, atol=1e-12)
+        assert bool(res.resisted[0]) is bool(np.all(slack >= 0))
+        outcomes.add(bool(res.resisted[0]))
+    assert outcomes == {True, False}  # the draws exercise both answers
+
+
+def test_robust_zero_noise_is_the_closed_form_decision_and_seeded(box):
+    """Without noise RWR is 1 exactly where the seal forms and the moment m g d fits κ.
+
+    On the 10 × 6 cm top face the 7.5 mm ring seals while it stays on the face
+    (|x| + r ≤ 5 cm, |y| + r ≤ 3 cm). Pulling a 1 kg box straight up, f_N = V − m g > 0 and
+    the tangential forces vanish, so only the material limit binds: √2 m g d ≤ π r κ, i.e.
+    the grasp holds up to d* = π r κ / (√2 m g) off the COM, here set to 15 mm.
+    """
+    assert box.mass == pytest.approx(1.0)  # ObjectConfig's default mass
+    d_star = 0.015
+    kappa = np.sqrt(2) * box.mass * G * d_star / (np.pi * CUP.radius)
+    cup = SuctionGripper(vacuum_force=250.0, material_limit=kappa)
+    cases = [  # (x, y, RWR)
+        (0.0, 0.0, 1.0),
+        (0.01, 0.0, 1.0),
+        (0.02, 0.0, 0.0),
+        (-0.03, 0.0, 0.0),
+        (0.0, -0.01, 1.0),
+        (0.0, 0.02, 0.0),
+        (0.049, 0.0, 0.0),  # the ring leaves the face: no seal
+    ]
+    grasps = [_top(x=x, y=y) for x, y, _ in cases]
+    quiet = SuctionQualityConfig(num_samples=4, mass=None, **NO_NOISE)  # the box's own mass
     result = robust_suction(box, cup, grasps, quiet, np.random.default_rng(0))
-    nominal = []
-    for g in grasps:
-        seal, res = suction_wrench_resistance(box, cup, g)
-        nominal.append(float(bool(seal) and res.resisted[0]))
-    np.testing.assert_array_equal(result.mean, nominal)
+    np.testing.assert_array_equal(result.mean, [q for _, _, q in cases])
+    weak = SuctionGripper(vacuum_force=0.99 * box.mass * G, material_limit=kappa)
+    assert not robust_suction(box, weak, grasps[:1], quiet, np.random.default_rng(0)).mean[0]
     a = robust_suction(box, cup, grasps, rng=np.random.default_rng(5))
     b = robust_suction(box, cup, grasps, rng=np.random.default_rng(5))
     np.testing.assert_array_equal(a.samples, b.samples)
-    assert a.mean[0] > a.mean[2]  # center beats the edge
+    assert a.mean[0] > a.mean[-1]  # center beats the edge
 
 
 def test_mass_override_sets_the_weight_the_seal_resists():
