@@ -17,7 +17,21 @@ __all__ = ["contacts", "owner_name", "touching"]
 
 
 def owner_name(world: PhysicsWorld, code: int) -> str:
-    """The key of object ``code`` (≥ 0), else "table", "bin" or a gripper part."""
+    """The key of object ``code`` (≥ 0), else "table", "bin" or a gripper part.
+
+    Parameters
+    ----------
+    world : PhysicsWorld
+        The world whose ``added_keys`` the object codes index.
+    code : int
+        Owner code (:mod:`dexnet.sim.model_ids`): an object index ≥ 0, or a negative code.
+
+    Returns
+    -------
+    str
+        The object key, or :func:`~dexnet.sim.model_ids.owner_label` of a negative code
+        ("other" for an unlabeled one).
+    """
     return world.added_keys[code] if code >= 0 else owner_label(code)
 
 
@@ -44,6 +58,20 @@ def touching(
     """``{code: set of owner codes}``: what each of ``codes`` touches now.
 
     Contacts shallower than ``min_depth`` (meters of penetration) are ignored.
+
+    Parameters
+    ----------
+    world : PhysicsWorld
+        Its current contacts (as of the last step or forward pass).
+    codes : sequence of int
+        Owner codes to report on (objects ≥ 0, table, bin, gripper parts < 0).
+    min_depth : float
+        Least penetration a contact must have to count, meters (0: touching or overlapping).
+
+    Returns
+    -------
+    dict of int to set of int
+        Every code of ``codes``, with the owner codes it is in contact with (possibly empty).
     """
     owners, depth = contacts(world)
     found: dict[int, set[int]] = {c: set() for c in codes}

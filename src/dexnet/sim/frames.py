@@ -26,6 +26,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from dexnet.errors import ConfigError
 from dexnet.sim import tolerances as tol
 from dexnet.sim.model_ids import BIN, PJ_PARTS, SUCTION_PARTS, TABLE
 from dexnet.sim.world import PhysicsWorld
@@ -166,7 +167,21 @@ class MujocoFrames:
             gl_context.GLContext = saved
 
     def draw(self, world: PhysicsWorld, target: str | None = None) -> np.ndarray:
-        """(height, width, 3) uint8 RGB frame of the world now."""
+        """(height, width, 3) uint8 RGB frame of the world now.
+
+        Parameters
+        ----------
+        world : PhysicsWorld
+            The world this renderer was made for (same compiled model), in its current
+            state; not changed (visual model fields are restored after drawing).
+        target : str, optional
+            Object key drawn in the target color (others by their index).
+
+        Returns
+        -------
+        (height, width, 3) uint8
+            RGB image of :attr:`view`, ``view.height`` × ``view.width`` pixels.
+        """
         return self._pool.submit(self._draw, world, target).result()
 
     def _draw(self, world: PhysicsWorld, target: str | None) -> np.ndarray:
@@ -255,7 +270,22 @@ class DepthFrames:
         return items
 
     def draw(self, world: PhysicsWorld, target: str | None = None) -> np.ndarray:
-        """(height, width, 3) uint8 RGB frame of the world now."""
+        """(height, width, 3) uint8 RGB frame of the world now.
+
+        Parameters
+        ----------
+        world : PhysicsWorld
+            Its objects, unparked gripper geoms, table and bin, in their current poses
+            (world frame); not changed.
+        target : str, optional
+            Object key drawn in the target color (others by their index).
+
+        Returns
+        -------
+        (height, width, 3) uint8
+            RGB image of :attr:`view`: label colors shaded by depth (nearer is brighter),
+            white where nothing is hit.
+        """
         from dexnet import render
         from dexnet.render.scene import Scene, SceneObject
 
@@ -289,12 +319,28 @@ class DepthFrames:
 def frame_renderer(world: PhysicsWorld, view: FrameView, prefer: str = "mujoco", backend="auto"):
     """A frame renderer: MuJoCo's if ``prefer`` is "mujoco" and it works, else the fallback.
 
+    Parameters
+    ----------
+    world : PhysicsWorld
+        The world to draw (MuJoCo's renderer is tried on it once).
+    view : FrameView
+        Camera target (meters, world frame), distance, angles (degrees) and image size.
+    prefer : {"mujoco", "depth"}
+        Renderer to try first; "depth" uses the fallback directly.
+    backend : str
+        Render backend of the fallback (:func:`dexnet.render.render`).
+
     Returns
     -------
     renderer : MujocoFrames or DepthFrames
         With ``draw(world, target) -> (H, W, 3) uint8`` and ``close()``.
     note : str
         Why MuJoCo's renderer was not used ('' if it was or was not asked for).
+
+    Raises
+    ------
+    ConfigError
+        ``prefer`` is neither "mujoco" nor "depth".
     """
     if prefer == "mujoco":
         try:
@@ -305,7 +351,7 @@ def frame_renderer(world: PhysicsWorld, view: FrameView, prefer: str = "mujoco",
             note = f"MuJoCo cannot render here ({type(exc).__name__}: {exc}); depth frames"
             return DepthFrames(world, view, backend), note
     if prefer != "depth":
-        raise ValueError(f"unknown frame renderer {prefer!r}; known: mujoco, depth")
+        raise ConfigError(f"unknown frame renderer {prefer!r}; known: mujoco, depth")
     return DepthFrames(world, view, backend), ""
 
 

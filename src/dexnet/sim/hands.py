@@ -36,13 +36,37 @@ def _rotation_zyx(angles: np.ndarray) -> np.ndarray:
 
 
 def drive(data, hand: HandIds, position, velocity, angles) -> None:
-    """Servo targets: ``position`` (3,) m, ``velocity`` (3,) m/s, fixed ``angles`` (3,) rad."""
+    """Servo targets: ``position`` (3,) m, ``velocity`` (3,) m/s, fixed ``angles`` (3,) rad.
+
+    Parameters
+    ----------
+    data : mujoco.MjData
+        Its ``ctrl`` is written.
+    hand : HandIds
+        The hand's position- and velocity-servo actuator ids.
+    position : (3,) float
+        Target of the x, y, z slides, meters, world frame.
+    velocity : (3,) float
+        Feed-forward velocity of the slides, m/s, world frame (the hinges get 0).
+    angles : (3,) float
+        Targets of the z, y, x hinges (z-y-x Euler angles of ``T_world_hand``), radians.
+    """
     data.ctrl[hand.kp] = np.concatenate([position, angles])
     data.ctrl[hand.kv] = np.concatenate([velocity, np.zeros(3)])
 
 
 def teleport(data, hand: HandIds, T_world_hand: np.ndarray) -> None:
-    """Put the hand at rest at ``T_world_hand`` (4, 4), servos holding it there."""
+    """Put the hand at rest at ``T_world_hand`` (4, 4), servos holding it there.
+
+    Parameters
+    ----------
+    data : mujoco.MjData
+        Its ``qpos``, ``qvel`` and ``ctrl`` of the hand are written.
+    hand : HandIds
+        The hand's joint addresses and servo ids.
+    T_world_hand : (4, 4) float
+        Hand pose in the world, meters (rotation rigid: it is stored as z-y-x angles).
+    """
     T = np.asarray(T_world_hand, dtype=np.float64)
     angles = euler_zyx(T[:3, :3])
     data.qpos[hand.qpos] = np.concatenate([T[:3, 3], angles])
@@ -51,7 +75,21 @@ def teleport(data, hand: HandIds, T_world_hand: np.ndarray) -> None:
 
 
 def hand_pose(data, hand: HandIds) -> np.ndarray:
-    """(4, 4) float64 ``T_world_hand`` from the joint values."""
+    """(4, 4) float64 ``T_world_hand`` from the joint values.
+
+    Parameters
+    ----------
+    data : mujoco.MjData
+        Its ``qpos``.
+    hand : HandIds
+        The hand's joint addresses.
+
+    Returns
+    -------
+    (4, 4) float64
+        ``T_world_hand``: translation from the slides (meters), rotation
+        ``Rz(a) Ry(b) Rx(c)`` from the hinges (radians).
+    """
     q = data.qpos[hand.qpos]
     T = np.eye(4)
     T[:3, :3] = _rotation_zyx(q[3:])
@@ -86,6 +124,19 @@ def shake_path(
     center: np.ndarray, amplitude: float, frequency: float, cycles: int, dt: float
 ) -> np.ndarray:
     """Positions oscillating about ``center`` (3,) along x, y, z (sin, cos, -sin).
+
+    Parameters
+    ----------
+    center : (3,) float
+        Center of the oscillation, meters, world frame.
+    amplitude : float
+        Peak offset along each axis, meters.
+    frequency : float
+        Oscillation frequency, Hz.
+    cycles : int
+        Full oscillations.
+    dt : float
+        Timestep, seconds.
 
     Returns
     -------

@@ -42,7 +42,21 @@ _MAX_RAISES = 10  # a release pose is raised at most this many lift steps
 
 
 def drop_objects(world: PhysicsWorld, keys: Sequence[str], rng: np.random.Generator) -> None:
-    """Release ``keys`` one by one at random poses ``drop_interval`` apart, then settle."""
+    """Release ``keys`` one by one at random poses ``drop_interval`` apart, then settle.
+
+    Each object is placed at ``drop_height`` (raised by ``lift_step`` while it overlaps
+    something, at most 10 placements) above a uniform point of ``xy_range``² with a uniform
+    rotation (settings: ``world.config.heap``).
+
+    Parameters
+    ----------
+    world : PhysicsWorld
+        The world; the objects must already be added to it. Changed in place.
+    keys : sequence of str
+        Object keys, released in this order.
+    rng : numpy.random.Generator
+        Release positions (x, y, meters, world frame) and orientations.
+    """
     cfg = world.config.heap
     interval = round(cfg.drop_interval / world.timestep)
     for key in keys:
@@ -78,6 +92,18 @@ def bin_scale(world: PhysicsWorld, rng: np.random.Generator | None = None) -> fl
 
     With ``rng``, the reading has Gaussian noise of σ :data:`BIN_SCALE_SIGMA`. This is the
     failure detector a robot has without the simulator's ground truth [8.4.10].
+
+    Parameters
+    ----------
+    world : PhysicsWorld
+        Its objects in the world that have not :func:`escaped`.
+    rng : numpy.random.Generator, optional
+        Noise of the reading (None: exact).
+
+    Returns
+    -------
+    float
+        Total mass, kilograms.
     """
     out = set(escaped(world))
     total = sum(world.object_mass(k) for k in world.keys if k not in out)
@@ -87,12 +113,30 @@ def bin_scale(world: PhysicsWorld, rng: np.random.Generator | None = None) -> fl
 
 
 def picked_by_scale(before: float, after: float) -> bool:
-    """Whether two :func:`bin_scale` readings show an object taken out of the bin."""
+    """Whether two :func:`bin_scale` readings show an object taken out of the bin.
+
+    Parameters
+    ----------
+    before, after : float
+        Scale readings before and after an attempt, kilograms.
+
+    Returns
+    -------
+    bool
+        The bin got lighter by more than :data:`BIN_SCALE_THRESHOLD`.
+    """
     return before - after > BIN_SCALE_THRESHOLD
 
 
 def redrop_escaped(world: PhysicsWorld, rng: np.random.Generator) -> list[str]:
     """Re-drop escaped objects (up to ``max_redrops`` rounds); remove any still outside.
+
+    Parameters
+    ----------
+    world : PhysicsWorld
+        Changed in place (``world.config.heap`` gives ``max_redrops`` and the drop).
+    rng : numpy.random.Generator
+        Release poses of the re-drops (:func:`drop_objects`).
 
     Returns
     -------

@@ -119,7 +119,19 @@ def execute_parallel_jaw(
 
 
 def place_jaws(world: PhysicsWorld, T_world_hand: np.ndarray, width: float) -> None:
-    """Put the jaw hand at rest at ``T_world_hand`` (4, 4), its fingers ``width`` apart (m)."""
+    """Put the jaw hand at rest at ``T_world_hand`` (4, 4), its fingers ``width`` apart (m).
+
+    Parameters
+    ----------
+    world : PhysicsWorld
+        Its jaw hand's joints and servos are set, then a forward pass updates positions
+        and contacts (no time passes).
+    T_world_hand : (4, 4) float
+        Hand (= parallel-jaw grasp) frame in the world, meters: x closing axis, z approach.
+    width : float
+        Opening between the fingers, meters (each finger's joint goes to
+        ``(max_width - width) / 2``).
+    """
     travel = 0.5 * (world.parallel_jaw.max_width - width)  # each finger's joint value
     teleport(world.data, world.ids.pj_hand, T_world_hand)
     for qpos, dof in zip(world.ids.pj_joints, world.ids.pj_finger_dofs, strict=True):

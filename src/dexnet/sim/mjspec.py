@@ -57,7 +57,21 @@ def _stiff(physics: PhysicsConfig) -> float:
 
 
 def friction_vector(mu: float, physics: PhysicsConfig) -> list[float]:
-    """MuJoCo geom friction (sliding μ, torsional length, rolling length)."""
+    """MuJoCo geom friction (sliding μ, torsional length, rolling length).
+
+    Parameters
+    ----------
+    mu : float
+        Sliding friction coefficient (dimensionless).
+    physics : PhysicsConfig
+        ``torsional_radius`` (meters) and ``rolling_friction`` (meters).
+
+    Returns
+    -------
+    list of float
+        ``[mu, mu * 2/3 * torsional_radius, rolling_friction]``: μ, then two lengths in
+        meters (the torsional one of a uniform disc contact patch).
+    """
     return [mu, mu * 2.0 / 3.0 * physics.torsional_radius, physics.rolling_friction]
 
 
@@ -87,7 +101,15 @@ def _static_geom(spec, name: str, physics: PhysicsConfig):
 
 
 def add_table(spec, physics: PhysicsConfig) -> None:
-    """The table: an infinite plane z = 0 (collision); 2 m square when drawn."""
+    """The table: an infinite plane z = 0 (collision); 2 m square when drawn.
+
+    Parameters
+    ----------
+    spec : mujoco.MjSpec
+        Gets the static geom ``table`` (world frame).
+    physics : PhysicsConfig
+        Its friction (:func:`friction_vector` of ``friction_coef``).
+    """
     mujoco = import_mujoco()
     geom = _static_geom(spec, "table", physics)
     geom.type = mujoco.mjtGeom.mjGEOM_PLANE
@@ -116,7 +138,17 @@ def bin_mesh(config: BinConfig):
 
 
 def add_bin(spec, config: BinConfig, physics: PhysicsConfig) -> None:
-    """Four static wall boxes standing on the table."""
+    """Four static wall boxes standing on the table.
+
+    Parameters
+    ----------
+    spec : mujoco.MjSpec
+        Gets the static geoms ``bin:0`` … ``bin:3`` (world frame, :func:`bin_wall_boxes`).
+    config : BinConfig
+        Inner size, wall height and thickness (meters) and center (world x, y, meters).
+    physics : PhysicsConfig
+        The walls' friction (:func:`friction_vector` of ``friction_coef``).
+    """
     mujoco = import_mujoco()
     for i, (size, center) in enumerate(bin_wall_boxes(config)):
         geom = _static_geom(spec, f"bin:{i}", physics)
@@ -193,6 +225,15 @@ def add_parallel_jaw(spec, gripper: ParallelJawGripper, physics: PhysicsConfig) 
 
     The finger boxes are ``gripper.collision_boxes(swept=False)`` at ``max_width``; joint
     value q is each finger's closing travel, so the opening is ``max_width - 2 q``.
+
+    Parameters
+    ----------
+    spec : mujoco.MjSpec
+        Gets the ``pj:`` hand, fingers, servos and their coupling (names: module docstring).
+    gripper : ParallelJawGripper
+        Box geometry and widths (meters) and the finger servos' force limit (newtons).
+    physics : PhysicsConfig
+        Friction and timestep (stiffness of the joint limits and the coupling).
     """
     mujoco = import_mujoco()
     hand = _hand(spec, "pj", physics)
@@ -248,6 +289,16 @@ def add_suction(spec, cup: SuctionGripper, physics: PhysicsConfig) -> None:
     The lip and the cup body collide only while a ``physics``-judged trial has switched them
     on and the rigid cup off (:func:`dexnet.sim.suction_physics.use_judge`); the housing
     collides always.
+
+    Parameters
+    ----------
+    spec : mujoco.MjSpec
+        Gets the ``suction:`` hand, cup, body, housing and lip (names: module docstring).
+    cup : SuctionGripper
+        Ring radius, cone height and housing size, meters.
+    physics : PhysicsConfig
+        Friction, timestep and the lip model (``physics.suction_cup``: element count,
+        travel and radius in meters, stiffness in N/m, damping in N·s/m).
     """
     mujoco = import_mujoco()
     hand = _hand(spec, "suction", physics)

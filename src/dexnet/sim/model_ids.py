@@ -100,7 +100,28 @@ class ModelIds:
 
 
 def resolve(mujoco, model, num_objects: int) -> ModelIds:
-    """Look up every index the world uses in ``model`` (objects ``obj:0`` … ``obj:n-1``)."""
+    """Look up every index the world uses in ``model`` (objects ``obj:0`` … ``obj:n-1``).
+
+    Parameters
+    ----------
+    mujoco : module
+        The imported ``mujoco`` package (passed in so this module does not import it).
+    model : mujoco.MjModel
+        A model compiled from :mod:`dexnet.sim.mjspec`'s spec.
+    num_objects : int
+        Objects in the model (bodies ``obj:0`` … ``obj:<n-1>``).
+
+    Returns
+    -------
+    ModelIds
+        Hands, finger joints and servos, the cup geom, the (ngeom,) owner code of every
+        geom, and each object's body, free-joint and weld indices.
+
+    Raises
+    ------
+    KeyError
+        A name the world relies on is missing from the model.
+    """
 
     def find(kind, name):
         index = mujoco.mj_name2id(model, kind, name)

@@ -11,6 +11,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from dexnet.errors import ConfigError
+
 __all__ = ["BODY_KINDS", "OUTCOMES", "REASONS", "GraspOutcome", "outcome_of"]
 
 #: Every value :attr:`GraspOutcome.reason` takes, with its meaning.
@@ -64,6 +66,16 @@ def outcome_of(
         ``"hold"``), None before lifting.
     collision_with : str, optional
         One of :data:`BODY_KINDS` for a collision; None counts as ``"object"``.
+
+    Returns
+    -------
+    str
+        An :data:`OUTCOMES` key.
+
+    Raises
+    ------
+    ConfigError
+        ``reason`` is neither a :data:`REASONS` key nor ``"declined"``.
     """
     if reason == "declined":
         return "declined"
@@ -79,7 +91,7 @@ def outcome_of(
         return "slipped_lift" if phase in _LIFT_PHASES or phase is None else "dropped_transport"
     if reason in OUTCOMES:  # held, no_seal, multiple_objects
         return reason
-    raise ValueError(f"unknown reason {reason!r}; known: {', '.join(REASONS)}, declined")
+    raise ConfigError(f"unknown reason {reason!r}; known: {', '.join(REASONS)}, declined")
 
 
 @dataclass(frozen=True)
@@ -119,6 +131,12 @@ class GraspOutcome:
         :data:`BODY_KINDS`); None otherwise.
     collided_key : str or None
         For a collision with an object, its key.
+
+    Raises
+    ------
+    ConfigError
+        ``reason`` is not a :data:`REASONS` key, or ``collision_with`` not a
+        :data:`BODY_KINDS` entry.
     """
 
     success: bool
@@ -138,9 +156,9 @@ class GraspOutcome:
 
     def __post_init__(self) -> None:
         if self.reason not in REASONS:
-            raise ValueError(f"unknown reason {self.reason!r}; known: {', '.join(REASONS)}")
+            raise ConfigError(f"unknown reason {self.reason!r}; known: {', '.join(REASONS)}")
         if self.collision_with is not None and self.collision_with not in BODY_KINDS:
-            raise ValueError(
+            raise ConfigError(
                 f"unknown body kind {self.collision_with!r}; known: {', '.join(BODY_KINDS)}"
             )
 

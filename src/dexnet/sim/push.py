@@ -68,6 +68,21 @@ def _push_rotation(direction: np.ndarray) -> np.ndarray:
 def execute_push(world: PhysicsWorld, start, end, speed: float = PUSH_SPEED) -> PushOutcome:
     """Push the fingertips from ``start`` to ``end`` (world (3,), m; one z) with closed jaws.
 
+    Parameters
+    ----------
+    world : PhysicsWorld
+        The scene; changed in place (objects pushed, hands parked, the world settled).
+    start, end : (3,) float
+        Where the closed fingertips start and stop, meters, world frame, at one height.
+    speed : float
+        Mean speed of the descent, push and rise, m/s.
+
+    Returns
+    -------
+    PushOutcome
+        Objects touched, their planar displacements (meters), what blocked the descent,
+        the fingertips' world z during the push (meters) and the steps simulated.
+
     Raises
     ------
     SimulationError

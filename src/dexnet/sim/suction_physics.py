@@ -165,7 +165,18 @@ class CupLip:
 def use_judge(world: PhysicsWorld, physics: bool) -> CupLip:
     """Switch the cup model: lip and cup body (``physics``) or the rigid analytic cup.
 
-    Returns the lip's :class:`CupLip` (its owner codes relabeled as the cup's).
+    Parameters
+    ----------
+    world : PhysicsWorld
+        Its model's collision masks of the cup geoms are changed in place.
+    physics : bool
+        True: the lip elements and the cup body collide and the rigid cup does not;
+        False: the reverse.
+
+    Returns
+    -------
+    CupLip
+        The lip's geoms and bodies (its owner codes relabeled as the cup's).
     """
     lip = CupLip(world)
     model = world.model

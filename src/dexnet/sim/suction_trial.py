@@ -44,6 +44,23 @@ def cup_frame(point: np.ndarray, approach: np.ndarray) -> np.ndarray:
     """(4, 4) ``T_world_cup``: origin at ``point``, z along ``approach`` (both world frame).
 
     x is the world x axis (or y when the approach is near x) made orthogonal to z.
+
+    Parameters
+    ----------
+    point : (3,) float
+        Target contact point, meters, world frame.
+    approach : (3,) float
+        Direction the cup moves in (into the surface), world frame; any nonzero length.
+
+    Returns
+    -------
+    (4, 4) float64
+        Rigid ``T_world_cup``, meters.
+
+    Raises
+    ------
+    SimulationError
+        ``approach`` is zero or not finite.
     """
     z = np.asarray(approach, dtype=np.float64)
     norm = np.linalg.norm(z)
@@ -151,12 +168,20 @@ def _attach(world: PhysicsWorld, index: int, anchor_obj: np.ndarray) -> None:
 def weld_wrench(world: PhysicsWorld, index: int) -> tuple[np.ndarray, np.ndarray]:
     """Force and torque the suction weld applies to object ``index`` now.
 
+    Parameters
+    ----------
+    world : PhysicsWorld
+        Its constraint forces of the last step.
+    index : int
+        Object index (owner code ≥ 0) whose weld is read.
+
     Returns
     -------
     force : (3,) float64
         Newtons, world frame.
     torque : (3,) float64
-        N·m about the object frame origin, world frame.
+        N·m about the object frame origin, world frame. Both zero when the weld is not
+        active.
     """
     mj, model, data = world._mujoco, world.model, world.data
     ids = world.ids.objects[index]

@@ -98,6 +98,19 @@ class Trial:
 
         The end of the trial's first ``follow`` (the approach) is the observer's
         ``"approach"`` event.
+
+        Parameters
+        ----------
+        path : (n, 3) float
+            Hand positions, one per physics step, meters, world frame (the orientation
+            stays ``R_world_hand``).
+        stop : callable, optional
+            Called after every step; a truthy return ends the motion early.
+
+        Returns
+        -------
+        object or None
+            The first truthy ``stop()`` value, or None when the path was completed.
         """
         found = None
         for position in path:
@@ -123,7 +136,22 @@ class Trial:
                 self.contacted.append(int(other))
 
     def collision(self, depth: float = tol.COLLISION_DEPTH, parts=None) -> str | None:
-        """Name of what a hand part penetrates deeper than ``depth``, or None."""
+        """Name of what a hand part penetrates deeper than ``depth``, or None.
+
+        Parameters
+        ----------
+        depth : float
+            Least penetration that counts, meters.
+        parts : iterable of int, optional
+            Owner codes of the hand parts to check (default: all of the trial's parts);
+            contacts with the trial's other parts are ignored either way.
+
+        Returns
+        -------
+        str or None
+            :func:`~dexnet.sim.contact_queries.owner_name` of the first body penetrated
+            (an object key, "table", "bin", ...).
+        """
         owners, depths = contacts(self.world)
         parts = self.parts if parts is None else tuple(parts)
         for (a, b), d in zip(owners, depths, strict=True):
@@ -155,8 +183,23 @@ class Trial:
     def carry(self, per_step=None, held: Callable[[], bool] | None = None, shake: bool = True):
         """Lift, transport, shake and hold; return ``(phase, detail)`` of a failure or None.
 
-        ``per_step()`` runs every step and returns a failure detail or None (suction seal);
-        ``held()`` is checked at the end of each phase (jaws); ``shake=False`` skips the shake.
+        Lengths, speeds and times come from ``world.config.trial`` (meters, m/s, Hz, s).
+
+        Parameters
+        ----------
+        per_step : callable, optional
+            ``per_step()`` runs every step and returns a failure detail (str) or None
+            (suction seal).
+        held : callable, optional
+            ``held() -> bool``, checked at the end of each phase (jaws).
+        shake : bool
+            False skips the shake phase.
+
+        Returns
+        -------
+        (str, str) or None
+            ``(phase, detail)`` of the first failure (phase: "lift", "transport", "shake"
+            or "hold"), or None when every phase passed.
         """
         cfg, dt = self.world.config.trial, self.world.timestep
         start = self.position.copy()
@@ -202,6 +245,26 @@ class Trial:
         """Clean up (park hands, remove a held object, settle) and build the outcome.
 
         A collision's body (kind and key) is the deepest penetration of a hand part now.
+
+        Parameters
+        ----------
+        success : bool
+            The trial's verdict.
+        reason : str
+            A :data:`~dexnet.sim.outcome.REASONS` key.
+        detail : str
+            Human-readable specifics (a collision's body is read from it when nothing
+            penetrates).
+        index : int, optional
+            Owner code of the grasped or contacted object (the lift height is measured on
+            it; removed from the world on success when ``remove_held``).
+        slip : float
+            Displacement of the object relative to the hand over the trial, meters.
+
+        Returns
+        -------
+        GraspOutcome
+            With ``sim_time`` in simulated seconds and ``wall_time`` in wall seconds.
         """
         world = self.world
         self.notify("end")
