@@ -21,7 +21,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from dexnet.errors import GeometryError
 from dexnet.gpis.grid import SdfGrid
+from dexnet.grasps import InvalidGraspError
 
 __all__ = [
     "GPISGraspArms",
@@ -34,7 +36,13 @@ __all__ = [
 
 @dataclass(frozen=True)
 class PlanarGrasps:
-    """G planar parallel-jaw grasps: centers (G, 2) m, angles (G,) rad, opening (m)."""
+    """G planar parallel-jaw grasps: centers (G, 2) m, angles (G,) rad, opening (m).
+
+    Raises
+    ------
+    InvalidGraspError
+        If the numbers of centers and angles differ or the opening is not positive.
+    """
 
     centers: np.ndarray
     angles: np.ndarray
@@ -44,9 +52,9 @@ class PlanarGrasps:
         c = np.asarray(self.centers, dtype=np.float64).reshape(-1, 2)
         a = np.asarray(self.angles, dtype=np.float64).reshape(-1)
         if len(c) != len(a):
-            raise ValueError(f"{len(c)} centers but {len(a)} angles")
+            raise InvalidGraspError(f"{len(c)} centers but {len(a)} angles")
         if not self.width > 0:
-            raise ValueError(f"the opening must be positive, got {self.width}")
+            raise InvalidGraspError(f"the opening must be positive, got {self.width}")
         object.__setattr__(self, "centers", c)
         object.__setattr__(self, "angles", a)
 
@@ -119,7 +127,26 @@ def force_closure_2d(samples, grid: SdfGrid, grasps: PlanarGrasps, friction: flo
 
 
 def grasp_probability(samples, grid: SdfGrid, grasps: PlanarGrasps, friction: float = 0.5):
-    """P_F (G,) over the S shape samples and its standard error (G,)."""
+    """P_F over the S shape samples and its binomial standard error.
+
+    Parameters
+    ----------
+    samples : (S, M²) float
+        SDFs on ``grid``, meters.
+    grid : SdfGrid
+        The grid the samples live on.
+    grasps : PlanarGrasps
+        G grasps, meters and radians, in the grid's frame.
+    friction : float
+        Coulomb friction coefficient μ (dimensionless).
+
+    Returns
+    -------
+    probability : (G,) float64
+        Fraction of samples on which each grasp is in force closure.
+    standard_error : (G,) float64
+        ``√(P (1 − P) / S)``.
+    """
     fc = force_closure_2d(samples, grid, grasps, friction)
     p = fc.mean(axis=0)
     return p, np.sqrt(p * (1 - p) / fc.shape[0])
@@ -166,6 +193,34 @@ def antipodal_planar_grasps(
     a uniform angle within the friction cone; the second contact is where that line leaves
     the mean shape, within the opening. Kept: pairs whose grasp is in force closure on the
     mean and that fit in ``width``, at most one per first contact.
+
+    Parameters
+    ----------
+    gpis : GPIS
+        The shape distribution; only its posterior mean and its gradient are used.
+    grid : SdfGrid
+        Where the mean's zero level set is searched, meters, in the GPIS's frame.
+    count : int
+        Largest number of grasps returned.
+    width : float
+        Opening of every grasp, meters.
+    rng : numpy.random.Generator
+        Draws the first contacts and the turns within the friction cone.
+    friction : float
+        Coulomb friction coefficient μ (dimensionless); sets the cone half-angle atan μ.
+    tries : int
+        First contacts drawn per wanted grasp: ``min(count * tries, boundary points)`` are
+        drawn from the boundary points, with replacement.
+
+    Returns
+    -------
+    PlanarGrasps
+        Up to ``count`` grasps in force closure on the mean shape, in the grid's frame.
+
+    Raises
+    ------
+    GeometryError
+        If the mean SDF does not change sign on the grid (no surface to grasp).
     """
     M = grid.size
     mean = gpis.mean(grid.points()).reshape(M, M)
@@ -180,7 +235,10 @@ def antipodal_planar_grasps(
         crossings.append(a[change] + t[:, None] * (b[change] - a[change]))
     boundary = np.concatenate(crossings)
     if len(boundary) == 0:
-        raise ValueError("the GPIS mean has no zero level set on this grid")
+        raise GeometryError(
+            "the GPIS mean has no zero level set on this grid (mean SDF in "
+            f"[{mean.min():.3g}, {mean.max():.3g}] m on {M} × {M} cells of {grid.cell:g} m)"
+        )
     first = boundary[rng.choice(len(boundary), size=min(len(boundary), count * tries))]
     normal = gpis.gradient(first)
     normal /= np.maximum(np.linalg.norm(normal, axis=1, keepdims=True), 1e-12)

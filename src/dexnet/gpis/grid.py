@@ -10,12 +10,20 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from dexnet.errors import ConfigError
+
 __all__ = ["SdfGrid"]
 
 
 @dataclass(frozen=True)
 class SdfGrid:
-    """An M × M grid: ``origin`` (2,) m is the center of cell (0, 0); ``cell`` its side, m."""
+    """An M × M grid: ``origin`` (2,) m is the center of cell (0, 0); ``cell`` its side, m.
+
+    Raises
+    ------
+    ConfigError
+        If ``cell`` is not positive or ``size`` is below 2.
+    """
 
     origin: np.ndarray
     cell: float
@@ -24,7 +32,7 @@ class SdfGrid:
     def __post_init__(self):
         object.__setattr__(self, "origin", np.asarray(self.origin, dtype=np.float64).reshape(2))
         if not self.cell > 0 or self.size < 2:
-            raise ValueError(f"a grid needs cell > 0 and size ≥ 2, got {self.cell}, {self.size}")
+            raise ConfigError(f"a grid needs cell > 0 and size ≥ 2, got {self.cell}, {self.size}")
 
     def points(self) -> np.ndarray:
         """(M², 2) cell centers, row-major, m."""
@@ -54,9 +62,22 @@ class SdfGrid:
         return index, weight
 
     def interpolate(self, values, xy) -> np.ndarray:
-        """Bilinear values at points: values (S, M²) and xy (P, 2) → (S, P); or xy (S, P, 2).
+        """Bilinear values of sampled fields at points.
 
         Points outside the grid take the nearest border value.
+
+        Parameters
+        ----------
+        values : (S, M²) float
+            S fields on the grid (e.g. SDF samples, meters), row-major.
+        xy : (P, 2) or (S, P, 2) float
+            Points, meters, in the grid's frame: the same P points for every field, or P
+            points per field.
+
+        Returns
+        -------
+        (S, P) float64
+            Interpolated values, in the units of ``values``.
         """
         values = np.asarray(values, dtype=np.float64)
         index, weight = self._weights(xy)

@@ -21,6 +21,8 @@ import numpy as np
 from sklearn.gaussian_process import GaussianProcessRegressor
 from sklearn.gaussian_process.kernels import RBF, ConstantKernel
 
+from dexnet.errors import ConfigError, GeometryError
+
 __all__ = ["GPIS"]
 
 
@@ -46,6 +48,13 @@ class GPIS:
     fit_points : int
         With more observations, C and ℓ are fitted on a seeded random subset of this many
         (the likelihood's cost grows as n³), then the GP is conditioned on all of them.
+
+    Raises
+    ------
+    GeometryError
+        If ``points`` is not (n, 2) with n ≥ 1, ``sdf`` not (n,), or a value is not finite.
+    ConfigError
+        If a measurement variance is negative or not finite.
     """
 
     def __init__(
@@ -63,12 +72,20 @@ class GPIS:
         X = np.asarray(points, dtype=np.float64)
         y = np.asarray(sdf, dtype=np.float64)
         if X.ndim != 2 or X.shape[1] != 2 or len(X) != len(y) or len(X) == 0:
-            raise ValueError(f"points must be (n, 2) and sdf (n,), got {X.shape} and {y.shape}")
+            raise GeometryError(f"points must be (n, 2) and sdf (n,), got {X.shape} and {y.shape}")
         if not (np.isfinite(X).all() and np.isfinite(y).all()):
-            raise ValueError("points and sdf must be finite (drop missing measurements first)")
+            bad = int(((~np.isfinite(X)).any(axis=1) | ~np.isfinite(y)).sum())
+            raise GeometryError(
+                f"points and sdf must be finite (drop missing measurements first); {bad} of "
+                f"{len(X)} observations are not"
+            )
         noise = np.broadcast_to(np.asarray(noise, dtype=np.float64), y.shape).copy()
         if (noise < 0).any() or not np.isfinite(noise).all():
-            raise ValueError("measurement variances must be finite and ≥ 0 (m²)")
+            bad = np.flatnonzero((noise < 0) | ~np.isfinite(noise))
+            raise ConfigError(
+                f"measurement variances must be finite and ≥ 0 (m²); {len(bad)} of "
+                f"{len(noise)} are not (e.g. {noise[bad[0]]:g})"
+            )
         self.points, self.sdf, self.noise = X, y, np.maximum(noise, 1e-14)
         self.prior_mean = float(-np.abs(y).max() / 4 if mean is None else mean)
         extent = float(np.ptp(X, axis=0).max()) or 1.0
@@ -111,7 +128,7 @@ class GPIS:
     def _queries(self, x) -> np.ndarray:
         q = np.asarray(x, dtype=np.float64)
         if q.ndim != 2 or q.shape[1] != 2:
-            raise ValueError(f"query points must be (m, 2), got {q.shape}")
+            raise GeometryError(f"query points must be (m, 2), got {q.shape}")
         return q
 
     def mean(self, x) -> np.ndarray:
@@ -132,11 +149,31 @@ class GPIS:
         return -np.einsum("mn,mnd,n->md", k, diff, a) / self.bandwidth**2
 
     def sample(self, grid, count: int, rng: np.random.Generator) -> np.ndarray:
-        """(count, m) SDF samples from the joint posterior at (m, 2) grid points, m.
+        """SDF samples from the joint posterior at grid points.
 
         One Cholesky factor of the (m, m) posterior covariance (with a jitter from 1e-10 C,
         kept for the next call on the same grid), then ``count`` standard-normal draws from
         ``rng``: same generator state, same bytes.
+
+        Parameters
+        ----------
+        grid : (m, 2) float
+            Query points, meters, in the frame of the observations (e.g.
+            :meth:`SdfGrid.points`).
+        count : int
+            Number of samples S.
+        rng : numpy.random.Generator
+            Source of the standard-normal draws.
+
+        Returns
+        -------
+        (count, m) float64
+            Sampled signed distances, meters (> 0 outside).
+
+        Raises
+        ------
+        GeometryError
+            If ``grid`` is not (m, 2).
         """
         q = self._queries(grid)
         key = q.tobytes()
