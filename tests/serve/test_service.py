@@ -3,13 +3,15 @@
 from __future__ import annotations
 
 import io
-import json
 import socket
 from urllib.parse import urlparse
 
 import cv2
 import numpy as np
 import pytest
+from policy_helpers import GeometricTestModel
+
+import dexnet.policy as P
 
 
 def _files(payload, **override):
@@ -209,9 +211,102 @@ def test_the_service_binds_to_loopback_by_default():
     assert getattr(host, "default", host) == "127.0.0.1"
 
 
-def test_health_json_is_plain(client):
-    payload = client.get("/health").json()
-    assert json.loads(json.dumps(payload)) == payload
+def test_health_reports_what_the_service_enforces(client):
+    import dexnet
+    from dexnet.policy import describe_policies
+    from dexnet.serve import ServeConfig
+
+    health = client.get("/health").json()
+    assert health["version"] == dexnet.__version__
+    assert health["max_upload_bytes"] == ServeConfig().max_upload_bytes == 32 * 2**20
+    assert [p["name"] for p in health["policies"]] == list(describe_policies())
+    assert all(isinstance(p["available"], bool) for p in health["policies"])
+
+
+#: (policy, gripper field) pairs whose /plan answer is compared with the policy run in-process.
+PLANS = [
+    ("cem", None),
+    ("cem", "suction"),
+    ("ranking", None),
+    ("igq", None),
+    ("planarity-centroid", None),
+    ("random", "suction"),
+]
+
+
+def _plan(client, payload, policy, gripper, **data):
+    form = {"policy": policy, "top_k": "3", **data}
+    if gripper is not None:
+        form["gripper"] = gripper
+    response = client.post("/plan", files=_files(payload), data=form)
+    assert response.status_code == 200, response.text
+    return response.json()
+
+
+def _without_timing(plan: dict) -> dict:
+    return {k: v for k, v in plan.items() if k not in ("timing", "image")}
+
+
+@pytest.mark.parametrize(("policy", "gripper"), PLANS)
+def test_plan_is_the_policys_own_plan_of_the_same_image(client, payload, scene, policy, gripper):
+    """The service plans exactly what ``dexnet.policy.load(...).plan`` does on the image."""
+    served = _plan(client, payload, policy, gripper)
+    model = GeometricTestModel(gripper or "parallel_jaw")
+    options = {"top_k": 3} | ({"kind": gripper} if gripper else {})
+    local = P.load(policy, model if P.requires_model(policy) else None, **options)
+    action = local.plan(scene.observation())
+    assert _without_timing(served) == _without_timing(action.to_dict())
+    assert set(served["timing"]) == set(action.timing)
+
+
+def test_the_seed_field_reaches_the_policy(client, payload):
+    plans = [_plan(client, payload, "random", None, seed=str(seed))["grasp"] for seed in (0, 0, 1)]
+    assert plans[0] == plans[1] != plans[2]
+
+
+@pytest.mark.parametrize(("policy", "gripper"), PLANS)
+def test_plan_fields_have_the_documented_types_frames_and_units(
+    client, payload, scene, policy, gripper
+):
+    """dexnet.policy.action: pose is T_camera_grasp in meters, center_px its projection."""
+    plan = _plan(client, payload, policy, gripper)
+    intr = scene.camera.intrinsics
+    assert isinstance(plan["declined"], bool) and isinstance(plan["gripper"], str)
+    assert plan["policy"] == P.canonical_name(policy)
+    assert plan["q"] is None if policy == "random" else 0.0 <= plan["q"] <= 1.0
+    stages = plan["timing"]
+    assert all(isinstance(t, float) and t >= 0 for t in stages.values())
+    assert stages["total"] >= max(t for k, t in stages.items() if k != "total")
+    for entry in [plan, *plan["top_k"]]:
+        grasp, pose = entry["grasp"], np.array(entry["pose"])
+        R, t = pose[:3, :3], pose[:3, 3]
+        np.testing.assert_allclose(R.T @ R, np.eye(3), atol=1e-9)
+        assert np.linalg.det(R) == pytest.approx(1.0) and pose[3].tolist() == [0, 0, 0, 1]
+        # the grasp center is at camera depth z = "depth" and projects onto center_px
+        assert t[2] == pytest.approx(grasp["depth"], abs=1e-9)
+        u, v = intr.fx * t[0] / t[2] + intr.cx, intr.fy * t[1] / t[2] + intr.cy
+        np.testing.assert_allclose([u, v], grasp["center_px"], atol=1e-6)
+        # meters: at or below the box top seen at that pixel (0.66 m), above the table (0.7 m)
+        pixel = np.floor(np.array(grasp["center_px"]) + 0.5).astype(int)
+        surface = float(scene.depth[pixel[1], pixel[0]])
+        assert surface == pytest.approx(0.66, abs=1e-3)
+        assert surface - 1e-3 <= grasp["depth"] < 0.7
+        if grasp["type"] == "parallel_jaw":
+            angle = grasp["angle"]  # x = grasp axis in the image plane, z = optical axis
+            np.testing.assert_allclose(R[:, 0], [np.cos(angle), np.sin(angle), 0], atol=1e-9)
+            np.testing.assert_allclose(R[:, 2], [0, 0, 1], atol=1e-9)
+            # pixels and meters of the opening agree at the grasp depth; it spans the 3 cm box
+            width = grasp["width_m"] * intr.fx / grasp["depth"]
+            assert grasp["width"] == pytest.approx(width, rel=1e-6)
+            assert 0.03 < grasp["width_m"] <= 0.05 + 1e-12
+        else:
+            approach = np.array(grasp["approach"])
+            np.testing.assert_allclose(approach, R[:, 2], atol=1e-12)
+            assert np.linalg.norm(approach) == pytest.approx(1.0) and approach[2] > 0
+            assert grasp["approach_angle"] == pytest.approx(np.arccos(approach[2]), abs=1e-6)
+    assert plan["top_k"][0]["grasp"] == plan["grasp"] and plan["top_k"][0]["q"] == plan["q"]
+    qs = [entry["q"] for entry in plan["top_k"]]
+    assert policy == "random" or qs == sorted(qs, reverse=True)
 
 
 def test_serve_command_binds_loopback_and_refuses_bad_defaults(monkeypatch):
