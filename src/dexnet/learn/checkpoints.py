@@ -34,7 +34,21 @@ _NAME = re.compile(r"epoch-(\d{4,})\.pt$")
 
 
 def run_fingerprint(config, dataset_checksum: str) -> str:
-    """Digest of what determines the weights: config (less NON_RESULT_FIELDS) and dataset."""
+    """Digest of what determines the weights: config (less NON_RESULT_FIELDS) and dataset.
+
+    Parameters
+    ----------
+    config : TrainingConfig
+        The run's settings; fields in :data:`NON_RESULT_FIELDS` are left out, so a resumed
+        run may change them.
+    dataset_checksum : str
+        :meth:`~dexnet.data.TrainingDataset.checksum` of the training dataset.
+
+    Returns
+    -------
+    str
+        64 hex digits (SHA-256).
+    """
     data = config.model_dump(mode="json", exclude=set(NON_RESULT_FIELDS))
     payload = json.dumps({"config": data, "dataset": dataset_checksum}, sort_keys=True)
     return hashlib.sha256(payload.encode()).hexdigest()
@@ -54,7 +68,23 @@ def latest_checkpoint(out_dir: str | Path) -> Path | None:
 
 
 def save_checkpoint(out_dir: str | Path, state: dict, keep: int) -> Path:
-    """Write ``checkpoints/epoch-NNNN.pt`` atomically and drop all but the ``keep`` newest."""
+    """Write ``checkpoints/epoch-NNNN.pt`` atomically and drop all but the ``keep`` newest.
+
+    Parameters
+    ----------
+    out_dir : path
+        The run's output directory; ``checkpoints/`` is created in it.
+    state : dict
+        What :func:`torch.save` writes; ``state["epoch"]`` (int, epochs finished) names the
+        file.
+    keep : int
+        Number of newest checkpoints to keep, >= 1 (with 0 every checkpoint is kept).
+
+    Returns
+    -------
+    Path
+        The written checkpoint.
+    """
     folder = _folder(Path(out_dir))
     folder.mkdir(parents=True, exist_ok=True)
     path = folder / f"epoch-{state['epoch']:04d}.pt"
@@ -69,6 +99,19 @@ def save_checkpoint(out_dir: str | Path, state: dict, keep: int) -> Path:
 
 def load_checkpoint(path: str | Path, fingerprint: str) -> dict:
     """Load a checkpoint and check that it belongs to the same run.
+
+    Parameters
+    ----------
+    path : path
+        A file written by :func:`save_checkpoint`; loaded on the CPU with
+        ``weights_only=True``.
+    fingerprint : str
+        :func:`run_fingerprint` of the run that wants to resume.
+
+    Returns
+    -------
+    dict
+        The saved state.
 
     Raises
     ------

@@ -30,6 +30,16 @@ def dataset_gripper(dataset) -> str:
 def check_dataset(dataset, architecture: ArchitectureConfig, label_threshold=None) -> None:
     """Check that a dataset's fields fit an architecture, before any training.
 
+    Parameters
+    ----------
+    dataset : TrainingDataset
+        Only its schema and root are read.
+    architecture : ArchitectureConfig
+        The network to train or evaluate: gripper, input size, pose inputs.
+    label_threshold : float, optional
+        If given, labels will be ``metrics > label_threshold``, so the dataset needs a
+        ``metrics`` field instead of ``labels``.
+
     Raises
     ------
     DatasetError
@@ -67,7 +77,27 @@ def check_dataset(dataset, architecture: ArchitectureConfig, label_threshold=Non
 
 
 def labels_of(dataset, indices: NDArray, label_threshold: float | None) -> NDArray[np.int64]:
-    """(n,) int64 labels of ``indices``: the stored labels or ``metrics > threshold``."""
+    """(n,) int64 labels of ``indices``: the stored labels or ``metrics > threshold``.
+
+    Parameters
+    ----------
+    dataset : TrainingDataset
+    indices : (n,) int
+        Rows to label, in the order wanted.
+    label_threshold : float or None
+        None reads the ``labels`` field; a number relabels as ``metrics > label_threshold``
+        (strictly greater; the metric's own units).
+
+    Returns
+    -------
+    (n,) int64
+        0 or 1 per row of ``indices``.
+
+    Raises
+    ------
+    DatasetError
+        If a stored label is neither 0 nor 1.
+    """
     if label_threshold is None:
         labels = dataset.read("labels", indices).astype(np.int64)
     else:
@@ -136,7 +166,22 @@ class ShardBatches:
         return batch
 
     def epoch(self, rng: np.random.Generator, balance: bool = False) -> Iterator[dict]:
-        """Shuffled batches; ``balance`` oversamples the minority class per chunk."""
+        """Shuffled batches; ``balance`` oversamples the minority class per chunk.
+
+        Parameters
+        ----------
+        rng : numpy.random.Generator
+            Decides the shard order and the shuffle of each chunk (the whole batch order).
+        balance : bool
+            Repeat randomly chosen rows of the minority label in each chunk until both
+            labels are equally frequent (no effect on a chunk holding one label only).
+
+        Yields
+        ------
+        dict of str to array
+            ``field -> (b, *row_shape)`` rows of each field plus ``"labels"`` (b,) int64;
+            ``b = batch_size`` except for the epoch's last batch, which holds the rest.
+        """
         carry_data: dict | None = None
         carry_labels = np.zeros(0, np.int64)
         order = rng.permutation(len(self._ranges))

@@ -206,7 +206,25 @@ class GQCNN:
 
     # ------------------------------------------------------------ fully convolutional
     def image_grid(self, image_shape: tuple[int, int], num_angles: int = 16) -> FCGrid:
-        """Cell centers of :meth:`predict_image` for an image of ``(H, W)`` pixels."""
+        """Cell centers of :meth:`predict_image` for an image of ``(H, W)`` pixels.
+
+        The canvas is square and covers the image's diagonal, so the grid is the same for
+        every angle up to rotation about the image center and many cells lie outside the
+        image (the caller masks them).
+
+        Parameters
+        ----------
+        image_shape : (int, int)
+            ``(H, W)`` of the depth image, pixels.
+        num_angles : int
+            A angle bins, uniform over [0, π) (parallel jaw) or [0, 2π) (suction).
+
+        Returns
+        -------
+        FCGrid
+            ``angles`` (A,) radians, ``centers`` (A, C, C, 2) image pixels ``(u, v)``,
+            ``stride`` in image pixels and ``canvas_size`` in thumbnail pixels.
+        """
         arch = self.config.architecture
         height, width = int(image_shape[0]), int(image_shape[1])
         scale = arch.crop_size / arch.input_size

@@ -96,7 +96,21 @@ class GQCNNNetwork(nn.Module):
         return x
 
     def forward(self, images: torch.Tensor, poses: torch.Tensor) -> torch.Tensor:
-        """Logits ``(N, 2)`` for normalized images ``(N, 1, S, S)`` and poses ``(N, P)``."""
+        """Logits ``(N, 2)`` for normalized images ``(N, 1, S, S)`` and poses ``(N, P)``.
+
+        Parameters
+        ----------
+        images : (N, 1, S, S) float32 tensor
+            Normalized thumbnails (:meth:`Normalization.images`), S = ``input_size``;
+            channels-last memory is fastest.
+        poses : (N, P) float32 tensor
+            Normalized pose inputs (:meth:`Normalization.poses`), P = ``pose_size``.
+
+        Returns
+        -------
+        (N, 2) float32 tensor
+            Logits; ``softmax(...)[:, 1]`` is the predicted probability of success.
+        """
         x = F.relu(self.fc3(self.features(images).flatten(1)))
         p = F.relu(self.pc1(poses))
         x = F.relu(self.fc4(torch.cat([x, p], dim=1)))

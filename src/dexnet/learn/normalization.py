@@ -17,7 +17,7 @@ from numpy.typing import NDArray
 from pydantic import Field
 
 from dexnet.config import DexnetModel
-from dexnet.errors import DatasetError
+from dexnet.errors import DatasetError, ModelError
 
 __all__ = ["MIN_STD", "Normalization", "check_finite", "compute_normalization"]
 
@@ -48,12 +48,25 @@ class Normalization(DexnetModel):
             Thumbnails (or canvases), meters.
         grasp_depths : (N,) float, optional
             Gripper depths, meters; required when ``subtract_grasp_depth``.
+
+        Returns
+        -------
+        (N, ...) float32
+            Normalized images, same shape as ``images`` (dimensionless).
+
+        Raises
+        ------
+        ModelError
+            If ``subtract_grasp_depth`` and ``grasp_depths`` is None.
         """
         mean, std = np.float32(self.image_mean), np.float32(self.image_std)
         x = np.asarray(images, dtype=np.float32)
         if self.subtract_grasp_depth:
             if grasp_depths is None:
-                raise ValueError("this normalization subtracts the gripper depth: pass it")
+                raise ModelError(
+                    "this normalization subtracts the gripper depth (subtract_grasp_depth=True): "
+                    "pass grasp_depths"
+                )
             depths = np.asarray(grasp_depths, dtype=np.float32).reshape(-1)
             x = x - depths.reshape((len(depths),) + (1,) * (x.ndim - 1))
         return (x - mean) / std
@@ -110,7 +123,23 @@ def _chunks(dataset, indices: NDArray, budget_values: int = 1 << 22):
 
 
 def check_finite(dataset, indices: NDArray, fields: tuple[str, ...]) -> None:
-    """Raise :class:`DatasetError` if any of ``fields`` is NaN or infinite in ``indices``."""
+    """Raise :class:`DatasetError` if any of ``fields`` is NaN or infinite in ``indices``.
+
+    Parameters
+    ----------
+    dataset : TrainingDataset
+        Read in sorted chunks of about 4 M thumbnail pixels.
+    indices : (n,) int64
+        Rows to check (any order).
+    fields : tuple of str
+        Dataset fields, e.g. ``("depth_images", "grasp_depths")``.
+
+    Raises
+    ------
+    DatasetError
+        Naming the first field with a non-finite value, how many rows of its chunk hold
+        one and up to five of them (positions in the sorted ``indices``).
+    """
     indices = np.sort(np.asarray(indices, dtype=np.int64))
     for start, rows in _chunks(dataset, indices):
         for name in fields:
