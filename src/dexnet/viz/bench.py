@@ -123,7 +123,15 @@ def plot_cumulative(ax, curves: dict[str, list[bool]]) -> None:
 def save_picks_curve(out: Path, records: Sequence[dict], policies: Sequence[str]) -> None:
     """``picks_vs_attempts.png`` in ``out``: cumulative picks per attempt over all episodes.
 
-    ``records`` are bin episodes (``policy``, ``attempts`` with ``success`` each).
+    Parameters
+    ----------
+    out : Path
+        Existing folder the PNG is written to.
+    records : sequence of dict
+        Bin episodes in order, each with ``policy`` and ``attempts`` (a list of dicts with
+        a boolean ``success``); a policy's attempts are concatenated over its episodes.
+    policies : sequence of str
+        The policies to draw, in legend order (see :func:`plot_cumulative`).
     """
     import matplotlib
 

@@ -19,6 +19,18 @@ def draw_cage(ax, part, gripper, cage) -> None:
 
     The arrow is the nominal force on the part in the gripper frame (down the potential:
     gravity, or friction opposing a push), as the thesis's ``f``. Axes in millimeters.
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes
+        2D axis to draw on; its title is set to the energy and the potential.
+    part : dexnet.caging.Part
+        Polygon in meters, part frame; drawn at ``cage.pose`` and scaled to millimeters.
+    gripper : dexnet.caging.Obstacles
+        Jaw polygons, meters, gripper frame.
+    cage : dexnet.caging.synthesis.Cage
+        Its ``pose`` (x, y in meters, θ in radians, gripper frame), ``energy`` (meters times
+        force; inf for a complete cage) and ``potential``.
     """
     for polygon in gripper.polygons:
         _fill(ax, polygon, color="black")
@@ -41,7 +53,24 @@ def draw_cage(ax, part, gripper, cage) -> None:
 
 
 def plot_cages(result, path: Path, *, count: int = 6, title: str | None = None) -> Path:
-    """The ``count`` best cages of a :class:`~dexnet.caging.Synthesis`, one panel each."""
+    """The ``count`` best cages of a :class:`~dexnet.caging.Synthesis`, one panel each.
+
+    Parameters
+    ----------
+    result : dexnet.caging.Synthesis
+        Its ``cages`` in their stored order (best first), ``part`` and ``grippers``.
+    path : Path
+        PNG to write.
+    count : int
+        Draw at most this many cages, three panels per row.
+    title : str, optional
+        Figure title; default names the part and the number of samples.
+
+    Returns
+    -------
+    Path
+        ``path``.
+    """
     import matplotlib
 
     matplotlib.use("Agg")

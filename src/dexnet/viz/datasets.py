@@ -20,6 +20,23 @@ def save_card_figure(
 ) -> Path:
     """PNG: metric histogram by label, label balance per object, a grid of thumbnails.
 
+    Parameters
+    ----------
+    dataset : TrainingDataset
+        Needs the fields ``labels``, ``metrics``, ``object_ids`` and ``depth_images``.
+    path : str or Path
+        PNG to write.
+    samples : int
+        Rows drawn at random (without replacement); the first 16 of them, in row order,
+        are shown as thumbnails (depth in meters, viridis).
+    seed : int
+        Seed of the row choice (``numpy.random.default_rng``).
+
+    Returns
+    -------
+    Path
+        ``path``.
+
     Raises
     ------
     DatasetError

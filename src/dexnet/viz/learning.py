@@ -63,7 +63,15 @@ def plot_curves(curves: dict, path: str | Path) -> Path:
 
 
 def plot_roc(evaluation: Evaluation, path: Path) -> None:
-    """ROC curve of an evaluation (``.roc()``, ``.metrics["roc_auc"]``) to the PNG ``path``."""
+    """ROC curve of an evaluation (``.roc()``, ``.metrics["roc_auc"]``) to the PNG ``path``.
+
+    Parameters
+    ----------
+    evaluation : dexnet.learn.evaluate.Evaluation
+        Its ``roc()`` (false and true positive rates) and ``metrics["roc_auc"]``.
+    path : Path
+        PNG to write.
+    """
     fpr, tpr, _ = evaluation.roc()
     plt, fig, ax = _figure()
     ax.plot(fpr, tpr, label=f"AUC {evaluation.metrics['roc_auc']:.3f}")
@@ -81,7 +89,16 @@ def plot_roc(evaluation: Evaluation, path: Path) -> None:
 
 
 def plot_pr(evaluation: Evaluation, path: Path) -> None:
-    """Precision-recall curve of an evaluation to the PNG ``path``."""
+    """Precision-recall curve of an evaluation to the PNG ``path``.
+
+    Parameters
+    ----------
+    evaluation : dexnet.learn.evaluate.Evaluation
+        Its ``precision_recall()``, ``metrics["average_precision"]`` and
+        ``metrics["positive_fraction"]`` (the chance level, drawn dotted).
+    path : Path
+        PNG to write.
+    """
     precision, recall, _ = evaluation.precision_recall()
     plt, fig, ax = _figure()
     ax.step(
@@ -100,7 +117,17 @@ def plot_pr(evaluation: Evaluation, path: Path) -> None:
 
 
 def plot_reliability(evaluation: Evaluation, path: Path) -> None:
-    """Reliability diagram (``.calibration``: bin edges, mean q, success rate) to ``path``."""
+    """Reliability diagram (``.calibration``: bin edges, mean q, success rate) to ``path``.
+
+    Parameters
+    ----------
+    evaluation : dexnet.learn.evaluate.Evaluation
+        Its ``calibration`` dict: equal-width ``edges`` (B + 1,) of predicted
+        probability, ``count`` and ``fraction_positive`` (B,) per bin (empty bins are
+        not drawn) and ``expected_calibration_error``.
+    path : Path
+        PNG to write.
+    """
     cal = evaluation.calibration
     centers = 0.5 * (cal["edges"][1:] + cal["edges"][:-1])
     width = cal["edges"][1] - cal["edges"][0]

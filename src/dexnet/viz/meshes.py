@@ -123,7 +123,19 @@ def save_stable_pose_grid(
 
 
 def save_object_views(mesh: trimesh.Trimesh, path: str | Path, title: str = "") -> Path:
-    """Save a PNG with three views of the object in its object frame (axes shown).
+    """Save a PNG with three views of the object in its object frame.
+
+    The views are a perspective one, the top (x right, y up) and the front (x right, z up);
+    the panel titles name the axes (the axes themselves are hidden).
+
+    Parameters
+    ----------
+    mesh : trimesh.Trimesh
+        Object surface, meters, object frame (drawn untransformed).
+    path : str or Path
+        PNG to write.
+    title : str
+        Figure title (e.g. the object key).
 
     Returns
     -------

@@ -29,7 +29,23 @@ __all__ = [
 
 
 def grasp_segments(action: GraspAction, suction_tick: float = 12.0) -> NDArray[np.float64]:
-    """(2, 2) pixel endpoints to draw: the open jaws, or a tick along a suction approach."""
+    """(2, 2) pixel endpoints to draw: the open jaws, or a tick along a suction approach.
+
+    Parameters
+    ----------
+    action : GraspAction
+        A planned grasp; only its first image grasp is used.
+    suction_tick : float
+        Suction only: tick length, pixels, for an approach perpendicular to the optical
+        axis; the tick is ``suction_tick · max(sin(approach_angle), 0.2)`` pixels long, so a
+        head-on approach still shows a short tick in its in-plane direction.
+
+    Returns
+    -------
+    (2, 2) float64
+        Rows are the two endpoints, image pixels ``(u, v)``: the open jaw tips (parallel
+        jaw) or the contact point and the tick's end (suction).
+    """
     c = action.center_px
     if action.kind == "parallel_jaw":
         return action.grasp.endpoints[0]
@@ -53,6 +69,18 @@ def depth_range(depth: ArrayLike, mask: ArrayLike | None = None) -> tuple[float,
     that is narrower than :data:`MIN_DEPTH_SPAN`; with a ``mask``, from its nearest depth to
     the 95th percentile of the surface around it (its bounding box grown by half). Always at
     least :data:`MIN_DEPTH_SPAN` wide; ``(nan, nan)`` when no pixel is valid.
+
+    Parameters
+    ----------
+    depth : (H, W) float
+        Camera-frame z, meters; 0, negative or non-finite = missing.
+    mask : (H, W) bool, optional
+        Pixels of the object(s) to show with most contrast.
+
+    Returns
+    -------
+    (float, float)
+        ``(near, far)`` depths, meters.
     """
     image = np.asarray(depth, dtype=np.float64)
     valid = np.isfinite(image) & (image > 0)
@@ -79,6 +107,19 @@ def depth_colors(depth: ArrayLike, mask: ArrayLike | None = None) -> NDArray[np.
     """(H, W, 3) uint8 RGB image of a depth image (near = yellow) over :func:`depth_range`.
 
     Missing pixels (0/NaN) are gray. With a ``mask`` the colors outside it are dimmed.
+
+    Parameters
+    ----------
+    depth : (H, W) float
+        Camera-frame z, meters; 0, negative or non-finite = missing.
+    mask : (H, W) bool, optional
+        Sets the color range (see :func:`depth_range`); pixels outside it are dimmed.
+
+    Returns
+    -------
+    (H, W, 3) uint8
+        RGB, rows ``v`` by columns ``u`` as the depth image; all gray (128) when no pixel
+        is valid.
     """
     import matplotlib
 
@@ -101,7 +142,21 @@ def depth_colors(depth: ArrayLike, mask: ArrayLike | None = None) -> NDArray[np.
 def add_depth_colorbar(figure, axes, depth: ArrayLike, mask: ArrayLike | None = None):
     """A colorbar in meters beside ``axes`` for an image drawn with :func:`depth_colors`.
 
-    Returns the matplotlib ``Colorbar`` (None when no pixel is valid).
+    Parameters
+    ----------
+    figure : matplotlib.figure.Figure
+        The figure holding ``axes``.
+    axes : matplotlib.axes.Axes
+        Showing ``depth_colors(depth, mask)``; the colorbar takes space from it.
+    depth : (H, W) float
+        The same depth image, meters.
+    mask : (H, W) bool, optional
+        The same mask; the label then says that the outside is dimmed.
+
+    Returns
+    -------
+    matplotlib.colorbar.Colorbar or None
+        None when no pixel is valid (nothing is added).
     """
     import matplotlib
 
@@ -161,7 +216,20 @@ def draw_grasps(axes, action: GraspAction, labels: bool = True) -> None:
 
 
 def depth_preview_png(depth: ArrayLike, mask: ArrayLike | None = None) -> bytes:
-    """PNG bytes of :func:`depth_colors` (same size as the image)."""
+    """PNG bytes of :func:`depth_colors` (same size as the image).
+
+    Parameters
+    ----------
+    depth : (H, W) float
+        Camera-frame z, meters; 0, negative or non-finite = missing (gray).
+    mask : (H, W) bool, optional
+        Sets the color range; pixels outside it are dimmed.
+
+    Returns
+    -------
+    bytes
+        An 8-bit RGB PNG of W × H pixels.
+    """
     import cv2
 
     ok, data = cv2.imencode(".png", depth_colors(depth, mask)[..., ::-1])
@@ -240,6 +308,20 @@ def save_zoomed_plan(observation, action, path: Path, title: str) -> None:
 
     :func:`save_plan_figure` shows the whole 640 × 480 image, where a
     tabletop object is a few dozen pixels wide; this crops to the mask plus a margin.
+
+    Parameters
+    ----------
+    observation : dexnet.policy.Observation
+        Its ``depth`` (H, W) float32 meters and ``segmask`` (H, W) bool, which must not be
+        None (an empty mask shows the whole image); the crop keeps
+        :data:`ZOOM_MARGIN_PX` pixels around the mask.
+    action : GraspAction
+        Its ``top_k`` (or the action alone) is drawn, the chosen grasp in red, the others
+        in orange; axes in image pixels ``(u, v)``.
+    path : Path
+        PNG to write.
+    title : str
+        Figure title.
     """
     import matplotlib
 
