@@ -15,7 +15,25 @@ __all__ = ["PayloadError", "ServeConfig", "create_app", "run"]
 
 
 def run(app, host: str = "127.0.0.1", port: int = 8000) -> None:
-    """Serve ``app`` with uvicorn on ``host:port`` (loopback unless told otherwise)."""
+    """Serve ``app`` with uvicorn on ``host:port`` (loopback unless told otherwise).
+
+    Blocks until the server is stopped (Ctrl-C).
+
+    Parameters
+    ----------
+    app : fastapi.FastAPI
+        The application, e.g. from :func:`create_app`.
+    host : str
+        Interface to listen on; ``"127.0.0.1"`` accepts local connections only,
+        ``"0.0.0.0"`` every interface.
+    port : int
+        TCP port.
+
+    Raises
+    ------
+    ConfigError
+        If uvicorn is not installed.
+    """
     try:
         import uvicorn
     except ImportError as error:  # pragma: no cover - depends on the environment
