@@ -113,7 +113,22 @@ class ConfigurationComplex:
 
 
 def sample_window(part: Part, obstacles: Obstacles) -> tuple[np.ndarray, float]:
-    """Center ``(2,)`` and half-width ``l`` of the sampling window (Algorithm 3, line 2), meters."""
+    """Center and half-width ``l`` of the sampling window (Algorithm 3, line 2).
+
+    Parameters
+    ----------
+    part : Part
+        The part; its ``radius`` (meters) widens the window.
+    obstacles : Obstacles
+        Obstacles in the world frame, meters.
+
+    Returns
+    -------
+    center : (2,) float64
+        Center of the obstacles' bounding box, meters, world frame.
+    half : float
+        ``l``: the bounding box's diagonal plus twice the part's radius, meters.
+    """
     min_x, min_y, max_x, max_y = obstacles.bounds()
     center = np.array([(min_x + max_x) / 2, (min_y + max_y) / 2])
     half = math.hypot(max_x - min_x, max_y - min_y) + 2 * part.radius

@@ -60,7 +60,25 @@ class Escape:
 
 
 def as_part(part, *, name: str = "part") -> Part:
-    """A :class:`Part` whose frame is the caller's: the centroid must already be the origin."""
+    """A :class:`Part` whose frame is the caller's: the centroid must already be the origin.
+
+    Parameters
+    ----------
+    part : Part, shapely Polygon, (n, 2) vertices or file path
+        A Part is returned as is; anything else goes through :func:`make_part`, meters,
+        part frame.
+    name : str
+        Name of the part in messages and reports.
+
+    Returns
+    -------
+    Part
+
+    Raises
+    ------
+    PolygonError
+        If the polygon is unusable, or its centroid is not at the origin.
+    """
     if isinstance(part, Part):
         return part
     made = make_part(part, name=name)
@@ -145,8 +163,41 @@ def escape_energy(
 ) -> float:
     """Certified lower bound on the energy the part needs to escape from ``pose`` (EBCA-2D).
 
-    ``math.inf`` for a complete cage, 0 when the part can leave at no cost. The arguments
-    are :func:`escape_analysis`'s, which also returns the timing and where the pose was found.
+    ``math.inf`` for a complete cage, 0 when the part can leave at no cost.
+    :func:`escape_analysis` takes the same arguments and also returns the timing and where the
+    pose was found.
+
+    Parameters
+    ----------
+    part : shapely Polygon, (n, 2) vertices, file path or Part
+        The part in its own frame, meters, center of mass (centroid) at the origin.
+    obstacles : Obstacles or sequence of shapely Polygons
+        Fixed obstacles in the world frame, meters.
+    pose : (3,) float
+        The part's ``(x, y, theta)`` in meters and radians, world frame; collision free.
+    potential : "gravity" or LinearPotential
+        "gravity": energy per unit weight (meters); ``push(direction)``: meters of travel
+        against a unit push force.
+    samples : int
+        Pose samples in collision ``s`` (thesis 200,000).
+    rng : numpy.random.Generator, optional
+        Seeded generator; ``default_rng(0)`` when omitted.
+    angle_margin : float
+        Radians past the angle seam that the circle of angles is unrolled.
+
+    Returns
+    -------
+    float
+        Certified lower bound on the escape energy, in the potential's units.
+
+    Raises
+    ------
+    PoseInCollisionError
+        The pose overlaps an obstacle.
+    ConfigError
+        The pose is not three finite numbers, or the potential or a setting is invalid.
+    PolygonError
+        The part or an obstacle is unusable.
     """
     return escape_analysis(
         part, obstacles, pose, potential, samples=samples, rng=rng, angle_margin=angle_margin
@@ -180,6 +231,9 @@ def escape_analysis(
         Pose samples in collision ``s`` (thesis 200,000).
     rng : numpy Generator, optional
         Seeded generator; ``default_rng(0)`` when omitted, so results are reproducible.
+    angle_margin : float
+        Radians past the angle seam that the circle of angles is unrolled
+        (:func:`~dexnet.caging.complex.build_complex`).
 
     Returns
     -------
@@ -189,6 +243,8 @@ def escape_analysis(
     ------
     PoseInCollisionError
         The pose overlaps an obstacle.
+    ConfigError
+        The pose is not three finite numbers, or the potential or a setting is invalid.
     """
     part = as_part(part)
     obstacles = as_obstacles(obstacles)

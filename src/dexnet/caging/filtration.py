@@ -30,6 +30,7 @@ import numpy as np
 
 from dexnet.caging.complex import ConfigurationComplex
 from dexnet.caging.potential import LinearPotential
+from dexnet.errors import ConfigError
 
 
 @dataclass
@@ -130,16 +131,29 @@ def gudhi_void_pairs(complex_: ConfigurationComplex, potential: LinearPotential)
     ``(f(death tet), f(birth triangle))`` to compare with :attr:`EscapeLevels.pairs`.
     Needs a complex built with ``keep_tree=True``.
 
+    Parameters
+    ----------
+    complex_ : ConfigurationComplex
+        Built with ``keep_tree=True``.
+    potential : LinearPotential
+        The potential ``f`` over the part's translation (world frame, meters).
+
     Returns
     -------
-    (M, 2) float64: ``(birth, death)`` potentials, death ``inf`` for voids born in the alpha
-    shape; zero-persistence pairs dropped.
+    (M, 2) float64
+        ``(birth, death)`` potentials, death ``inf`` for voids born in the alpha shape;
+        zero-persistence pairs dropped.
+
+    Raises
+    ------
+    ConfigError
+        If the complex was built without ``keep_tree=True``.
     """
     import gudhi
 
     tree = complex_.simplex_tree
     if tree is None:
-        raise ValueError("build the complex with keep_tree=True to compute gudhi's diagram")
+        raise ConfigError("build the complex with keep_tree=True to compute gudhi's diagram")
     vertex_level = potential(complex_.points[:, :2])
     floor = -(np.abs(vertex_level).max() + 1.0) * 10
     by_size: dict[int, tuple[list, list]] = {}

@@ -56,6 +56,29 @@ def zymark_jaws(
     inward and tapers back over ``tip_length``: a non-convex profile whose hooks hold a part
     that lags behind a push along +y (the sweep's approach direction). Inner bar faces at
     ``x = +-opening / 2``.
+
+    Parameters
+    ----------
+    opening : float, meters
+        Distance between the inner bar faces.
+    jaw_width : float, meters
+        Bar thickness along x.
+    jaw_length : float, meters
+        Bar extent along y, centred on y = 0.
+    tip_length : float, meters
+        Length along y over which the tip tapers back into the bar.
+    tip_depth : float, meters
+        How far the tip reaches inward past the bar face; below ``opening / 2``.
+
+    Returns
+    -------
+    Obstacles
+        The two jaws, gripper frame.
+
+    Raises
+    ------
+    ConfigError
+        If a size is not positive and finite, or the tips would meet.
     """
     _positive(
         opening=opening,
@@ -89,6 +112,28 @@ def four_finger_disc(
     Each disc is its inscribed regular ``sides``-gon: a subset of the true finger, so a cage
     certified for the polygons is a cage of the discs too (more obstacle only raises escape
     energies).
+
+    Parameters
+    ----------
+    spread : float, meters
+        Distance of each finger center from the gripper center.
+    finger_radius : float, meters
+        Disc radius (circumradius of its polygon).
+    sides : int
+        Vertices of each finger polygon (≥ 3).
+    rotation : float, radians
+        Angle of the first finger center from +x, counter-clockwise; the others follow at
+        quarter turns.
+
+    Returns
+    -------
+    Obstacles
+        The four fingers, gripper frame.
+
+    Raises
+    ------
+    ConfigError
+        If a size is not positive and finite, or ``sides`` is below 3.
     """
     _positive(spread=spread, finger_radius=finger_radius)
     if sides < 3:
@@ -106,6 +151,25 @@ def u_cup(width: float, depth: float, *, wall: float = 0.01) -> Obstacles:
     """A U-shaped cup opening toward +y: floor top at y = 0, inner walls at ``x = +-width / 2``.
 
     The walls rise to ``y = depth``; a test fixture with a closed-form gravity escape energy.
+
+    Parameters
+    ----------
+    width : float, meters
+        Distance between the inner wall faces.
+    depth : float, meters
+        Height of the walls above the floor's top.
+    wall : float, meters
+        Thickness of the floor and the walls.
+
+    Returns
+    -------
+    Obstacles
+        Floor and two walls, world (gripper) frame.
+
+    Raises
+    ------
+    ConfigError
+        If a size is not positive and finite.
     """
     _positive(width=width, depth=depth, wall=wall)
     half = width / 2

@@ -95,7 +95,28 @@ def named_part(name: str) -> Part:
 
 
 def object_part(key: str, pose_rank: int = 0) -> Part:
-    """The silhouette of a dexnet object resting in one of its stable poses."""
+    """The silhouette of a dexnet object resting in one of its stable poses.
+
+    Parameters
+    ----------
+    key : str
+        Object key (``dexnet objects list``).
+    pose_rank : int
+        Stable pose by rank, 0 = likeliest; ranks past the last pose take the last one.
+
+    Returns
+    -------
+    Part
+        The footprint on the table plane (:func:`~dexnet.caging.polygons.mesh_silhouette`),
+        meters, moved so its centroid is the origin; named ``"<key>#<pose_rank>"``.
+
+    Raises
+    ------
+    UnknownNameError
+        If ``key`` is not an object key.
+    PolygonError
+        If the silhouette is unusable.
+    """
     from dexnet.objects import load, stable_poses
 
     obj = load(key)

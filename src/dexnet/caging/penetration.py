@@ -142,6 +142,13 @@ def ball_weights(part_pieces: tuple, radius: float) -> np.ndarray:
     radius)^2)``: ``d / sqrt(2)`` for the piece reaching farthest, more for pieces near the
     center.
 
+    Parameters
+    ----------
+    part_pieces : sequence of (k_i, 2) float
+        Convex pieces of the part, meters, part frame (center of mass at the origin).
+    radius : float
+        The lift's radius (the part's radius), meters, > 0.
+
     Returns
     -------
     (n_pieces,) float64 in ``[1 / sqrt(2), 1]``.

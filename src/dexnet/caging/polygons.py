@@ -85,7 +85,20 @@ class Obstacles:
 
 
 def place(polygon: Polygon, pose: Sequence[float]) -> Polygon:
-    """Rotate ``polygon`` about the origin by ``pose[2]`` (radians), then shift by ``pose[:2]``."""
+    """Rotate ``polygon`` about the origin by ``pose[2]`` (radians), then shift by ``pose[:2]``.
+
+    Parameters
+    ----------
+    polygon : shapely Polygon
+        Outline in its own (part) frame, meters.
+    pose : (3,) float
+        ``(x, y, theta)``: translation in meters and counter-clockwise rotation in radians.
+
+    Returns
+    -------
+    shapely Polygon
+        The placed outline, meters, world frame.
+    """
     x, y, theta = (float(v) for v in pose)
     c, s = math.cos(theta), math.sin(theta)
     return shapely.transform(polygon, lambda p: p @ np.array([[c, s], [-s, c]]) + (x, y))
@@ -96,6 +109,19 @@ def as_polygon(source, *, what: str = "polygon") -> Polygon:
 
     Files: ``.json`` (a list of ``[x, y]`` vertices, or ``{"vertices": [...]}``), ``.wkt``, or
     ``.csv``/``.txt`` (two columns ``x, y``), all in meters.
+
+    Parameters
+    ----------
+    source : shapely Polygon or MultiPolygon, (n, 2) float, str or Path
+        The outline (a MultiPolygon must have exactly one part), vertices in meters, or a
+        file.
+    what : str
+        What the polygon is (``"part l-bracket"``, ``"obstacles[0]"``), for messages.
+
+    Returns
+    -------
+    shapely Polygon
+        Valid, counter-clockwise exterior, in the input's frame, meters.
 
     Raises
     ------
@@ -144,7 +170,26 @@ def _read_polygon_file(path: Path):
 
 
 def make_part(source, *, name: str = "part") -> Part:
-    """A :class:`Part` from any input :func:`as_polygon` accepts, moved so its centroid is 0."""
+    """A :class:`Part` from any input :func:`as_polygon` accepts, moved so its centroid is 0.
+
+    Parameters
+    ----------
+    source : shapely Polygon, (n, 2) float, str or Path
+        The outline, meters (see :func:`as_polygon`).
+    name : str
+        Name of the part in messages and reports.
+
+    Returns
+    -------
+    Part
+        Polygon and convex pieces in the part frame (centroid at the origin), with the
+        subtracted centroid as ``offset`` (meters, input frame).
+
+    Raises
+    ------
+    PolygonError
+        As :func:`as_polygon`.
+    """
     polygon = as_polygon(source, what=f"part {name}")
     offset = np.asarray(polygon.centroid.coords[0])
     polygon = shapely.transform(polygon, lambda p: p - offset)
@@ -153,7 +198,24 @@ def make_part(source, *, name: str = "part") -> Part:
 
 
 def make_obstacles(sources: Sequence, *, name: str = "obstacles") -> Obstacles:
-    """:class:`Obstacles` from polygons (or vertex arrays, or files) in the world frame."""
+    """:class:`Obstacles` from polygons (or vertex arrays, or files) in the world frame.
+
+    Parameters
+    ----------
+    sources : sequence of shapely Polygon, (n, 2) float, str or Path
+        At least one outline, meters, world frame (see :func:`as_polygon`).
+    name : str
+        Name of the obstacle set in messages and reports.
+
+    Returns
+    -------
+    Obstacles
+
+    Raises
+    ------
+    PolygonError
+        If there is no source or one is unusable.
+    """
     if len(sources) == 0:
         raise PolygonError(f"{name}: at least one obstacle polygon is needed")
     polygons = tuple(as_polygon(s, what=f"{name}[{i}]") for i, s in enumerate(sources))

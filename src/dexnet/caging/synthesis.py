@@ -138,6 +138,26 @@ def push_directions(
     """Push potentials swept over ``pi/2 +- angle_limit`` (thesis 6.3.1: 5 steps of pi/8).
 
     ``pi/2`` is the gripper's approach axis (+y).
+
+    Parameters
+    ----------
+    angle_limit : float
+        Half-width of the sweep about ``pi/2``, radians, in ``[0, pi/2]``.
+    count : int
+        Number of directions (evenly spaced; 1 gives ``pi/2`` alone).
+    force : float
+        Push force bound ``F_p``, newtons (the potential's energy per meter of travel);
+        1 gives energies in meters of travel.
+
+    Returns
+    -------
+    list of LinearPotential
+        One push potential per direction, gripper frame.
+
+    Raises
+    ------
+    ConfigError
+        If ``count`` is below 1 or ``angle_limit`` lies outside ``[0, pi/2]``.
     """
     if count < 1 or not 0 <= angle_limit <= math.pi / 2:
         raise ConfigError(
@@ -301,6 +321,23 @@ def push_reachable(
     In the gripper's frame a push along ``direction`` brings the part in from ahead; the swept
     area of each convex piece (the hull of the piece at the start and at the pose) must not
     overlap any obstacle's interior.
+
+    Parameters
+    ----------
+    part : Part
+        The part, part frame, meters.
+    obstacles : Obstacles
+        The gripper's polygons, gripper (world) frame, meters.
+    pose : (3,) float
+        Target pose ``(x, y, theta)``, meters and radians, gripper frame.
+    direction : float
+        Push direction, radians from the gripper's +x axis (``pi/2`` = +y).
+
+    Returns
+    -------
+    bool
+        True if no piece's swept area overlaps an obstacle by more than
+        :data:`~dexnet.caging.escape.TOUCH_AREA`.
     """
     min_x, min_y, max_x, max_y = obstacles.bounds()
     reach = math.hypot(max_x - min_x, max_y - min_y) + 2 * part.radius
@@ -318,5 +355,17 @@ def push_reachable(
 
 
 def complex_of(result: Synthesis, gripper_index: int = 0) -> ConfigurationComplex:
-    """The configuration-space complex built for one gripper configuration."""
+    """The configuration-space complex built for one gripper configuration.
+
+    Parameters
+    ----------
+    result : Synthesis
+        A result of :func:`synthesize`.
+    gripper_index : int
+        Index into ``result.grippers``.
+
+    Returns
+    -------
+    ConfigurationComplex
+    """
     return result.complexes[gripper_index]
