@@ -1,9 +1,7 @@
 import json
-import os
 import signal
 import subprocess
 import sys
-import time
 import types
 from pathlib import Path
 
@@ -166,46 +164,85 @@ def test_gqcnn_tensor_dataset_adapter(tmp_path):
         GQCNNTensorDataset(tensors)
 
 
+#: Runs both stages in one process and SIGKILLs itself at an exact point: after the N-th
+#: object of the ``database`` or ``dataset`` stage (from the stages' progress callback, which
+#: runs once the object's file is in place), or in the ``pack`` step once the N-th shard is
+#: renamed into place but before the manifest lists it (a leftover the resume must redo).
 SCRIPT = """
+import os
+import signal
 import sys
+
+from dexnet.data import dataset
 from dexnet.data.config import GenerationConfig
 from dexnet.data.generate import generate_database, generate_dataset
-config = GenerationConfig.model_validate_json(open(sys.argv[3]).read())
+
+db, ds, config_path, stage, after = sys.argv[1:]
+after = int(after)
+config = GenerationConfig.model_validate_json(open(config_path).read())
+
+
+def die():  # as a power cut: no cleanup, no finally blocks, nothing flushed
+    os.kill(os.getpid(), signal.SIGKILL)
+
+
+def kill_after(name):
+    def progress(key, done, total):
+        if stage == name and done == after:
+            die()
+
+    return progress
+
+
+if stage == "pack":
+    write_manifest, shards = dataset.ShardWriter._write_manifest, []
+
+    def listing_manifest(self, complete):
+        if not complete:  # written after each shard is renamed into place
+            shards.append(1)
+            if len(shards) == after:
+                die()
+        write_manifest(self, complete)
+
+    dataset.ShardWriter._write_manifest = listing_manifest
+
 if __name__ == "__main__":
-    generate_database(sys.argv[1], config, workers=1)
-    generate_dataset(sys.argv[1], sys.argv[2], config, workers=1)
+    generate_database(db, config, workers=1, progress=kill_after("database"))
+    generate_dataset(db, ds, config, workers=1, progress=kill_after("dataset"))
 """
 
 
-@pytest.mark.slow
-def test_sigkill_and_resume_gives_identical_bytes(built, tmp_path):
-    root, config, _ = built
+def test_sigkill_at_each_stage_and_resume_gives_identical_bytes(built, tmp_path):
+    root, config, summary = built
+    assert summary.rows > 2 * config.dataset.shard_rows  # the pack writes at least 3 shards
     cfg = tmp_path / "c.json"
     cfg.write_text(config.model_dump_json())
     script = tmp_path / "run.py"
     script.write_text(SCRIPT)
-    args = [sys.executable, str(script), str(tmp_path / "db"), str(tmp_path / "ds"), str(cfg)]
-    db_objects = tmp_path / "db" / "objects"
-    units = tmp_path / "ds" / "units"
-    stages = (  # kill once inside each stage, as soon as it has made partial progress
-        lambda: db_objects.is_dir() and len(list(db_objects.glob("*.h5"))) >= 2,
-        lambda: units.is_dir() and len(list(units.glob("*.npz"))) >= 2,
-    )
-    for partial in stages:
-        proc = subprocess.Popen(args)
-        deadline = time.time() + 120
-        while not partial() and proc.poll() is None and time.time() < deadline:
-            time.sleep(0.02)
-        assert proc.poll() is None, "the run finished before it could be killed"
-        os.kill(proc.pid, signal.SIGKILL)
-        proc.wait()
-    assert len(list(db_objects.glob("*.h5"))) == len(KEYS)  # the database stage had finished
-    assert (
-        not (tmp_path / "ds" / "manifest.json").is_file()
-        or not TrainingDataset(tmp_path / "ds", allow_incomplete=True).manifest["complete"]
-    )
-    subprocess.run(args, check=True)
-    assert TrainingDataset(tmp_path / "ds").checksum() == TrainingDataset(root / "ds").checksum()
+    db, ds = tmp_path / "db", tmp_path / "ds"
+
+    def run(stage: str, after: int) -> int:
+        args = [sys.executable, str(script), str(db), str(ds), str(cfg), stage, str(after)]
+        return subprocess.run(args, timeout=600).returncode
+
+    def manifest() -> dict:
+        return json.loads((ds / "manifest.json").read_text())
+
+    assert run("database", 2) == -signal.SIGKILL
+    assert len(list((db / "objects").glob("*.h5"))) == 2 and not ds.exists()
+    assert run("dataset", 2) == -signal.SIGKILL
+    assert len(list((db / "objects").glob("*.h5"))) == len(KEYS)  # the database was resumed
+    assert len(list((ds / "units").glob("*.npz"))) == 2 and not (ds / "manifest.json").exists()
+    assert run("pack", 2) == -signal.SIGKILL
+    assert len(list((ds / "units").glob("*.npz"))) == len(KEYS)
+    listed = [shard["name"] for shard in manifest()["shards"]]
+    assert listed == ["00000"] and not manifest()["complete"]
+    assert (ds / "shards" / "00001").is_dir()  # on disk but not listed: the resume rewrites it
+    assert run("none", 0) == 0
+    assert manifest()["complete"] and not (ds / "units").exists()
+    assert TrainingDataset(ds).checksum() == TrainingDataset(root / "ds").checksum()
+    assert run("none", 0) == 0  # a finished folder is reused as it is
+    assert TrainingDataset(ds).checksum() == TrainingDataset(root / "ds").checksum()
 
 
 @pytest.mark.slow
