@@ -3,6 +3,7 @@ import json
 import numpy as np
 import pytest
 import trimesh
+import yaml
 from typer.testing import CliRunner
 
 import dexnet
@@ -129,12 +130,38 @@ def test_report_lists_failures_without_stopping(tmp_path):
     assert "empty" in summary["failures"][0]["error"]
 
 
-def test_config_show_is_loadable_yaml(tmp_path):
+def test_config_show_writes_one_file_every_command_reads_its_section_of(tmp_path):
+    from dexnet.commands.common import config_from
+    from dexnet.config import SECTIONS, load_config, section_model
+    from dexnet.learn.config import TrainingConfig, load_training_config
+
     result = runner.invoke(app, ["config", "show"])
-    assert result.exit_code == 0
-    path = tmp_path / "c.yaml"
+    assert result.exit_code == 0, result.output
+    data = yaml.safe_load(result.output)
+    assert list(data) == list(SECTIONS)  # every section, in order
+    path = tmp_path / "dexnet.yaml"
     path.write_text(result.output)
-    assert dexnet.config.load_config(path) == dexnet.config.DexnetConfig()
+    for name in SECTIONS:  # each section round-trips to its defaults
+        model = section_model(name)
+        assert load_config(path, model, section=name) == model()
+    generation = load_config(path, section_model("generation"), section="generation")
+    assert config_from(path).objects == generation.objects  # objects/grasps read generation's
+    assert config_from(None) == dexnet.config.DexnetConfig()
+    assert load_training_config(path) == TrainingConfig()
+    # an edit in one section reaches the command that reads it, and only that
+    data["training"]["epochs"] = 7
+    data["generation"]["objects"]["mass"] = 0.3
+    path.write_text(yaml.safe_dump(data))
+    assert load_training_config(path).epochs == 7
+    assert config_from(path).objects.mass == 0.3
+    shown = runner.invoke(app, ["config", "show", "--config", str(path), "--section", "training"])
+    assert yaml.safe_load(shown.output)["training"]["epochs"] == 7
+    data["training"]["epoch"] = 3  # a typo is an error naming the key
+    path.write_text(yaml.safe_dump(data))
+    with pytest.raises(dexnet.errors.ConfigError, match="epoch"):
+        load_training_config(path)
+    unknown = runner.invoke(app, ["config", "show", "--section", "planning"])
+    assert unknown.exit_code != 0 and "training" in unknown.output
 
 
 @pytest.mark.parametrize("gripper", ["yumi", "suction"])

@@ -89,17 +89,38 @@ def main(
 
 @config_app.command("show")
 @friendly_errors
-def config_show(config: ConfigOption = None) -> None:
-    """Print a configuration (the defaults, or a file merged over them) as YAML.
+def config_show(
+    config: ConfigOption = None,
+    section: Annotated[
+        str | None,
+        typer.Option(
+            help="One section only (generation, training, policies, simulation, tabletop, "
+            "bin, service); default: all of them."
+        ),
+    ] = None,
+) -> None:
+    """Print every configuration section (defaults, or a file merged over them) as YAML.
 
-    Example: dexnet config show > dexnet.yaml
+    The output is one file: edit it and pass it to any command with --config; each command
+    reads its own section (generation: objects, grasps, generate; training: train). The
+    other sections list every setting of the planners, the physics, the benchmarks and the
+    service for reference. Example: dexnet config show > dexnet.yaml
     """
     import yaml
 
-    from dexnet.config import load_config
+    from dexnet.config import SECTIONS, load_config, section_model
 
-    cfg = load_config(config)
-    sys.stdout.write(yaml.safe_dump(cfg.model_dump(mode="json"), sort_keys=False))
+    names = list(SECTIONS) if section is None else [section]
+    out, header = {}, ["# dexnet configuration: one section per stage."]
+    for name in names:
+        model = section_model(name)
+        out[name] = load_config(config, model, section=name).model_dump(mode="json")
+        readers = SECTIONS[name][1]
+        header.append(
+            f"#   {name}: read by dexnet {readers}" if readers else f"#   {name}: reference"
+        )
+    text = yaml.safe_dump(out, sort_keys=False)
+    sys.stdout.write(("\n".join(header) + "\n" if section is None else "") + text)
 
 
 if __name__ == "__main__":  # pragma: no cover

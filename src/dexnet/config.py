@@ -17,6 +17,7 @@ from dexnet.constants import DEFAULT_MASS
 from dexnet.errors import ConfigError
 
 __all__ = [
+    "SECTIONS",
     "DexnetConfig",
     "DexnetModel",
     "ObjectConfig",
@@ -25,6 +26,7 @@ __all__ = [
     "SuctionQualityConfig",
     "load_config",
     "save_config",
+    "section_model",
     "update_config",
 ]
 
@@ -179,8 +181,49 @@ class DexnetConfig(DexnetModel):
 _M = TypeVar("_M", bound=BaseModel)
 
 
-def load_config(path: str | Path | None, model: type[_M] = DexnetConfig) -> _M:
+#: Sections of one combined configuration file (``dexnet config show``): name -> (the model,
+#: as ``module:Class`` so nothing heavy is imported until asked, and the commands that read
+#: the section from ``--config``; None: printed for reference, no command reads it yet).
+SECTIONS: dict[str, tuple[str, str | None]] = {
+    "generation": ("dexnet.data.config:GenerationConfig", "objects, grasps, generate"),
+    "training": ("dexnet.learn.config:TrainingConfig", "train"),
+    "policies": ("dexnet.policy.config:PolicySettings", None),
+    "simulation": ("dexnet.sim.config:SimConfig", None),
+    "tabletop": ("dexnet.bench.tabletop:TabletopConfig", None),
+    "bin": ("dexnet.bench.bin:BinBenchConfig", None),
+    "service": ("dexnet.serve.app:ServeConfig", None),
+}
+
+
+def section_model(name: str) -> type[BaseModel]:
+    """The model class of combined-file section ``name`` (imports its package).
+
+    Raises
+    ------
+    ConfigError
+        Unknown section (the known ones are listed).
+    """
+    import importlib
+
+    if name not in SECTIONS:
+        raise ConfigError(f"unknown config section {name!r}; sections: {', '.join(SECTIONS)}")
+    module, _, cls = SECTIONS[name][0].partition(":")
+    return getattr(importlib.import_module(module), cls)
+
+
+def load_config(
+    path: str | Path | None, model: type[_M] = DexnetConfig, section: str | None = None
+) -> _M:
     """Load a YAML file into ``model``; ``None`` gives the defaults.
+
+    Parameters
+    ----------
+    path : path or None
+        YAML file: either ``model``'s fields at the top level, or a combined file whose top
+        level holds only sections of :data:`SECTIONS` (as ``dexnet config show`` writes).
+    model : pydantic model class
+    section : str, optional
+        The section of a combined file that holds ``model`` (absent: the defaults).
 
     Raises
     ------
@@ -189,7 +232,16 @@ def load_config(path: str | Path | None, model: type[_M] = DexnetConfig) -> _M:
     """
     if path is None:
         return model()
-    path = Path(path)
+    data = _read_yaml(Path(path))
+    if section is not None and data and set(data) <= set(SECTIONS):
+        data = data.get(section) or {}
+        if not isinstance(data, dict):
+            raise ConfigError(f"{path}: section {section!r} must be a mapping")
+    return _validate(model, data, str(path))
+
+
+def _read_yaml(path: Path) -> dict:
+    """The mapping at the top of a YAML file ({} for an empty file)."""
     try:
         data = yaml.safe_load(path.read_text()) or {}
     except FileNotFoundError as exc:
@@ -198,7 +250,7 @@ def load_config(path: str | Path | None, model: type[_M] = DexnetConfig) -> _M:
         raise ConfigError(f"{path}: not valid YAML ({exc})") from exc
     if not isinstance(data, dict):
         raise ConfigError(f"{path}: expected a mapping at the top level, got {type(data).__name__}")
-    return _validate(model, data, str(path))
+    return data
 
 
 def update_config(config: _M, overrides: dict[str, object]) -> _M:

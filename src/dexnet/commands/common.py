@@ -64,8 +64,20 @@ def friendly_errors(func):
 
 
 def config_from(path: Path | None, scale: float | None = None) -> DexnetConfig:
-    """The config file at ``path`` (defaults if None), with an optional units scale."""
-    from dexnet.config import load_config, update_config
+    """The object, pose and quality settings at ``path`` (defaults if None), scale applied.
 
-    config = load_config(path)
+    ``path`` holds :class:`~dexnet.config.DexnetConfig`'s sections at the top level, or is a
+    combined file (``dexnet config show``), whose ``generation`` section they come from.
+    """
+    from dexnet.config import SECTIONS, DexnetConfig, _read_yaml, load_config, update_config
+
+    data = _read_yaml(Path(path)) if path is not None else {}
+    if data and set(data) <= set(SECTIONS):  # a combined file: generation's settings
+        from dexnet.data.config import GenerationConfig
+
+        generation = load_config(path, GenerationConfig, section="generation")
+        fields = generation.model_dump(include=set(DexnetConfig.model_fields))
+        config = DexnetConfig.model_validate(fields)
+    else:  # defaults, or a file of DexnetConfig's own sections
+        config = load_config(path)
     return update_config(config, {"objects.scale": scale}) if scale is not None else config

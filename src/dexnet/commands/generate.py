@@ -25,7 +25,7 @@ def _config(path: Path | None):
     from dexnet.config import load_config
     from dexnet.data.config import GenerationConfig
 
-    return load_config(path, GenerationConfig)
+    return load_config(path, GenerationConfig, section="generation")
 
 
 def _run_with_progress(label: str, func, **kwargs):

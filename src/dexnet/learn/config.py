@@ -10,11 +10,9 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Literal
 
-import yaml
 from pydantic import Field, model_validator
 
-from dexnet.config import DexnetModel, _validate
-from dexnet.errors import ConfigError
+from dexnet.config import DexnetModel, _read_yaml, _validate
 from dexnet.learn.architectures import ArchitectureConfig, get_architecture
 from dexnet.render.config import NoiseConfig
 
@@ -136,16 +134,8 @@ def load_training_config(path: str | Path | None, overrides: dict | None = None)
     """
     data: dict = {}
     if path is not None:
-        path = Path(path)
-        try:
-            data = yaml.safe_load(path.read_text()) or {}
-        except FileNotFoundError as exc:
-            raise ConfigError(f"{path}: no such config file") from exc
-        except yaml.YAMLError as exc:
-            raise ConfigError(f"{path}: not valid YAML ({exc})") from exc
-        if not isinstance(data, dict):
-            raise ConfigError(f"{path}: expected a mapping, got {type(data).__name__}")
-        if isinstance(data.get("training"), dict):
+        data = _read_yaml(Path(path))
+        if isinstance(data.get("training"), dict):  # a combined file, or a training: section
             data = data["training"]
     data = {**data, **(overrides or {})}
     return _validate(TrainingConfig, data, str(path) if path else "training config")

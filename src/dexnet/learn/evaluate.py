@@ -145,9 +145,14 @@ def held_out_indices(model: GQCNN, dataset, split: str = "auto") -> tuple[NDArra
             f"{dataset.root}: not the dataset this model was trained on (checksums differ); "
             "its train/val split is unknown here, use split 'all'"
         )
+    from dexnet.learn.config import TrainingConfig
+
     training = model.metadata.get("training", {})
+    defaults = TrainingConfig.model_fields  # a model saved without them used the defaults
     train, val = dataset.split(
-        training.get("split", "object"), training.get("val_fraction", 0.2), training.get("seed", 0)
+        training.get("split", defaults["split"].default),
+        training.get("val_fraction", defaults["val_fraction"].default),
+        training.get("seed", defaults["seed"].default),
     )
     return (val if split == "val" else train), split
 

@@ -21,6 +21,7 @@ __all__ = [
     "HeuristicConfig",
     "MemoryConfig",
     "PolicyConfig",
+    "PolicySettings",
     "PushConfig",
     "SegmentationConfig",
     "SuctionSamplerConfig",
@@ -374,3 +375,19 @@ class MemoryConfig(DexnetModel):
     forget_after: int = Field(
         8, ge=1, description="A remembered failure is dropped after this many later attempts."
     )
+
+
+class PolicySettings(DexnetModel):
+    """Every policy setting in one value: the ``policies`` section of a combined file.
+
+    Each field is the section the registry option of the same role takes
+    (``dexnet.policy.load(name, policy=..., sampler=..., cem=..., fc=..., memory=...)``).
+    """
+
+    policy: PolicyConfig = Field(default_factory=PolicyConfig)
+    antipodal_sampler: AntipodalSamplerConfig = Field(default_factory=AntipodalSamplerConfig)
+    suction_sampler: SuctionSamplerConfig = Field(default_factory=SuctionSamplerConfig)
+    heuristic: HeuristicConfig = Field(default_factory=HeuristicConfig)
+    cem: CEMConfig = Field(default_factory=CEMConfig)
+    fully_convolutional: FullyConvolutionalConfig = Field(default_factory=FullyConvolutionalConfig)
+    memory: MemoryConfig = Field(default_factory=MemoryConfig)

@@ -24,7 +24,9 @@ __all__ = [
 Range = tuple[float, float]
 
 
-class DexnetModel(DexnetModel):
+class _RangedModel(DexnetModel):
+    """A config with ``(low, high)`` range fields, checked by :meth:`_check_ranges`."""
+
     def _check_ranges(self, *names: str) -> None:
         for name in names:
             low, high = getattr(self, name)
@@ -32,7 +34,7 @@ class DexnetModel(DexnetModel):
                 raise ValueError(f"{name} must be (low, high) with low <= high, got {(low, high)}")
 
 
-class CameraSamplingConfig(DexnetModel):
+class CameraSamplingConfig(_RangedModel):
     """Random virtual cameras on a sphere around the table center [4.1, 5.3.5].
 
     Radius, polar angle, azimuth, roll, focal length and principal-point offsets are
@@ -99,7 +101,7 @@ class CameraSamplingConfig(DexnetModel):
         return cls(**(values | overrides))
 
 
-class PlanarPoseConfig(DexnetModel):
+class PlanarPoseConfig(_RangedModel):
     """Planar pose of an object on the table, uniform on each range [5.3.5]."""
 
     x_range: Range = Field((-0.1, 0.1), description="Meters, table frame.")
@@ -112,7 +114,7 @@ class PlanarPoseConfig(DexnetModel):
         return self
 
 
-class NoiseConfig(DexnetModel):
+class NoiseConfig(_RangedModel):
     """Depth noise ``y = α ŷ + ε`` [4.2.3, 5.3.5]; see :mod:`dexnet.render.noise`."""
 
     gamma_shape: float = Field(1000.0, gt=0, description="Shape of α ~ Gamma [5.3.5].")
@@ -129,7 +131,7 @@ class NoiseConfig(DexnetModel):
     additive: bool = Field(True, description="Apply ε (False: ε = 0).")
 
 
-class ThumbnailConfig(DexnetModel):
+class ThumbnailConfig(_RangedModel):
     """Grasp-aligned thumbnails: crop around the grasp, then resize [4.2, 8.3.2]."""
 
     crop_size: int = Field(96, ge=1, description="Side of the square crop, source pixels.")
@@ -152,7 +154,7 @@ class ThumbnailConfig(DexnetModel):
         return self.crop_size / self.size
 
 
-class RenderConfig(DexnetModel):
+class RenderConfig(_RangedModel):
     """Everything needed to turn an object into observations."""
 
     backend: str = Field(
