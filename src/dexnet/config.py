@@ -256,6 +256,17 @@ def _read_yaml(path: Path) -> dict:
 def update_config(config: _M, overrides: dict[str, object]) -> _M:
     """Copy of ``config`` with dotted keys replaced, validated (``{"objects.scale": 0.001}``).
 
+    Parameters
+    ----------
+    config : pydantic model
+        Any dexnet configuration.
+    overrides : dict of str to object
+        Dotted field path (``section.field``) -> new value, in the YAML's JSON form.
+
+    Returns
+    -------
+    A new model of ``config``'s type.
+
     Raises
     ------
     ConfigError
@@ -287,5 +298,12 @@ def _validate(model: type[_M], data: dict, where: str) -> _M:
 
 
 def save_config(config: BaseModel, path: str | Path) -> None:
-    """Write ``config`` as YAML (every field, defaults included)."""
+    """Write ``config`` as YAML (every field, defaults included).
+
+    Parameters
+    ----------
+    config : pydantic model
+    path : path
+        File written (replaced if it exists).
+    """
     Path(path).write_text(yaml.safe_dump(config.model_dump(mode="json"), sort_keys=False))

@@ -77,3 +77,25 @@ def test_a_suction_plan_without_alternatives_has_one_legend_entry(box_scene, tmp
         plt.close(figure)
     save_plan_figure(box_scene.depth, action, tmp_path / "plan.png")
     assert (tmp_path / "plan.png").stat().st_size > 0
+
+
+@pytest.mark.parametrize("masked", [True, False])
+def test_the_zoomed_plan_crops_to_the_mask_or_shows_all_without_one(
+    box_scene, box_action, tmp_path, masked
+):
+    from PIL import Image
+
+    from dexnet.viz.plans import save_zoomed_plan
+
+    observation = box_scene.observation()
+    if not masked:
+        observation = dataclasses.replace(observation, segmask=None)
+    path = tmp_path / "zoom.png"
+    save_zoomed_plan(observation, box_action, path, "box")
+    width, height = Image.open(path).size
+    rows = np.flatnonzero(box_scene.mask.any(axis=1))
+    cols = np.flatnonzero(box_scene.mask.any(axis=0))
+    crop = (cols[-1] - cols[0] + 1 + 96) / (rows[-1] - rows[0] + 1 + 96)
+    aspect = width / height  # the figure keeps the crop's aspect (plus a title strip)
+    expected = crop if masked else 640 / 480
+    assert aspect == pytest.approx(expected, rel=0.25)

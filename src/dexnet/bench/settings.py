@@ -64,6 +64,17 @@ def bench_noise(sigma: float = BENCH_NOISE_SIGMA, multiplicative: bool = False) 
     σ = 5 mm) randomizes a dataset; applied to a test image it puts the surface centimeters
     from where it is, and every suction contact inside or above the object. 1 mm is the
     order of a structured-light sensor's noise at 0.6 m.
+
+    Parameters
+    ----------
+    sigma : float
+        Standard deviation of the correlated additive depth noise ε, meters.
+    multiplicative : bool
+        Also apply the multiplicative α of the training noise.
+
+    Returns
+    -------
+    NoiseConfig
     """
     return NoiseConfig(sigma=sigma, multiplicative=multiplicative)
 

@@ -37,6 +37,7 @@ from typing import Literal
 import numpy as np
 
 from dexnet.contacts.model import DEFAULT_CONTACT_MODEL, ContactModel
+from dexnet.errors import ConfigError, GeometryError
 
 __all__ = ["TANGENT_CONVENTIONS", "friction_cone_edges", "tangent_frames", "wrench_basis"]
 
@@ -78,7 +79,7 @@ def tangent_frames(
     if convention == "original":
         return _original_tangent_frames(n)
     if convention != "continuous":
-        raise ValueError(
+        raise ConfigError(
             f"unknown tangent convention {convention!r}; known: {', '.join(TANGENT_CONVENTIONS)}"
         )
     ex = np.broadcast_to([1.0, 0.0, 0.0], n.shape)
@@ -219,9 +220,9 @@ def wrench_basis(
     mu = np.asarray(friction_coef, dtype=np.float64)
     for name, value in (("points", points), ("center_of_mass", com), ("friction_coef", mu)):
         if not np.isfinite(value).all():
-            raise ValueError(f"contact {name} are not finite: {value.tolist()}")
+            raise GeometryError(f"contact {name} are not finite: {value.tolist()}")
     if np.any(mu < 0):
-        raise ValueError(f"friction_coef must be non-negative, got {mu.tolist()}")
+        raise ConfigError(f"friction_coef must be non-negative, got {mu.tolist()}")
     mu_k = mu[..., None]  # per contact
     if closing_directions is None:
         magnitude = np.ones(points.shape[:-1])
@@ -254,9 +255,9 @@ def wrench_basis(
 
 
 def _unit_normals(normals: np.ndarray) -> np.ndarray:
-    """Normalize (..., 3) normals; raise ValueError for non-finite or zero-length ones."""
+    """Normalize (..., 3) normals; GeometryError for non-finite or zero-length ones."""
     normals = np.asarray(normals, dtype=np.float64)
     norm = np.linalg.norm(normals, axis=-1, keepdims=True)
     if not np.isfinite(norm).all() or np.any(norm < 1e-12):
-        raise ValueError(f"contact normals must be finite and non-zero, got {normals.tolist()}")
+        raise GeometryError(f"contact normals must be finite and non-zero, got {normals.tolist()}")
     return normals / norm

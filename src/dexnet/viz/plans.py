@@ -312,9 +312,9 @@ def save_zoomed_plan(observation, action, path: Path, title: str) -> None:
     Parameters
     ----------
     observation : dexnet.policy.Observation
-        Its ``depth`` (H, W) float32 meters and ``segmask`` (H, W) bool, which must not be
-        None (an empty mask shows the whole image); the crop keeps
-        :data:`ZOOM_MARGIN_PX` pixels around the mask.
+        Its ``depth`` (H, W) float32 meters and ``segmask`` (H, W) bool or None (no mask,
+        or an empty one, shows the whole image); the crop keeps :data:`ZOOM_MARGIN_PX`
+        pixels around the mask.
     action : GraspAction
         Its ``top_k`` (or the action alone) is drawn, the chosen grasp in red, the others
         in orange; axes in image pixels ``(u, v)``.
@@ -330,7 +330,8 @@ def save_zoomed_plan(observation, action, path: Path, title: str) -> None:
 
     rgb = depth_colors(observation.depth, observation.segmask)
     height, width = rgb.shape[:2]
-    rows, cols = np.nonzero(observation.segmask)
+    mask = observation.segmask
+    rows, cols = np.nonzero(mask) if mask is not None else (np.zeros(0), np.zeros(0))
     if len(rows) == 0:
         rows, cols = np.array([0, height - 1]), np.array([0, width - 1])
     v0, v1 = max(rows.min() - ZOOM_MARGIN_PX, 0), min(rows.max() + ZOOM_MARGIN_PX, height - 1)
