@@ -29,15 +29,18 @@ class ClosedGrasps:
     Attributes
     ----------
     points, normals, directions : (B, 2, 3) float64
-        Contacts, outward normals and closing directions (NaN where not found).
+        Contact points (meters), outward unit surface normals and unit closing directions,
+        one row per jaw, object frame (NaN where not found).
     found : (B,) bool
         Both jaws touched the object (without starting inside it).
     center_of_mass : (B, 3) float64
+        Meters, object frame.
     friction_coef : (B,) float64
+        Coulomb friction coefficient.
     mass : float
         Object mass, kg (for gravity).
     down : (B, 3) float64
-        Gravity direction in the object frame.
+        Unit gravity direction, object frame.
     """
 
     points: np.ndarray
@@ -75,9 +78,18 @@ def _contact_model(gripper, closed: ClosedGrasps):
 def ferrari_canny_metric(closed: ClosedGrasps, gripper) -> np.ndarray:
     """Ferrari-Canny epsilon; 0 where the jaws found no contacts.
 
+    Parameters
+    ----------
+    closed : ClosedGrasps
+        B grasps after closing the jaws (contacts, normals, directions in the object frame).
+    gripper : ParallelJawGripper
+        Supplies ``finger_radius`` (meters) for the soft-finger contact model.
+
     Returns
     -------
     (B,) float64
+        epsilon ≥ 0 in wrench units (torques × torque_scaling 1000); 0 where ``found`` is
+        False or a finger pushes outside its friction cone.
     """
     wrenches, valid = _contact_model(gripper, closed)
     merged = wrenches.reshape(len(wrenches), -1, 6)
@@ -87,9 +99,17 @@ def ferrari_canny_metric(closed: ClosedGrasps, gripper) -> np.ndarray:
 def force_closure_metric(closed: ClosedGrasps, gripper) -> np.ndarray:
     """1.0 where the grasp is in force closure, else 0.0 (its mean is P_F, thesis 3.2).
 
+    Parameters
+    ----------
+    closed : ClosedGrasps
+        B grasps after closing the jaws (object frame).
+    gripper : ParallelJawGripper
+        Supplies ``finger_radius`` (meters).
+
     Returns
     -------
     (B,) float64
+        1.0 where the Ferrari-Canny epsilon is > 0, else 0.0.
     """
     return (ferrari_canny_metric(closed, gripper) > 0).astype(np.float64)
 
@@ -97,9 +117,19 @@ def force_closure_metric(closed: ClosedGrasps, gripper) -> np.ndarray:
 def wrench_resistance_metric(closed: ClosedGrasps, gripper) -> np.ndarray:
     """Resistance to gravity on the object (original wrench_resistance); 0 if not resisted.
 
+    Parameters
+    ----------
+    closed : ClosedGrasps
+        B grasps after closing the jaws; ``mass`` (kg) and ``down`` (object frame) give the
+        gravity wrench about each grasp's center of mass.
+    gripper : ParallelJawGripper
+        Supplies ``finger_radius`` (meters) and ``force_limit`` (newtons per finger).
+
     Returns
     -------
     (B,) float64
+        Wrench resistance (1/N); 0 where not resisted, no contacts were found or a finger
+        pushes outside its friction cone.
     """
     wrenches, valid = _contact_model(gripper, closed)
     B, k, m, _ = wrenches.shape

@@ -103,7 +103,24 @@ def _standoff(obj, cup) -> float:
 
 
 def seal_grasps(obj, cup, points: np.ndarray, approaches: np.ndarray) -> SealBatch:
-    """Seal formation of many suction grasps (arrays, object frame) on ``obj``."""
+    """Seal formation of many suction grasps (arrays, object frame) on ``obj``.
+
+    Parameters
+    ----------
+    obj : GraspableObject
+        Object whose mesh the cup seals against (rays start beyond its extent).
+    cup : SuctionGripper
+        Cup radius, height, vertex count and stretch limit (meters).
+    points : (N, 3) float
+        Target contact points, meters, object frame.
+    approaches : (N, 3) float
+        Directions the cup moves in (into the surface), object frame; normalized here.
+
+    Returns
+    -------
+    SealBatch
+        Per grasp: sealed, reason, contact center, frame, ring, apex and stretch.
+    """
     return seal_batch(caster_for(obj), points, approaches, cup, _standoff(obj, cup), obj.watertight)
 
 
@@ -147,14 +164,17 @@ def resist_with_ring(
     Parameters
     ----------
     frame : (N, 3, 3) float
-        Contact axes, object frame.
+        Contact axes as columns (t1, t2, approach), object frame.
     center : (N, 3) float
-        Contact origins, meters.
+        Contact origins, meters, object frame.
     center_of_mass : (N, 3) or (3,) float
+        Meters, object frame.
     wrench : (N, 6) or (6,) float
         Disturbing wrench about the COM (N, N·m), object frame.
     friction_coef : float or (N,) float
+        Coulomb friction coefficient of the ring contact.
     cup : SuctionGripper
+        Ring radius (meters), vacuum force (N) and material limit of the constraints.
 
     Returns
     -------
@@ -209,6 +229,20 @@ def suction_wrench_resistance(
     obj, cup, grasp: SuctionGrasp, wrench: np.ndarray | None = None, friction_coef: float = 0.5
 ) -> tuple[SealResult, SuctionResistance]:
     """Seal and wrench resistance of one suction grasp (default wrench: gravity, -z).
+
+    Parameters
+    ----------
+    obj : GraspableObject
+        Supplies the mesh, mass (kg) and center of mass (object frame).
+    cup : SuctionGripper
+        Cup geometry and ring limits (radius m, vacuum force N, material limit).
+    grasp : SuctionGrasp
+        Target point (meters) and approach direction, object frame.
+    wrench : (6,) float, optional
+        Disturbing wrench (force N, torque N·m) about the center of mass, object frame.
+        Default: gravity on the object along -z, ``(0, 0, -mass · 9.81, 0, 0, 0)``.
+    friction_coef : float
+        Coulomb friction coefficient of the ring contact.
 
     Returns
     -------
@@ -292,6 +326,17 @@ def planarity_centroid(obj, cup, grasps: list[SuctionGrasp], samples: int = 64) 
     planar when its RMS distance to the best-fit plane is below ``PLANARITY_TOL · radius``
     (a flat patch has RMS 0, also when round-off puts the fitted variance slightly below 0).
     A patch with any ray that misses the object (an edge, an open mesh's hole) is not planar.
+
+    Parameters
+    ----------
+    obj : GraspableObject
+        Supplies the mesh and its centroid (``mass_properties.center_of_mass``, object frame).
+    cup : SuctionGripper
+        ``radius`` (meters) sets the disc under which the patch is sampled.
+    grasps : list of SuctionGrasp
+        N grasps: target point (meters) and approach direction, object frame.
+    samples : int
+        Rays per patch (a golden-angle spiral over the disc).
 
     Returns
     -------

@@ -105,6 +105,20 @@ def antipodal_force_closure(closed, gripper) -> np.ndarray:
 
     The same values as the ``force_closure`` metric for the ``"point"`` finger model, by
     :func:`force_closure_two_contacts`; other finger models fall back to the hull test.
+
+    Parameters
+    ----------
+    closed : ClosedGrasps
+        B grasps after closing the jaws: ``points`` (B, 2, 3) float64 meters, ``normals``
+        (outward unit) and ``directions`` (B, 2, 3) float64, all object frame.
+    gripper : ParallelJawGripper
+        Its ``finger_model`` picks the line test (``"point"``) or the hull test;
+        ``finger_radius`` (meters) sets the soft-finger torsion for the hull test.
+
+    Returns
+    -------
+    (B,) float64
+        1.0 where the grasp is in force closure, 0.0 otherwise or where no contacts were found.
     """
     if getattr(gripper, "finger_model", "point") != "point":
         from dexnet.quality.metrics import get_metric

@@ -58,7 +58,9 @@ def gravity_wrench(
     mass : float
         Kilograms.
     down : (3,) float
-        Direction of gravity in the object frame (unit).
+        Direction of gravity in the object frame (normalized here).
+    gravity : float
+        Gravitational acceleration, m/s².
 
     Returns
     -------
@@ -90,6 +92,12 @@ def resist_wrench(
         Finger of each column; each finger's coefficients sum to at most ``force_limit``.
     force_limit : float
         Newtons per finger.
+    torque_scaling : float
+        Factor applied to the torque rows of ``wrench`` to match the basis (orig 1000).
+    wrench_norm_thresh : float
+        Residual ‖G α + w‖² below which the wrench counts as resisted.
+    regularizer : float
+        λ of the λ‖α‖² term (orig 1e-10).
 
     Returns
     -------
@@ -121,8 +129,9 @@ def wrench_resistance(
     Parameters
     ----------
     points, normals : (k, 3) float
-        Contacts and outward normals, object frame.
+        Contact points (meters) and outward unit surface normals, object frame.
     center_of_mass : (3,) float
+        Meters, object frame.
     wrench : (6,) float
         Disturbing wrench, e.g. :func:`gravity_wrench`.
     friction_coef : float
