@@ -13,7 +13,7 @@ from __future__ import annotations
 import argparse
 import time
 
-from dexnet.data.heap_dataset import HeapDatasetConfig, heap_episode
+from dexnet.rollouts.heap_dataset import HeapDatasetConfig, heap_episode
 
 
 def main() -> None:

@@ -57,8 +57,8 @@ def main() -> None:
     from dexnet.bench.bin import Planned, execute_attempt
     from dexnet.bench.judge import judge_physics
     from dexnet.bench.settings import bench_sim
-    from dexnet.data.heap_dataset import HeapDatasetConfig, _label_step, load_heap_objects
     from dexnet.data.seeding import derive_rng
+    from dexnet.rollouts.heap_dataset import HeapDatasetConfig, _label_step, load_heap_objects
     from dexnet.shipped_models import default_model_path
     from dexnet.sim import PhysicsWorld, drop_heap
     from dexnet.sim.config import TrialConfig

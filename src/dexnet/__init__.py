@@ -20,6 +20,7 @@ _SUBMODULES = (
     "constants",
     "contacts",
     "data",
+    "rollouts",
     "errors",
     "geometry",
     "grasps",

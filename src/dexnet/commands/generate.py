@@ -174,7 +174,7 @@ def generate_heap_dataset_command(
 
     Example: dexnet generate heap-dataset heaps/ --episodes 20 --epsilon 0.1
     """
-    from dexnet.data.heap_dataset import HeapDatasetConfig, generate_heap_dataset
+    from dexnet.rollouts.heap_dataset import HeapDatasetConfig, generate_heap_dataset
 
     config = HeapDatasetConfig(
         episodes=episodes, num_objects=num_objects, epsilon=epsilon,
@@ -218,7 +218,7 @@ def generate_heap_prepare_command(
 
     Example: dexnet generate heap-prepare --workers 2
     """
-    from dexnet.data.heap_dataset import prepare_heap_objects
+    from dexnet.rollouts.heap_dataset import prepare_heap_objects
 
     summary = _run_with_progress(
         "objects",

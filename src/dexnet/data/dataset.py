@@ -28,6 +28,10 @@ from dexnet.errors import DatasetError
 
 __all__ = ["FieldSpec", "ShardWriter", "TrainingDataset", "file_checksum", "write_json_atomic"]
 
+#: A heap dataset row's ``image_ids`` is ``episode * HEAP_IMAGE_STRIDE + step`` (steps < 1000),
+#: so ``image_ids // HEAP_IMAGE_STRIDE`` is its heap (the unit of a heap-wise split).
+HEAP_IMAGE_STRIDE = 1000
+
 MANIFEST = "manifest.json"
 FORMAT = "dexnet-dataset-1"
 
@@ -414,8 +418,6 @@ class TrainingDataset:
         elif by == "object":
             groups = self.read("object_ids")
         elif by == "heap":
-            from dexnet.data.heap_dataset import HEAP_IMAGE_STRIDE
-
             if not self.metadata.get("heap"):
                 raise DatasetError(
                     f"{self.root}: a heap-wise split needs a heap dataset "

@@ -9,11 +9,13 @@ from __future__ import annotations
 
 from os import PathLike
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from dexnet.policy.action import GraspAction
+if TYPE_CHECKING:  # annotations only: viz draws, it never imports the planners
+    from dexnet.policy.action import GraspAction
 
 __all__ = [
     "add_depth_colorbar",

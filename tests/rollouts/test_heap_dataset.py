@@ -8,7 +8,9 @@ import numpy as np
 import pytest
 
 from dexnet.data import TrainingDataset
-from dexnet.data.heap_dataset import (
+from dexnet.errors import DatasetError, InvalidMeshError
+from dexnet.objects.splits import _is_heldout
+from dexnet.rollouts.heap_dataset import (
     HEAP_IMAGE_STRIDE,
     HeapDatasetConfig,
     generate_heap_dataset,
@@ -18,8 +20,6 @@ from dexnet.data.heap_dataset import (
     sample_training_heap,
     training_pool,
 )
-from dexnet.errors import DatasetError, InvalidMeshError
-from dexnet.objects.splits import _is_heldout
 
 TINY = HeapDatasetConfig(
     episodes=2, num_objects=2, max_steps=2, jaw_candidates=8, suction_candidates=8,

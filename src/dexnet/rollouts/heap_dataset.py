@@ -41,6 +41,7 @@ import numpy as np
 from pydantic import Field
 
 from dexnet.config import DexnetModel
+from dexnet.data.dataset import HEAP_IMAGE_STRIDE
 from dexnet.render.config import CameraSamplingConfig, NoiseConfig, ThumbnailConfig
 
 __all__ = [
@@ -56,8 +57,6 @@ __all__ = [
 ]
 
 GRIPPERS = ("parallel_jaw", "suction")
-#: A heap row's ``image_ids`` is ``episode * HEAP_IMAGE_STRIDE + step`` (steps < 1000).
-HEAP_IMAGE_STRIDE = 1000
 #: The supervisor's jaw grasp joins the candidates when its approach is within this angle
 #: of the optical axis (the image grasps are 4-DOF, approaching along it), rad.
 MIXING_MAX_TILT = np.deg2rad(10.0)
