@@ -32,7 +32,28 @@ _DISTINCT_ANGLE = math.radians(15.0)
 
 
 def measured_support(observation: Observation, action) -> dict:
-    """Does a planned grasp stand on measured depth? (see :attr:`GraspAction.support`)."""
+    """Does a planned grasp stand on measured depth? (see :attr:`GraspAction.support`).
+
+    Parameters
+    ----------
+    observation : Observation
+        The observation the grasp was planned on (its ``missing`` and ``object_mask``).
+    action : GraspAction
+        The planned grasp. Suction: the cup's footprint is the disc of radius
+        ``fx · normal_radius / depth`` pixels around ``center_px`` (u, v). Parallel jaw: both
+        contacts, searched as :func:`dexnet.policy.collisions.contacts_supported` does with
+        the default antipodal sampler settings and the action's ``width_m`` (meters).
+
+    Returns
+    -------
+    dict
+        ``"measured"`` (bool): suction, every footprint pixel is on the object mask and was
+        measured; parallel jaw, :func:`~dexnet.policy.collisions.contacts_supported` passes
+        (both contacts on measured depth of one mask component, no hollow between them).
+        ``"image_missing"`` (float): the image's fraction of missing pixels. Suction also has
+        ``"footprint_missing"`` (float): the fraction of footprint pixels off the mask or
+        missing.
+    """
     missing = observation.missing
     fraction = float(missing.mean()) if missing is not None else 0.0
     if action.kind == "suction":
@@ -81,6 +102,24 @@ def select_top_k(
 
     An index is dropped when a kept one lies within ``min_distance`` pixels with an axis
     angle (mod π) within 15°.
+
+    Parameters
+    ----------
+    centers : (N, 2) float
+        Candidate center pixels (u, v), image pixels.
+    angles : (N,) float
+        In-plane axis angles from +u towards +v, radians (compared mod π).
+    order : (N,) int
+        Candidate indices, best first (the order in which they are considered).
+    k : int
+        Largest number of indices to keep.
+    min_distance : float
+        Pixels; candidates closer than this to a kept one with a similar axis are dropped.
+
+    Returns
+    -------
+    list of int
+        At most ``k`` indices into ``centers``, in the order of ``order``.
     """
     kept: list[int] = []
     for i in order:
@@ -119,7 +158,28 @@ class Policy(ABC):
     def evaluate(
         self, observation: Observation, rng: np.random.Generator, timing: dict[str, float]
     ) -> list[ScoredCandidates]:
-        """Candidates with their q, one entry per gripper kind; adds stage times (s)."""
+        """Candidates with their q, one entry per gripper kind; adds stage times (s).
+
+        Every policy implements this; subclasses document only what they add.
+
+        Parameters
+        ----------
+        observation : Observation
+            Prepared depth image (float32 meters, camera frame), intrinsics, optional
+            segmask (H, W) bool and camera pose.
+        rng : numpy.random.Generator
+            Source of all sampling randomness of this plan.
+        timing : dict of str to float
+            Stage times in seconds; the policy adds its stages (e.g. ``"sample"``,
+            ``"score"``) in place.
+
+        Returns
+        -------
+        list of ScoredCandidates
+            One entry per gripper kind; ``q`` (N,) float64 quality in [0, 1] (a predicted
+            probability of success or a heuristic ranked the same way), or None when
+            unscored.
+        """
 
     def plan(
         self,
@@ -198,7 +258,29 @@ class Policy(ABC):
     def rank(
         self, observation: Observation, rng: np.random.Generator, timing: dict[str, float]
     ) -> list[GraspAction]:
-        """The best ``top_k`` actions, best first (q descending; random if unscored)."""
+        """The best ``top_k`` actions, best first (q descending; random if unscored).
+
+        Parameters
+        ----------
+        observation : Observation
+            Prepared depth observation (see :meth:`evaluate`).
+        rng : numpy.random.Generator
+            Sampling randomness; also orders unscored candidates.
+        timing : dict of str to float
+            Stage times in seconds, updated in place by :meth:`evaluate`.
+
+        Returns
+        -------
+        list of GraspAction
+            At most ``config.top_k`` actions after near-duplicate suppression
+            (:func:`select_top_k` with ``config.min_distance_px``), each with its
+            ``T_camera_grasp`` pose (OpenCV camera frame, meters).
+
+        Raises
+        ------
+        NoGraspFoundError
+            If no gripper kind has a candidate.
+        """
         actions = []
         for scored in self.evaluate(observation, rng, timing):
             actions += self._actions(observation, scored, rng)

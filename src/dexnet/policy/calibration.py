@@ -62,6 +62,19 @@ class Calibration:
 
         The value of the bin at or below q (a step function); below the first occupied bin,
         the first; a gripper without a curve keeps q.
+
+        Parameters
+        ----------
+        gripper : str
+            Gripper name, a key of :attr:`curves` (e.g. ``"yumi"``, ``"suction"``).
+        q : float
+            Predicted grasp quality, in [0, 1].
+
+        Returns
+        -------
+        float
+            Calibrated probability of success, in [0, 1]; ``q`` itself for a gripper without
+            a curve.
         """
         if gripper not in self.curves:
             return float(q)

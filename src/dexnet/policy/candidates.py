@@ -35,6 +35,22 @@ def opening_pixels(
 
     The inverse of the width conversion in :meth:`ImageGraspBatch.poses`, so image grasps
     built with it lift back to exactly ``width`` meters.
+
+    Parameters
+    ----------
+    angles : (N,) float
+        In-plane axis angles from +u towards +v, radians (image pixels).
+    depths : (N,) float
+        Camera-frame z of the grasp centers, meters.
+    width : float
+        Jaw opening, meters, along an axis perpendicular to the optical axis.
+    intrinsics : CameraIntrinsics
+        Focal lengths and skew, pixels.
+
+    Returns
+    -------
+    (N,) float64
+        Distance between the projected jaw tips, pixels.
     """
     a = np.asarray(angles, dtype=np.float64)
     b_y = np.sin(a) / intrinsics.fy
@@ -148,7 +164,12 @@ def suction_frames(points: ArrayLike, approaches: ArrayLike) -> NDArray[np.float
     points : (N, 3) float
         Contact points, meters, camera frame.
     approaches : (N, 3) float
-        Unit approach directions (the cup moves along +z), camera frame.
+        Approach directions (the cup moves along +z), camera frame; normalized here.
+
+    Returns
+    -------
+    (N, 4, 4) float64
+        ``T_camera_grasp``, OpenCV camera frame, meters.
     """
     p = np.asarray(points, dtype=np.float64).reshape(-1, 3)
     z = np.asarray(approaches, dtype=np.float64).reshape(-1, 3)
@@ -170,6 +191,18 @@ def grasp_poses(
     Parallel jaw: x = grasp axis, z = optical axis (approach), origin at the jaw center
     (:meth:`ImageGraspBatch.poses`). Suction: :func:`suction_frames` of the contact point
     and approach.
+
+    Parameters
+    ----------
+    candidates : ParallelJawCandidates or SuctionCandidates
+        N candidates: center pixels (u, v), angles (radians), depths (meters).
+    intrinsics : CameraIntrinsics
+        Of the camera the candidates' image is from, pixels.
+
+    Returns
+    -------
+    (N, 4, 4) float64
+        ``T_camera_grasp``: grasp frames in the OpenCV camera frame, meters.
     """
     if isinstance(candidates, ParallelJawCandidates):
         return candidates.grasps.poses(intrinsics)[0]

@@ -84,7 +84,20 @@ class CEMPolicy(RankingPolicy):
         return pool.subset(np.sort(order[clear]))
 
     def evaluate(self, observation, rng, timing) -> list[ScoredCandidates]:
-        """Every scored set of every round, with their q."""
+        """Every scored set of every round, with their q.
+
+        Parameters
+        ----------
+        observation, rng, timing
+            As for :meth:`Policy.evaluate <dexnet.policy.base.Policy.evaluate>`; adds
+            ``"sample"``, ``"fit"`` and ``"score"`` (seconds) to ``timing``.
+
+        Returns
+        -------
+        list of ScoredCandidates
+            One entry: the initial set and every resampled set, concatenated in round order,
+            with their q (M,) float64.
+        """
         start = time.perf_counter()
         current = self._initial(observation, rng)
         timing["sample"] = time.perf_counter() - start

@@ -203,6 +203,26 @@ def colliding(
     """(N,) :func:`gripper_collisions` of candidates with ``config``'s settings.
 
     All False when ``gripper`` is None or ``config.collision_clearance`` is None (check off).
+
+    Parameters
+    ----------
+    observation : Observation
+        Depth image (meters, camera frame; missing pixels inpainted), intrinsics, support
+        plane.
+    candidates : ParallelJawCandidates
+        N candidates: center pixels (u, v), axis angles (radians), depths (meters), open-jaw
+        widths (pixels).
+    gripper : ParallelJawGripper or None
+        Its :meth:`collision_boxes` at ``max_width`` (meters); None turns the check off.
+    config : AntipodalSamplerConfig
+        ``collision_clearance`` (meters; None turns the check off), ``collision_table_band``
+        (meters) and ``collision_stride`` (pixels).
+
+    Returns
+    -------
+    (N,) bool
+        True where the open gripper at the candidate's ``T_camera_grasp`` would hit the
+        observed point cloud.
     """
     n = len(candidates)
     if gripper is None or config.collision_clearance is None or n == 0:
@@ -229,6 +249,23 @@ def contacts_supported(
     fingertips: the jaws would close over a hollow, on two objects side by side (clutter
     masks join them) or a rim and what lies beyond it. Candidates whose jaws reach no
     surface pass (left to the depth and collision checks).
+
+    Parameters
+    ----------
+    observation : Observation
+        Depth image (meters, camera frame; missing pixels inpainted), intrinsics, support
+        plane.
+    candidates : ParallelJawCandidates
+        N candidates: center pixels (u, v), axis angles (radians), depths (meters), open-jaw
+        widths (pixels).
+    config : AntipodalSamplerConfig
+        ``measured_contact_px``, ``contact_mask_px``, ``jaw_gap_px`` (pixels) and
+        ``jaw_gap`` (meters); each None turns its test off.
+
+    Returns
+    -------
+    (N,) bool
+        True where both contacts pass every enabled test (or the jaws reach no surface).
     """
     n = len(candidates)
     missing = observation.missing
@@ -292,6 +329,28 @@ def clear_indices(
     fraction seen so far, so taking the first few of a long, randomly ordered set checks
     about ``count / clear fraction`` of them. The answer does not depend on the blocks.
     All clear ones when ``count`` is None.
+
+    Parameters
+    ----------
+    observation : Observation
+        Depth image (meters, camera frame; missing pixels inpainted), intrinsics, support
+        plane.
+    candidates : ParallelJawCandidates
+        N candidates: center pixels (u, v), axis angles (radians), depths (meters), open-jaw
+        widths (pixels).
+    gripper : ParallelJawGripper or None
+        Its :meth:`collision_boxes` at ``max_width`` (meters); None turns the check off.
+    config : AntipodalSamplerConfig
+        ``collision_clearance`` (meters; None turns the check off), ``collision_table_band``
+        (meters) and ``collision_stride`` (pixels).
+        Also its contact-support settings (see :func:`contacts_supported`).
+    count : int, optional
+        How many clear candidates to find; None: all of them.
+
+    Returns
+    -------
+    (M,) intp
+        Ascending indices into ``candidates``, M ≤ ``count``.
     """
     measured = contacts_supported(observation, candidates, config)
     if not measured.all():
@@ -326,5 +385,31 @@ def collision_free(
     config: AntipodalSamplerConfig,
     count: int | None = None,
 ) -> ParallelJawCandidates:
-    """The first ``count`` (all if None) candidates that are not :func:`colliding`, in order."""
+    """The first ``count`` (all if None) candidates that are not :func:`colliding`, in order.
+
+    Candidates whose contacts are not supported (:func:`contacts_supported`) are dropped
+    too; see :func:`clear_indices`.
+
+    Parameters
+    ----------
+    observation : Observation
+        Depth image (meters, camera frame; missing pixels inpainted), intrinsics, support
+        plane.
+    candidates : ParallelJawCandidates
+        N candidates: center pixels (u, v), axis angles (radians), depths (meters), open-jaw
+        widths (pixels).
+    gripper : ParallelJawGripper or None
+        Its :meth:`collision_boxes` at ``max_width`` (meters); None turns the check off.
+    config : AntipodalSamplerConfig
+        ``collision_clearance`` (meters; None turns the check off), ``collision_table_band``
+        (meters) and ``collision_stride`` (pixels).
+        Also its contact-support settings (see :func:`contacts_supported`).
+    count : int, optional
+        How many candidates to keep; None: every clear one.
+
+    Returns
+    -------
+    ParallelJawCandidates
+        The kept candidates, in their original order.
+    """
     return candidates.subset(clear_indices(observation, candidates, gripper, config, count))

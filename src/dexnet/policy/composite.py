@@ -88,7 +88,27 @@ class CompositePolicy(Policy):
         return self._gripper_names
 
     def evaluate(self, observation, rng, timing) -> list[ScoredCandidates]:
-        """Every member's scored candidates (stage times prefixed with the member name)."""
+        """Every member's scored candidates (stage times prefixed with the member name).
+
+        Parameters
+        ----------
+        observation, rng, timing
+            As for :meth:`Policy.evaluate <dexnet.policy.base.Policy.evaluate>`; every member
+            plans on ``observation`` with ``rng``, in order, and its stage times go into
+            ``timing`` as ``"<member name>.<stage>"``.
+
+        Returns
+        -------
+        list of ScoredCandidates
+            The members' entries, in member order.
+
+        Raises
+        ------
+        ConfigError
+            A member does not score its candidates (q is None).
+        NoGraspFoundError
+            A member finds no candidate.
+        """
         return self.evaluate_members(lambda member: observation, rng, timing)
 
     def evaluate_members(
@@ -99,6 +119,30 @@ class CompositePolicy(Policy):
         A member whose observation is None is left out; with ``skip_empty`` so is one that
         finds no candidate (:class:`NoGraspFoundError`) instead of failing the plan (the
         failure memory masks members out one gripper at a time).
+
+        Parameters
+        ----------
+        observation_for : callable
+            ``observation_for(member) -> Observation or None``: the observation each member
+            policy plans on (None leaves the member out).
+        rng : numpy.random.Generator
+            Shared by the members, used in member order.
+        timing : dict of str to float
+            Stage times in seconds, updated in place as ``"<member name>.<stage>"``.
+        skip_empty : bool
+            Leave out members that raise :class:`NoGraspFoundError` instead of re-raising.
+
+        Returns
+        -------
+        list of ScoredCandidates
+            The entries of the members that planned, in member order.
+
+        Raises
+        ------
+        ConfigError
+            A member does not score its candidates (q is None).
+        NoGraspFoundError
+            A member finds no candidate and ``skip_empty`` is False.
         """
         out = []
         for member in self.policies:

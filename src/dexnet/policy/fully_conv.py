@@ -92,7 +92,25 @@ class DenseScores:
 
     @staticmethod
     def on_grid(q: NDArray, angles: NDArray, u: NDArray, v: NDArray) -> DenseScores:
-        """Scores whose cells share one grid for all angles: columns ``u``, rows ``v``."""
+        """Scores whose cells share one grid for all angles: columns ``u``, rows ``v``.
+
+        Parameters
+        ----------
+        q : (A, D, H', W') float
+            Quality per angle bin, depth and grid cell.
+        angles : (A,) float
+            Axis angles, radians from +u towards +v.
+        u : (W',) float
+            Pixel column of each grid column, image pixels.
+        v : (H',) float
+            Pixel row of each grid row, image pixels.
+
+        Returns
+        -------
+        DenseScores
+            With ``centers`` (A, H', W', 2) = ``(u[j], v[i])`` for every angle (a read-only
+            broadcast view).
+        """
         grid = np.stack(np.meshgrid(u, v), axis=-1)
         return DenseScores(q, angles, np.broadcast_to(grid, (len(angles), *grid.shape)))
 
@@ -104,7 +122,21 @@ class DenseQualityFunction(Protocol):
     gripper: str
 
     def score_map(self, observation: Observation, grasp_depths: NDArray) -> DenseScores:
-        """Dense scores for the (D,) grasp depths, meters."""
+        """Dense scores for the (D,) grasp depths, meters.
+
+        Parameters
+        ----------
+        observation : Observation
+            Prepared depth image ((H, W) float32 meters, camera frame), intrinsics and mask.
+        grasp_depths : (D,) float
+            Grasp depths to score (camera-frame z of the jaw center), meters.
+
+        Returns
+        -------
+        DenseScores
+            q (A, D, H', W') float64, axis angles (A,) radians from +u towards +v, and cell
+            centers (A, H', W', 2) image pixels (u, v).
+        """
         ...
 
 
@@ -131,6 +163,26 @@ class GQCNNDenseQuality:
         The model sees the mask's bounding box grown by the half-diagonal of a thumbnail
         crop (every window centered in the box lies inside), not the whole image: the same
         window contents for the cells that matter, at a fraction of the cost.
+
+        Parameters
+        ----------
+        observation : Observation
+            Prepared depth image ((H, W) float32 meters, camera frame), intrinsics and mask.
+        grasp_depths : (D,) float
+            Grasp depths to score (camera-frame z of the jaw center), meters.
+
+        Returns
+        -------
+        DenseScores
+            q (A, D, H', W') float64, axis angles (A,) radians from +u towards +v, and cell
+            centers (A, H', W', 2) image pixels (u, v).
+            Cell centers are in the full image's pixels.
+
+        Raises
+        ------
+        ModelContractError
+            ``predict_image`` or ``image_grid`` returned arrays of the wrong shape or
+            non-finite q.
         """
         (v0, v1), (u0, u1) = self._region(observation)
         depth = observation.depth[v0:v1, u0:u1]
@@ -157,7 +209,20 @@ class GQCNNDenseQuality:
         return DenseScores.on_grid(q, np.arange(num_angles) * np.pi / num_angles, u, v)
 
     def score(self, observation: Observation, candidates) -> NDArray[np.float64]:
-        """(N,) q of single grasps, on their thumbnails (the network the dense map slides)."""
+        """(N,) q of single grasps, on their thumbnails (the network the dense map slides).
+
+        Parameters
+        ----------
+        observation : Observation
+            Prepared depth image ((H, W) float32 meters, camera frame), intrinsics and mask.
+        candidates : ParallelJawCandidates
+            N candidates: center pixels (u, v), angles (radians), depths (meters).
+
+        Returns
+        -------
+        (N,) float64
+            As :meth:`dexnet.policy.scoring.GQCNNQuality.score`: q in [0, 1].
+        """
         return self._single.score(observation, candidates)
 
     def _region(self, observation: Observation) -> tuple[tuple[int, int], tuple[int, int]]:
@@ -187,7 +252,24 @@ class JawClearanceMap:
         self.opening, self.num_angles, self.stride = opening, num_angles, stride
 
     def score_map(self, observation: Observation, grasp_depths: NDArray) -> DenseScores:
-        """Dense heuristic q."""
+        """Dense heuristic q.
+
+        Parameters
+        ----------
+        observation : Observation
+            Prepared depth image ((H, W) float32 meters, camera frame), intrinsics and mask.
+        grasp_depths : (D,) float
+            Grasp depths to score (camera-frame z of the jaw center), meters; the jaw-tip
+            window size uses their mean.
+
+        Returns
+        -------
+        DenseScores
+            q (A, D, H', W') float64, axis angles (A,) radians from +u towards +v, and cell
+            centers (A, H', W', 2) image pixels (u, v).
+            Cells every ``stride`` pixels (starting at ``stride // 2``), ``num_angles`` bins
+            over [0, π); q is :func:`clearance_score` on object-mask cells, 0 elsewhere.
+        """
         intr = observation.intrinsics
         height, width = observation.shape
         s = self.stride
@@ -280,6 +362,20 @@ class FullyConvolutionalPolicy(Policy):
         unmeasured pixels only a few cells put both jaws on measured depth), the
         neighbourhoods of the best ``fc.refine_seeds`` entries are sampled and scored one
         grasp at a time by the same network (:meth:`_refine`).
+
+        Parameters
+        ----------
+        observation, rng, timing
+            As for :meth:`Policy.evaluate <dexnet.policy.base.Policy.evaluate>`; ``rng``
+            draws the refinement samples; adds ``"score"``, ``"select"`` and (when refining)
+            ``"refine"`` (seconds) to ``timing``.
+
+        Returns
+        -------
+        list of ScoredCandidates
+            One entry (parallel jaw, axis angles in [-π/2, π/2)): the kept dense-map entries
+            with their q, then any refined grasps with theirs; an empty list when none is
+            valid.
         """
         start = time.perf_counter()
         depths = self.grasp_depths(observation)

@@ -34,7 +34,20 @@ class GaussianMixture:
     covariances: NDArray[np.float64]
 
     def sample(self, n: int, rng: np.random.Generator) -> NDArray[np.float64]:
-        """(n, D) samples: a component by weight, then its Gaussian."""
+        """(n, D) samples: a component by weight, then its Gaussian.
+
+        Parameters
+        ----------
+        n : int
+            Number of samples.
+        rng : numpy.random.Generator
+            Draws the components and the standard normals.
+
+        Returns
+        -------
+        (n, D) float64
+            Samples in the units of the fitted points.
+        """
         component = rng.choice(len(self.weights), size=n, p=self.weights)
         chol = np.linalg.cholesky(self.covariances)
         z = rng.standard_normal((n, self.means.shape[1]))
@@ -88,6 +101,11 @@ def fit_gmm(
         Added to every covariance diagonal (units of x squared).
     iterations : int
         EM steps.
+
+    Returns
+    -------
+    GaussianMixture
+        K components in D dimensions, in the units of ``x``.
     """
     x = np.asarray(x, dtype=np.float64)
     n, d = x.shape

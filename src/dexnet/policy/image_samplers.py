@@ -105,6 +105,15 @@ def depth_edges(
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Edge pixels and their outward image-plane normals (steps 1-2 of the module doc).
 
+    Parameters
+    ----------
+    observation : Observation
+        Prepared depth image ((H, W) float32 meters, camera frame), intrinsics and mask.
+    config : AntipodalSamplerConfig
+        ``gaussian_sigma`` (pixels), ``downsample``, ``gradient_threshold`` (meters per
+        downsampled pixel) and ``measured_contact_px`` (edges this near a missing pixel are
+        dropped; None keeps them).
+
     Returns
     -------
     pixels : (E, 2) float64
@@ -153,6 +162,20 @@ def pairs_within(points: NDArray, radius: float) -> NDArray[np.intp]:
     side ``radius``, and only points of the same or neighbouring cells are compared. A call
     costs about 2 ms on a single object's edges and 15 ms on a clutter image's (the tree's C
     loop: 1 and 6 ms), far less than the import it saves.
+
+    Parameters
+    ----------
+    points : (N, 2) float
+        Points in the plane, e.g. edge pixels (u, v), image pixels.
+    radius : float
+        Largest distance of a pair, in the units of ``points`` (pixels); pairs exactly
+        ``radius`` apart are included.
+
+    Returns
+    -------
+    (P, 2) intp
+        Index pairs ``(i, j)`` with ``i < j``, in lexicographic order; empty for fewer than
+        two points or ``radius`` ≤ 0.
     """
     points = np.asarray(points, dtype=np.float64)
     n = len(points)
@@ -304,7 +327,23 @@ def antipodal_candidates(
 def center_depths(
     observation: Observation, config: AntipodalSamplerConfig, centers: NDArray
 ) -> NDArray[np.float64]:
-    """(N,) nearest depth (m) in the ``center_window`` around (N, 2) centers ``(u, v)``."""
+    """(N,) nearest depth (m) in the ``center_window`` around (N, 2) centers ``(u, v)``.
+
+    Parameters
+    ----------
+    observation : Observation
+        Prepared depth image ((H, W) float32 meters, camera frame), intrinsics and mask.
+    config : AntipodalSamplerConfig
+        ``center_window``: half size of the square window, pixels.
+    centers : (N, 2) float
+        Grasp center pixels (u, v), image pixels (rounded to the nearest pixel, clipped to
+        the image).
+
+    Returns
+    -------
+    (N,) float64
+        Smallest camera-frame z in each window, meters.
+    """
     near = _min_filter(observation.depth, config.center_window)
     return observation.pixel_values(near, centers).astype(np.float64)
 
@@ -324,6 +363,28 @@ def depth_limits(
     ``config.tip_extension`` past the closing line, so the grasp depth stays that much (plus
     ``finger_clearance``) above the nearest surface under the tips and, with a camera pose,
     ``tip_extension`` above the table.
+
+    Parameters
+    ----------
+    observation : Observation
+        Prepared depth image ((H, W) float32 meters, camera frame), intrinsics and mask.
+        With a camera pose (``T_world_camera``) the table z = 0 also limits the depth.
+    opening : float
+        Gripper opening (max width), meters.
+    config : AntipodalSamplerConfig
+        ``tip_extension`` and ``finger_clearance``, meters.
+    centers : (N, 2) float
+        Grasp center pixels (u, v), image pixels.
+    angles : (N,) float
+        Axis angles from +u towards +v, radians.
+    z0 : (N,) float
+        Surface depth at the centers (:func:`center_depths`), camera-frame z, meters: the
+        depth at which the opening is projected; their median sets the tip patch size.
+
+    Returns
+    -------
+    (N,) float64
+        Deepest allowed grasp depth (camera-frame z of the jaw center), meters.
     """
     intr = observation.intrinsics
     if len(centers) == 0:
@@ -374,6 +435,24 @@ def surface_normals(
 
     Cross product of the central differences of the deprojected ``depth`` image over
     ``window`` pixels (clipped at the border), camera frame.
+
+    Parameters
+    ----------
+    observation : Observation
+        Supplies the intrinsics (pixels).
+    pixels : (N, 2) int
+        Pixels (u, v), image pixels (truncated to integers).
+    depth : (H, W) float32
+        Depth image to differentiate (e.g. the smoothed observation depth), camera-frame z,
+        meters.
+    window : int
+        Half span of the central differences, pixels.
+
+    Returns
+    -------
+    (N, 3) float64
+        Unit normals pointing towards the camera (the image-orientation cross product),
+        camera frame; (0, 0, -1) where the cross product vanishes.
     """
     intr = observation.intrinsics
     height, width = depth.shape
@@ -430,6 +509,14 @@ def plane_fit_normals(
     depth_window : bool
         Keep only points within ``radius`` of the center's depth (the normal of the surface
         under the center); False fits every region point of the disc (is the footprint flat?).
+
+    Returns
+    -------
+    normals : (N, 3) float64
+        Unit normals with negative camera z (towards the camera), camera frame; NaN rows
+        where too few points were fit.
+    rms : (N,) float64
+        Only with ``residuals``: RMS point-to-plane distance, meters.
     """
     intr = observation.intrinsics
     depth = observation.depth
@@ -487,6 +574,19 @@ def suction_region(observation: Observation, config: SuctionSamplerConfig) -> ND
     then eroded by the cup's footprint (``footprint_radius`` projected at the nearest object
     depth), at least ``min_dist_from_boundary`` from the image border. Computed once per
     observation and config (read-only).
+
+    Parameters
+    ----------
+    observation : Observation
+        Prepared depth image ((H, W) float32 meters, camera frame), intrinsics and mask.
+    config : SuctionSamplerConfig
+        ``mask_erosion_px`` and ``min_dist_from_boundary`` (pixels), ``min_height`` and
+        ``footprint_radius`` (meters; None skips the footprint erosion).
+
+    Returns
+    -------
+    (H, W) bool
+        Read-only; True where a cup may be centered, image pixels (row v, column u).
     """
     return observation.derived(
         ("suction_region", config), lambda: _suction_region(observation, config)
@@ -519,7 +619,31 @@ def _suction_region(observation: Observation, config: SuctionSamplerConfig) -> N
 def suction_at(
     observation: Observation, config: SuctionSamplerConfig, pixels: NDArray
 ) -> SuctionCandidates:
-    """Suction candidates at integer (N, 2) pixels ``(u, v)`` whose approach is allowed."""
+    """Suction candidates at integer (N, 2) pixels ``(u, v)`` whose approach is allowed.
+
+    The approach is the inward surface normal (:func:`plane_fit_normals` or, with
+    ``normal_method='cross'``, :func:`surface_normals`); a pixel is kept when the approach is
+    within ``max_approach_angle`` of the optical axis and, for plane fits with
+    ``max_plane_residual`` set, the footprint is that planar.
+
+    Parameters
+    ----------
+    observation : Observation
+        Prepared depth image ((H, W) float32 meters, camera frame), intrinsics and mask.
+    config : SuctionSamplerConfig
+        ``normal_method``, ``normal_radius``, ``footprint_radius``, ``max_plane_residual``
+        (meters), ``normal_window``, ``gaussian_sigma`` (pixels), ``max_approach_angle``
+        (radians).
+    pixels : (N, 2) int
+        Candidate pixels (u, v), image pixels, inside the image.
+
+    Returns
+    -------
+    SuctionCandidates
+        The kept pixels in their order: centers (u, v), in-plane approach angles
+        ``atan2(a_y, a_x)`` and angles to the optical axis (radians), contact depths
+        (camera-frame z, meters).
+    """
     pixels = np.asarray(pixels).reshape(-1, 2).astype(np.intp)
     residual = None
     if config.normal_method == "plane_fit":
@@ -559,6 +683,19 @@ def suction_candidates(
     num_grasps: int | None = None,
 ) -> SuctionCandidates:
     """Suction candidates on the object mask (see the module docstring).
+
+    Pixels are drawn uniformly without replacement from :func:`suction_region` (twice the
+    wanted count) and filtered by :func:`suction_at`.
+
+    Parameters
+    ----------
+    observation : Observation
+        Prepared depth image ((H, W) float32 meters, camera frame), intrinsics and mask.
+    config : SuctionSamplerConfig
+    rng : numpy.random.Generator
+        Draws the pixels.
+    num_grasps : int, optional
+        Overrides ``config.num_grasps``.
 
     Returns
     -------

@@ -82,6 +82,19 @@ class FailureMemory:
 
         Failures that match no segment (moved away, taken) or are older than
         ``forget_after`` attempts are dropped from the memory here.
+
+        Parameters
+        ----------
+        observation : Observation
+            The observation about to be planned on (depth, float32 meters, camera frame).
+        labels : (H, W) int32, optional
+            Its segment labels (0: not an object); default :meth:`segments`.
+
+        Returns
+        -------
+        dict of str to (H, W) bool
+            Per gripper kind (``"parallel_jaw"``, ``"suction"``) with a matching failure,
+            the pixels of the matching segments; empty when nothing is remembered.
         """
         if not self.failures:
             return {}
@@ -95,7 +108,24 @@ class FailureMemory:
     def matches(
         self, observation: Observation, labels: NDArray[np.int32]
     ) -> list[tuple[RememberedFailure, int]]:
-        """Each kept failure with the segment label it matches now; drops the others."""
+        """Each kept failure with the segment label it matches now; drops the others.
+
+        A failure is kept when it is at most ``forget_after`` attempts old and some segment
+        matches its features (:meth:`SegmentFeatures.matches`); of several matches, the
+        segment whose centroid is nearest the failure's.
+
+        Parameters
+        ----------
+        observation : Observation
+            Supplies the depth image (float32 meters) for the segments' features.
+        labels : (H, W) int32
+            Segment labels of ``observation`` (0: not an object).
+
+        Returns
+        -------
+        list of (RememberedFailure, int)
+            Each kept failure with its matching segment label, in memory order.
+        """
         features = segment_features(labels, observation.depth)
         config = self.config.segmentation
         kept, out = [], []
@@ -149,6 +179,12 @@ class FailureMemory:
             The grasp center ``(u, v)`` (suction: the contact).
         success : bool
             What the robot observed.
+
+        Returns
+        -------
+        bool
+            True if a failed attempt's segment was stored (False on success or when no
+            segment lies within ``grasp_radius_px`` of the center).
         """
         self.attempts += 1
         self.streak = 0 if success else self.streak + 1
@@ -201,7 +237,22 @@ class MemoryPolicy(Policy):
         self.last_masked = {}
 
     def record(self, observation: Observation, action, success: bool) -> bool:
-        """After executing ``action`` (a GraspAction) planned on ``observation``."""
+        """After executing ``action`` (a GraspAction) planned on ``observation``.
+
+        Parameters
+        ----------
+        observation : Observation
+            What the attempt was planned on.
+        action : GraspAction
+            The executed action; its kind and center pixel (u, v) locate the segment.
+        success : bool
+            What the robot observed.
+
+        Returns
+        -------
+        bool
+            True if a failed segment was stored (:meth:`FailureMemory.record`).
+        """
         return self.memory.record(observation, action.kind, action.center_px, success)
 
     def wants_push(self) -> bool:
@@ -213,7 +264,23 @@ class MemoryPolicy(Policy):
         return self.memory.plan_push(observation)
 
     def evaluate(self, observation, rng, timing) -> list[ScoredCandidates]:
-        """The inner policy's candidates, each gripper's sampled outside its failed segments."""
+        """The inner policy's candidates, each gripper's sampled outside its failed segments.
+
+        When masking leaves no candidate for any gripper the memory is cleared and the inner
+        policy plans on the unmasked observation.
+
+        Parameters
+        ----------
+        observation, rng, timing
+            As for :meth:`Policy.evaluate <dexnet.policy.base.Policy.evaluate>`; the inner
+            policy (or each composite member) gets ``observation`` with its gripper's failed
+            segments removed from the mask, and adds its stage times to ``timing``.
+
+        Returns
+        -------
+        list of ScoredCandidates
+            The inner policy's entries.
+        """
         exclusions = self.memory.exclusions(observation)
         self.last_masked = {k: int(v.sum()) for k, v in exclusions.items()}
         if not exclusions:

@@ -250,6 +250,20 @@ class Observation:
         NaN where a point lies less than ``table_band`` m above :attr:`support_plane` (no
         band for 0 or without a plane). Cached per ``(table_band, stride)``: the collision
         checks of one plan share it.
+
+        Parameters
+        ----------
+        table_band : float
+            Height above the support plane below which points are dropped (NaN), meters;
+            0 keeps every point.
+        stride : int
+            Pixel step of the grid (rows and columns ``0, stride, 2 stride, ...``).
+
+        Returns
+        -------
+        (H', W', 3) float32
+            Read-only deprojected points of the (inpainted) depth image, meters, camera
+            frame; H' = ceil(H / stride), W' = ceil(W / stride).
         """
         key = (float(table_band), int(stride))
         cache = self._obstacle_cache
@@ -273,7 +287,21 @@ class Observation:
         return np.array([cols.mean(), rows.mean()])
 
     def pixel_values(self, image: NDArray, centers: ArrayLike) -> NDArray:
-        """Values of an (H, W) image at the nearest pixels of (N, 2) ``(u, v)``, clipped."""
+        """Values of an (H, W) image at the nearest pixels of (N, 2) ``(u, v)``, clipped.
+
+        Parameters
+        ----------
+        image : (H, W) array
+            Any per-pixel map of this observation's shape (depth, mask, labels, ...).
+        centers : (N, 2) float
+            Pixels (u, v) = (column, row), image pixels; rounded to the nearest pixel and
+            clipped to the image.
+
+        Returns
+        -------
+        (N,) array
+            ``image[v, u]``, of ``image``'s dtype.
+        """
         c = np.asarray(centers, dtype=np.float64).reshape(-1, 2)
         height, width = self.shape
         col = np.clip(np.floor(c[:, 0] + 0.5), 0, width - 1).astype(np.intp)
@@ -285,6 +313,18 @@ class Observation:
 
         For the samplers' per-image maps (dilations, component labels, regions), which every
         CEM iteration would otherwise recompute. Arrays are returned read-only.
+
+        Parameters
+        ----------
+        key : hashable
+            Names the value (e.g. ``("suction_region", config)``).
+        make : callable
+            ``make() -> value``, called only the first time ``key`` is asked for.
+
+        Returns
+        -------
+        object
+            The cached value; a numpy array is made read-only.
         """
         cache = self.__dict__.setdefault("_derived", {})
         if key not in cache:

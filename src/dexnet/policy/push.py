@@ -70,6 +70,24 @@ def plan_push(
 
     Returns None when the segment has no pixel.
 
+    Parameters
+    ----------
+    observation : Observation
+        Depth image (float32 meters, camera frame) with ``T_world_camera`` (required):
+        its points are moved into the world frame (z up, table z = 0).
+    labels : (H, W) int32
+        Segment labels of the observation (0: not an object).
+    target : int
+        Label of the segment to push.
+    config : PushConfig, optional
+        Directions, push length, clearance, corridor margin and descent radius (meters),
+        push height rule.
+
+    Returns
+    -------
+    PushAction or None
+        Start and end of the closed fingertips, world frame, meters, at the push height.
+
     Raises
     ------
     CameraError

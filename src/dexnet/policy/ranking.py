@@ -76,6 +76,26 @@ class SamplingPolicy(Policy):
 
         Parallel-jaw candidates whose gripper would hit the point cloud are dropped
         (``sampler.collision_clearance``) unless ``check_collisions`` is False.
+
+        Parameters
+        ----------
+        observation : Observation
+            Prepared depth image ((H, W) float32 meters, camera frame), intrinsics and mask.
+        rng : numpy.random.Generator
+            Sampling randomness.
+        check_collisions : bool
+            Parallel jaw only: drop candidates whose open gripper would hit the point cloud.
+        **options
+            Keyword arguments of
+            :func:`~dexnet.policy.image_samplers.antipodal_candidates` (``num_grasps``,
+            ``friction_coef``, ``depth_offsets``) or
+            :func:`~dexnet.policy.image_samplers.suction_candidates` (``num_grasps``).
+
+        Returns
+        -------
+        ParallelJawCandidates or SuctionCandidates
+            Center pixels (u, v), angles (radians), depths (meters); random order, may be
+            empty.
         """
         if self.kind == PARALLEL_JAW:
             gripper = self.gripper if check_collisions else None
@@ -92,7 +112,19 @@ class RandomPolicy(SamplingPolicy):
     name = "random"
 
     def evaluate(self, observation, rng, timing) -> list[ScoredCandidates]:
-        """Sampled candidates, unscored."""
+        """Sampled candidates, unscored.
+
+        Parameters
+        ----------
+        observation, rng, timing
+            As for :meth:`Policy.evaluate <dexnet.policy.base.Policy.evaluate>`; adds
+            ``"sample"`` (seconds) to ``timing``.
+
+        Returns
+        -------
+        list of ScoredCandidates
+            One entry with ``q`` None (the base class then orders them at random).
+        """
         start = time.perf_counter()
         candidates = self.sample(observation, rng)
         timing["sample"] = time.perf_counter() - start
@@ -133,6 +165,19 @@ class RankingPolicy(SamplingPolicy):
         Parallel jaw: the collision check is the constraint of the argmax [4.3], so it runs
         after scoring, best q first, until ``_KEPT_PER_ACTION * top_k`` candidates are clear
         (those are returned); checking all the samples first would cost more than scoring.
+
+        Parameters
+        ----------
+        observation, rng, timing
+            As for :meth:`Policy.evaluate <dexnet.policy.base.Policy.evaluate>`; adds
+            ``"sample"``, ``"score"`` and (parallel jaw) ``"collisions"`` (seconds) to
+            ``timing``.
+
+        Returns
+        -------
+        list of ScoredCandidates
+            One entry with the quality function's q (N,) float64; parallel jaw: the clear
+            candidates, best q first.
         """
         deferred = self.kind == PARALLEL_JAW
         start = time.perf_counter()

@@ -59,7 +59,21 @@ class GraspQualityFunction(Protocol):
     gripper: str
 
     def score(self, observation: Observation, candidates) -> NDArray[np.float64]:
-        """(N,) float64 quality in [0, 1] of N candidates of :attr:`gripper` kind."""
+        """(N,) float64 quality in [0, 1] of N candidates of :attr:`gripper` kind.
+
+        Parameters
+        ----------
+        observation : Observation
+            Prepared depth image ((H, W) float32 meters, camera frame), intrinsics and mask.
+        candidates : ParallelJawCandidates or SuctionCandidates
+            N candidates: center pixels (u, v), angles (radians), depths (meters),
+            of :attr:`gripper` kind.
+
+        Returns
+        -------
+        (N,) float64
+            Quality in [0, 1], higher is better.
+        """
         ...
 
 
@@ -123,12 +137,49 @@ class GQCNNQuality:
         self._lock = model_lock(model)
 
     def thumbnails(self, observation: Observation, candidates) -> NDArray[np.float32]:
-        """(N, S, S, 1) float32 thumbnails, meters."""
+        """(N, S, S, 1) float32 thumbnails, meters.
+
+        Parameters
+        ----------
+        observation : Observation
+            Prepared depth image ((H, W) float32 meters, camera frame), intrinsics and mask.
+        candidates : ParallelJawCandidates or SuctionCandidates
+            N candidates: center pixels (u, v), angles (radians), depths (meters),
+            of the model's gripper kind.
+
+        Returns
+        -------
+        (N, S, S, 1) float32
+            Grasp-aligned depth crops (camera-frame z, meters), S = ``config.input_size``
+            pixels: parallel jaw axis along the middle row, suction approach along the middle
+            column.
+        """
         extract = grasp_thumbnails if self.gripper == PARALLEL_JAW else suction_thumbnails
         return extract(observation.depth, candidates.grasps, self.thumbnail_config)[..., None]
 
     def score(self, observation: Observation, candidates) -> NDArray[np.float64]:
-        """(N,) q predicted by the model."""
+        """(N,) q predicted by the model.
+
+        Parameters
+        ----------
+        observation : Observation
+            Prepared depth image ((H, W) float32 meters, camera frame), intrinsics and mask.
+        candidates : ParallelJawCandidates or SuctionCandidates
+            N candidates: center pixels (u, v), angles (radians), depths (meters),
+            of the model's gripper kind.
+
+        Returns
+        -------
+        (N,) float64
+            The model's predicted probability of success, clipped to [0, 1].
+
+        Raises
+        ------
+        ConfigError
+            The candidates are of another gripper kind than :attr:`gripper`.
+        ModelContractError
+            The model returned other than N finite values.
+        """
         _check_kind(self, candidates)
         if len(candidates) == 0:
             return np.zeros(0)
@@ -170,7 +221,26 @@ class IGQQuality:
         self.config = config or HeuristicConfig()
 
     def score(self, observation: Observation, candidates) -> NDArray[np.float64]:
-        """(N,) q in (0, 1]."""
+        """(N,) q in (0, 1].
+
+        Parameters
+        ----------
+        observation : Observation
+            Prepared depth image ((H, W) float32 meters, camera frame), intrinsics and mask.
+        candidates : ParallelJawCandidates
+            N candidates: center pixels (u, v), angles (radians), depths (meters).
+
+        Returns
+        -------
+        (N,) float64
+            ``exp(-d / centroid_length_scale)``, d in meters (pixel distance to the mask
+            centroid scaled by depth / focal length).
+
+        Raises
+        ------
+        ConfigError
+            The candidates are of another gripper kind than :attr:`gripper`.
+        """
         _check_kind(self, candidates)
         g = candidates.grasps
         d = _centroid_distance(observation, g.centers, g.depths)
@@ -186,7 +256,28 @@ class ImageForceClosureQuality:
         self.config = config or HeuristicConfig()
 
     def score(self, observation: Observation, candidates) -> NDArray[np.float64]:
-        """(N,) 0 or 1; needs the sampler's contacts and normals."""
+        """(N,) 0 or 1; needs the sampler's contacts and normals.
+
+        Parameters
+        ----------
+        observation : Observation
+            Prepared depth image ((H, W) float32 meters, camera frame), intrinsics and mask.
+        candidates : ParallelJawCandidates
+            N sampled pairs with ``contacts`` (N, 2, 2) edge pixels (u, v) and ``normals``
+            (N, 2, 2) unit image-plane normals.
+
+        Returns
+        -------
+        (N,) float64
+            1.0 where the line between the contacts lies within both friction cones of
+            ``force_closure_friction_coef`` (image plane), else 0.0.
+
+        Raises
+        ------
+        ConfigError
+            The candidates are of another gripper kind than :attr:`gripper`.
+            Also when the candidates have no contacts (resampled grasps).
+        """
         _check_kind(self, candidates)
         if candidates.contacts is None:
             raise ConfigError(
@@ -240,7 +331,25 @@ class PlanarityCentroidQuality:
         self.config = config or HeuristicConfig()
 
     def score(self, observation: Observation, candidates) -> NDArray[np.float64]:
-        """(N,) q in [0, 1]."""
+        """(N,) q in [0, 1].
+
+        Parameters
+        ----------
+        observation : Observation
+            Prepared depth image ((H, W) float32 meters, camera frame), intrinsics and mask.
+        candidates : SuctionCandidates
+            N candidates: center pixels (u, v), angles (radians), depths (meters).
+
+        Returns
+        -------
+        (N,) float64
+            ``exp(-d / centroid_length_scale)`` (d in meters) for planar patches, 0 otherwise.
+
+        Raises
+        ------
+        ConfigError
+            The candidates are of another gripper kind than :attr:`gripper`.
+        """
         _check_kind(self, candidates)
         g = candidates.grasps
         if len(g) == 0:
@@ -261,6 +370,20 @@ def clearance_score(center, tip_1, tip_2, depth) -> NDArray[np.float64]:
 
     All arguments broadcast; depths in meters (the surface at the center, under each jaw
     tip, and the grasp depth).
+
+    Parameters
+    ----------
+    center : float or array
+        Surface depth at the grasp center, camera-frame z, meters.
+    tip_1, tip_2 : float or array
+        Nearest surface depth under each open jaw tip, camera-frame z, meters.
+    depth : float or array
+        Grasp depth (camera-frame z of the jaw center), meters.
+
+    Returns
+    -------
+    float64 array of the broadcast shape
+        In (0, 1): product of two sigmoids of softness ``CLEARANCE_SOFTNESS`` (0.004 m).
     """
     tips = np.minimum(tip_1, tip_2)
     s = CLEARANCE_SOFTNESS
@@ -281,7 +404,25 @@ class JawClearanceQuality:
         self.thumbnail_config = thumbnail_config or ThumbnailConfig()
 
     def score(self, observation: Observation, candidates) -> NDArray[np.float64]:
-        """(N,) heuristic q in (0, 1)."""
+        """(N,) heuristic q in (0, 1).
+
+        Parameters
+        ----------
+        observation : Observation
+            Prepared depth image ((H, W) float32 meters, camera frame), intrinsics and mask.
+        candidates : ParallelJawCandidates
+            N candidates: center pixels (u, v), angles (radians), depths (meters), widths (pixels).
+
+        Returns
+        -------
+        (N,) float64
+            :func:`clearance_score` of the thumbnail's center and jaw-tip depths.
+
+        Raises
+        ------
+        ConfigError
+            The candidates are of another gripper kind than :attr:`gripper`.
+        """
         _check_kind(self, candidates)
         if len(candidates) == 0:
             return np.zeros(0)

@@ -98,7 +98,22 @@ class SegmentFeatures:
     spread: NDArray[np.float64]
 
     def matches(self, other: SegmentFeatures, config: SegmentationConfig) -> bool:
-        """Whether ``other`` is plausibly the same object, moved at most a little."""
+        """Whether ``other`` is plausibly the same object, moved at most a little.
+
+        Parameters
+        ----------
+        other : SegmentFeatures
+            A segment of a later image.
+        config : SegmentationConfig
+            ``max_shift_px`` (centroid shift, pixels), ``max_area_ratio`` (factor bounding the
+            change of area and of each principal spread) and ``max_depth_change_m`` (mean
+            depth change, meters).
+
+        Returns
+        -------
+        bool
+            True when every change is within its bound.
+        """
         if np.linalg.norm(self.centroid - other.centroid) > config.max_shift_px:
             return False
         if abs(np.log(other.area / self.area)) > np.log(config.max_area_ratio):
@@ -110,7 +125,21 @@ class SegmentFeatures:
 
 
 def segment_features(labels: NDArray[np.int32], depth: NDArray) -> dict[int, SegmentFeatures]:
-    """Features of every segment of ``labels`` (from :func:`segment_depth`), by label."""
+    """Features of every segment of ``labels`` (from :func:`segment_depth`), by label.
+
+    Parameters
+    ----------
+    labels : (H, W) int32
+        Segment labels, 0 outside every segment.
+    depth : (H, W) float
+        Camera-frame depth of the same image, meters.
+
+    Returns
+    -------
+    dict of int to SegmentFeatures
+        Per nonzero label: centroid (u, v) and spread in pixels, area in pixels, mean depth
+        in meters; empty when no pixel is labelled.
+    """
     out: dict[int, SegmentFeatures] = {}
     rows, cols = np.nonzero(labels)
     if rows.size == 0:
@@ -139,6 +168,20 @@ def segment_at(labels: NDArray[np.int32], center_px: NDArray, radius_px: float) 
     """The segment under a pixel ``(u, v)``, else the most frequent one within ``radius_px``.
 
     Returns 0 when no segment lies that close.
+
+    Parameters
+    ----------
+    labels : (H, W) int32
+        Segment labels, 0 outside every segment.
+    center_px : (2,) float
+        Pixel (u, v), image pixels (rounded to the nearest pixel).
+    radius_px : float
+        Search radius around it, pixels.
+
+    Returns
+    -------
+    int
+        The segment label (on ties, the smallest of the most frequent), or 0.
     """
     height, width = labels.shape
     u, v = (round(float(c)) for c in np.asarray(center_px, dtype=np.float64)[:2])
