@@ -92,7 +92,7 @@ def policies(model, fc_model):
 
 def load_per_grasp(path: Path, use_torch: bool = False):
     """The ranking/CEM model as the policies load it: model.onnx if fresh, else torch."""
-    from dexnet.policy.onnx_gqcnn import load_onnx_model
+    from dexnet.onnx_gqcnn import load_onnx_model
 
     model = None if use_torch else load_onnx_model(path)
     runtime = "onnxruntime"

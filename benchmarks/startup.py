@@ -110,7 +110,7 @@ def plan_runtime() -> str:
     from dexnet.shipped_models import default_model_path
 
     try:
-        from dexnet.policy.onnx_gqcnn import load_onnx_model
+        from dexnet.onnx_gqcnn import load_onnx_model
     except ImportError:  # a checkout from before the ONNX path (PYTHONPATH=...)
         return "torch (this checkout has no ONNX path)"
     path = default_model_path("parallel_jaw")

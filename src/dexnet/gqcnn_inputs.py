@@ -1,6 +1,6 @@
 """Checks of a GQ-CNN's inputs, shared by the torch model and the onnxruntime one.
 
-Torch-free (numpy only), so :mod:`dexnet.policy.onnx_gqcnn` can use it without importing
+Torch-free (numpy only), so :mod:`dexnet.onnx_gqcnn` can use it without importing
 :mod:`dexnet.learn`.
 """
 

@@ -16,7 +16,7 @@ from dexnet.learn.export import export_model_dir, main
 ort = pytest.importorskip("onnxruntime")
 pytest.importorskip("onnx")
 
-from dexnet.policy.onnx_gqcnn import (  # noqa: E402  (after the skips)
+from dexnet.onnx_gqcnn import (  # noqa: E402  (after the skips)
     NORMALIZATION_KEY,
     ONNX_FILE,
     WEIGHTS_KEY,

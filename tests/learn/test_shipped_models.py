@@ -109,7 +109,7 @@ def test_shipped_model_scores_the_held_out_sample_as_pinned(role, sample_root):
 def test_the_onnx_planning_path_scores_the_sample_as_torch_does():
     """Policies score with model.onnx: its decisions on held-out rows are the torch model's."""
     pytest.importorskip("onnxruntime")
-    from dexnet.policy.onnx_gqcnn import load_onnx_model
+    from dexnet.onnx_gqcnn import load_onnx_model
 
     for role in ("parallel_jaw", "suction"):
         onnx_model = load_onnx_model(default_model_path(role))

@@ -19,7 +19,7 @@ from policy_helpers import FIXTURES
 
 import dexnet.policy as P
 from dexnet.errors import DepthImageError, ModelError
-from dexnet.policy.onnx_gqcnn import ONNX_FILE, OnnxGQCNN, load_onnx_model
+from dexnet.onnx_gqcnn import ONNX_FILE, OnnxGQCNN, load_onnx_model
 from dexnet.shipped_models import DEFAULT_MODELS, models_dir
 
 pytest.importorskip("onnxruntime")
@@ -145,7 +145,7 @@ def test_a_stale_onnx_file_is_ignored_with_one_note(tmp_path, caplog):
     norm = json.loads((folder / "normalization.json").read_text())
     norm["image_mean"] += 0.001  # what the graph has baked in is now out of date
     (folder / "normalization.json").write_text(json.dumps(norm))
-    with caplog.at_level(logging.WARNING, logger="dexnet.policy.onnx_gqcnn"):
+    with caplog.at_level(logging.WARNING, logger="dexnet.onnx_gqcnn"):
         assert load_onnx_model(folder) is None
     notes = [r.getMessage() for r in caplog.records]
     assert len(notes) == 1 and "stale" in notes[0] and "\n" not in notes[0]

@@ -46,6 +46,7 @@ from dexnet.bench.settings import BenchSettings
 from dexnet.data.seeding import derive_rng
 from dexnet.metrics import average_precision
 from dexnet.sim.config import SimConfig
+from dexnet.viz.bench import plot_binned_rates
 
 __all__ = [
     "DEFAULT_OBJECTS",
@@ -702,31 +703,14 @@ def plot_agreement(path: Path, records: list[dict], specs: tuple[MetricSpec, ...
         Grasp records with ``physics_success`` and a value under each ``spec.name``.
     specs : tuple of MetricSpec
         The metrics, one panel each (at most 6 quantile bins of the value, 95 % normal
-        error bars on the rate).
+        error bars on the rate, drawn by :func:`dexnet.viz.bench.plot_binned_rates`).
     """
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
     labels = np.array([bool(r["physics_success"]) for r in records], dtype=np.float64)
-    fig, axes = plt.subplots(1, len(specs), figsize=(3.2 * len(specs), 3.2), squeeze=False)
-    for ax, spec in zip(axes[0], specs, strict=True):
+    panels = []
+    for spec in specs:
         scores = np.array([r[spec.name] for r in records], dtype=np.float64)
-        if len(scores):
-            x, rate, count = (np.array(v) for v in zip(*_bins(scores, labels), strict=True))
-            se = np.sqrt(rate * (1 - rate) / np.maximum(count, 1))
-            ax.errorbar(x, rate, yerr=1.96 * se, marker="o", capsize=3)
-            for xi, ri, ci in zip(x, rate, count, strict=True):
-                ax.annotate(f"n={ci}", (xi, ri), textcoords="offset points", xytext=(3, 5),
-                            fontsize=7)  # fmt: skip
-        ax.set_ylim(-0.05, 1.05)
-        ax.set_title(spec.label, fontsize=8)
-        ax.set_xlabel("metric value (bin mean)", fontsize=8)
-        ax.set_ylabel("physics success rate", fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=80)
-    plt.close(fig)
+        panels.append((spec.label, _bins(scores, labels) if len(scores) else []))
+    plot_binned_rates(path, panels)
 
 
 #: Bins of the COM offset table, meters.

@@ -119,18 +119,9 @@ def _observation(path: Path, world, camera, planned, config: BinBenchConfig, tit
     depth, labels = render.render(world.scene(), camera, backend=config.backend)
     mask = labels >= render.LABEL_FIRST_OBJECT
     if planned.plan.pose is None:  # declined with nothing to draw
-        import matplotlib
+        from dexnet.viz.plans import save_depth_only
 
-        matplotlib.use("Agg", force=False)
-        import matplotlib.pyplot as plt
-
-        from dexnet.viz.plans import depth_colors
-
-        figure, axes = plt.subplots(figsize=(9, 7))
-        axes.imshow(depth_colors(depth, mask))
-        axes.set_title(f"{title}: declined ({planned.error})")
-        figure.savefig(path)
-        plt.close(figure)
+        save_depth_only(depth, mask, path, f"{title}: declined ({planned.error})")
         return
     action = _oracle_action(planned.plan, camera, planned.target)
     save_plan_figure(depth, action, path, mask, title)

@@ -12,7 +12,7 @@ which needs only the ``onnx`` package; check parity with onnxruntime as the test
 
 :func:`export_model_dir` writes ``model.onnx`` into a model directory and records in its
 metadata the SHA-256 of the weights and normalization it came from, so the torch-free
-evaluator of the planning policies (:mod:`dexnet.policy.onnx_gqcnn`) can tell a stale file::
+evaluator of the planning policies (:mod:`dexnet.onnx_gqcnn`) can tell a stale file::
 
     python -m dexnet.learn.export models/fc-gqcnn-4.0-pj-32-wide-sub [more model dirs]
 """
@@ -133,7 +133,7 @@ def export_model_dir(model_dir: str | Path, model: GQCNN | None = None) -> Path:
         If the ``onnx`` package is missing; ModelError for a broken model directory.
     """
     from dexnet.learn.model_dir import load_model
-    from dexnet.policy.onnx_gqcnn import ONNX_FILE, source_digests
+    from dexnet.onnx_gqcnn import ONNX_FILE, source_digests
 
     root = Path(model_dir)
     model = model if model is not None else load_model(root)

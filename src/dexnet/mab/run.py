@@ -30,6 +30,7 @@ import numpy as np
 
 from dexnet.errors import ConfigError, DexnetError
 from dexnet.mab.study import BanditStudyConfig, record_iterations
+from dexnet.viz.bandits import plot_convergence, plot_sensitivity
 
 __all__ = [
     "SENSITIVITY",
@@ -608,31 +609,8 @@ def aggregate(out: str | Path, config: BanditStudyConfig, prior_methods: list[st
                 "mean": mean.tolist(),
                 "half_width": np.broadcast_to(half, mean.shape).tolist(),
             }
-    _plot(out / "convergence.png", iterations, summary, prior_methods)
+    plot_convergence(out / "convergence.png", iterations, summary, prior_methods)
     return summary
-
-
-def _plot(path: Path, iterations, summary, prior_methods) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, ax = plt.subplots(figsize=(7, 4.5))
-    x = np.maximum(np.asarray(iterations), 0.8)  # iteration 0 (prior only) drawn at the left
-    for name, curve in summary["methods"].items():
-        mean, half = np.array(curve["mean"]), np.array(curve["half_width"])
-        ax.plot(x, mean, label=name, lw=2 if name in prior_methods else 1.5)
-        ax.fill_between(x, mean - half, mean + half, alpha=0.2)
-    ax.set_xscale("log")
-    ax.set_xlabel("iteration (log; leftmost: before any pull)")
-    ax.set_ylabel("normalized P_F of the reported grasp")
-    ax.set_title(f"Dex-Net 1.0 bandits: {summary['objects']} test objects (Fig. 3.5)")
-    ax.grid(alpha=0.3)
-    ax.legend()
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
 
 
 def run_sensitivity(
@@ -713,11 +691,6 @@ def run_sensitivity(
 
 
 def _write_sensitivity(study: Path, name: str, summaries: dict) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
     with (study / "sensitivity.csv").open("w", newline="") as handle:
         writer = csv.writer(handle)
         writer.writerow(["variant", "iteration", "mean_normalized_pf", "ci_low", "ci_high"])
@@ -729,25 +702,4 @@ def _write_sensitivity(study: Path, name: str, summaries: dict) -> None:
                 writer.writerow(
                     [variant, it, f"{mean:.4f}", f"{mean - half:.4f}", f"{mean + half:.4f}"]
                 )
-    fig, axes = plt.subplots(1, 2, figsize=(11, 4.2), sharey=True)
-    panels = (("bandwidth", "kernel bandwidths"), ("uncertainty", "pose and friction uncertainty"))
-    for ax, (prefix, title) in zip(axes, panels, strict=True):
-        for variant, summary in summaries.items():
-            if variant != "default" and not variant.startswith(prefix):
-                continue
-            x = np.maximum(np.asarray(summary["iterations"]), 0.8)
-            mean = np.array(summary["methods"][name]["mean"])
-            half = np.array(summary["methods"][name]["half_width"])
-            label = f"{name} (chosen)" if variant == "default" else variant
-            ax.plot(x, mean, label=label, lw=2 if variant == "default" else 1.5)
-            ax.fill_between(x, mean - half, mean + half, alpha=0.15)
-        ax.set_xscale("log")
-        ax.set_xlabel("iteration (log; leftmost: before any pull)")
-        ax.set_title(f"Sensitivity to the {title}")
-        ax.grid(alpha=0.3)
-        ax.legend()
-    axes[0].set_ylabel("normalized P_F of the reported grasp")
-    fig.suptitle("Dex-Net 1.0 sensitivity (thesis Fig. 3.8)")
-    fig.tight_layout()
-    fig.savefig(study / "sensitivity.png", dpi=120)
-    plt.close(fig)
+    plot_sensitivity(study / "sensitivity.png", name, summaries)

@@ -10,11 +10,12 @@ holds the image grasp and ``T_camera_grasp`` (OpenCV camera frame, DESIGN.md sec
 q, the gripper name, timing and the top-k alternatives. Plotting lives in
 :mod:`dexnet.viz.plans`, file reading in :mod:`dexnet.render.image_files`. Per-grasp GQ-CNNs
 given as model directories are scored with onnxruntime when the directory holds a fresh
-model.onnx (:mod:`dexnet.policy.onnx_gqcnn`), so planning need not import torch.
+model.onnx (:mod:`dexnet.onnx_gqcnn`), so planning need not import torch.
 """
 
 from __future__ import annotations
 
+from dexnet.onnx_gqcnn import OnnxGQCNN, load_onnx_model
 from dexnet.policy.action import GraspAction
 from dexnet.policy.base import NoGraspFoundError, Policy, ScoredCandidates, select_top_k
 from dexnet.policy.candidates import (
@@ -48,7 +49,6 @@ from dexnet.policy.gmm import GaussianMixture, fit_gmm
 from dexnet.policy.image_samplers import antipodal_candidates, depth_edges, suction_candidates
 from dexnet.policy.memory import FailureMemory, MemoryPolicy
 from dexnet.policy.observation import Observation
-from dexnet.policy.onnx_gqcnn import OnnxGQCNN, load_onnx_model
 from dexnet.policy.ranking import RandomPolicy, RankingPolicy
 from dexnet.policy.registry import (
     canonical_name,

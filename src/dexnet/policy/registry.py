@@ -22,7 +22,7 @@ single-gripper policy plans for; random, ranking and CEM take either, and withou
 ranking and CEM then use that gripper's shipped model); ``calibrated`` (composite).
 Names are looked up, never opened as files; a model given as a string or path is loaded
 with ``dexnet.learn.load_model``, or, for the per-grasp policies, from its fresh
-``model.onnx`` with onnxruntime (:func:`dexnet.policy.onnx_gqcnn.load_onnx_model`), which
+``model.onnx`` with onnxruntime (:func:`dexnet.onnx_gqcnn.load_onnx_model`), which
 needs no torch.
 """
 
@@ -98,13 +98,13 @@ def _as_model(model, dense: bool = False):
     """A model object from a model given as a path (others are returned as they are).
 
     Per-grasp policies score with the directory's fresh ``model.onnx`` through onnxruntime
-    when they can (:mod:`dexnet.policy.onnx_gqcnn`: no torch import, about 2.5 s less
+    when they can (:mod:`dexnet.onnx_gqcnn`: no torch import, about 2.5 s less
     start-up); the fully-convolutional policy (``dense``) and every other case load the
     torch model.
     """
     if isinstance(model, str | PathLike):
         if not dense:
-            from dexnet.policy.onnx_gqcnn import load_onnx_model
+            from dexnet.onnx_gqcnn import load_onnx_model
 
             onnx_model = load_onnx_model(model)
             if onnx_model is not None:

@@ -11,7 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["plot_cumulative", "save_picks_curve", "save_success_figures"]
+__all__ = ["plot_binned_rates", "plot_cumulative", "save_picks_curve", "save_success_figures"]
 
 
 def save_success_figures(
@@ -148,4 +148,37 @@ def save_picks_curve(out: Path, records: Sequence[dict], policies: Sequence[str]
     ax.set_ylabel("cumulative picks")
     fig.tight_layout()
     fig.savefig(out / "picks_vs_attempts.png", dpi=100)
+    plt.close(fig)
+
+
+def plot_binned_rates(path: Path, panels: Sequence[tuple[str, Sequence[tuple]]]) -> None:
+    """Success rate per bin of a score, one panel each, 95 % normal error bars (PNG).
+
+    Parameters
+    ----------
+    path : Path
+        PNG file to write.
+    panels : sequence of (title, bins)
+        ``bins``: ``(mean score, success rate, count)`` per bin (may be empty).
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, len(panels), figsize=(3.2 * len(panels), 3.2), squeeze=False)
+    for ax, (title, bins) in zip(axes[0], panels, strict=True):
+        if len(bins):
+            x, rate, count = (np.array(v) for v in zip(*bins, strict=True))
+            se = np.sqrt(rate * (1 - rate) / np.maximum(count, 1))
+            ax.errorbar(x, rate, yerr=1.96 * se, marker="o", capsize=3)
+            for xi, ri, ci in zip(x, rate, count, strict=True):
+                ax.annotate(f"n={ci}", (xi, ri), textcoords="offset points", xytext=(3, 5),
+                            fontsize=7)  # fmt: skip
+        ax.set_ylim(-0.05, 1.05)
+        ax.set_title(title, fontsize=8)
+        ax.set_xlabel("metric value (bin mean)", fontsize=8)
+        ax.set_ylabel("physics success rate", fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=80)
     plt.close(fig)

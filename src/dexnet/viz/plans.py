@@ -25,6 +25,7 @@ __all__ = [
     "draw_grasps",
     "grasp_segments",
     "plan_figure",
+    "save_depth_only",
     "save_plan_figure",
     "save_zoomed_plan",
 ]
@@ -354,4 +355,29 @@ def save_zoomed_plan(observation, action, path: Path, title: str) -> None:
     axes.set_ylabel("v (px)")
     figure.tight_layout()
     figure.savefig(path, dpi=100)
+    plt.close(figure)
+
+
+def save_depth_only(depth: ArrayLike, mask: ArrayLike | None, path: Path, title: str) -> None:
+    """A PNG of the colormapped depth image with no grasp (a declined plan, for replays).
+
+    Parameters
+    ----------
+    depth : (H, W) float
+        Depth image, meters.
+    mask : (H, W) bool, optional
+        Object pixels (the colormap spans their depths).
+    path : Path
+        PNG to write.
+    title : str
+    """
+    import matplotlib
+
+    matplotlib.use("Agg", force=False)
+    import matplotlib.pyplot as plt
+
+    figure, axes = plt.subplots(figsize=(9, 7))
+    axes.imshow(depth_colors(depth, mask))
+    axes.set_title(title)
+    figure.savefig(path)
     plt.close(figure)
