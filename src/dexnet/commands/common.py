@@ -66,8 +66,13 @@ def friendly_errors(func):
 def config_from(path: Path | None, scale: float | None = None) -> DexnetConfig:
     """The object, pose and quality settings at ``path`` (defaults if None), scale applied.
 
-    ``path`` holds :class:`~dexnet.config.DexnetConfig`'s sections at the top level, or is a
-    combined file (``dexnet config show``), whose ``generation`` section they come from.
+    Parameters
+    ----------
+    path : path or None
+        Holds :class:`~dexnet.config.DexnetConfig`'s sections at the top level, or is a
+        combined file (``dexnet config show``), whose ``generation`` section they come from.
+    scale : float, optional
+        Factor from the mesh files' units to meters (``objects.scale``), e.g. 0.001 for mm.
     """
     from dexnet.config import SECTIONS, DexnetConfig, _read_yaml, load_config, update_config
 
