@@ -563,3 +563,35 @@ def test_console_script_answers_version_without_typer_and_passes_the_rest_on():
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert done.returncode == 0, done.stderr
     assert "builtin/box-00" in done.stdout.splitlines()
+
+
+def test_a_flag_given_beats_the_config_file_which_beats_the_flag_default(tmp_path):
+    from typing import Annotated
+
+    import typer
+
+    from dexnet.bench import TabletopConfig
+    from dexnet.commands.common import ConfigOption, settings_from
+
+    probe = typer.Typer()
+
+    @probe.command()
+    def show(
+        ctx: typer.Context,
+        trials: Annotated[int, typer.Option()] = 100,
+        seed: Annotated[int, typer.Option()] = 0,
+        config: ConfigOption = None,
+    ) -> None:
+        flags = {"trials": ("trials", trials), "seed": ("seed", seed)}
+        settings = settings_from(ctx, config, TabletopConfig, "tabletop", flags)
+        print(settings.trials, settings.seed, settings.noise.sigma)
+
+    path = tmp_path / "dexnet.yaml"
+    path.write_text(yaml.safe_dump({"tabletop": {"trials": 7, "noise": {"sigma": 0.002}}}))
+    default_sigma = TabletopConfig().noise.sigma
+    assert runner.invoke(probe, []).output.split() == ["100", "0", str(default_sigma)]
+    assert runner.invoke(probe, ["--config", str(path)]).output.split() == ["7", "0", "0.002"]
+    shown = runner.invoke(probe, ["--config", str(path), "--trials", "3", "--seed", "5"])
+    assert shown.output.split() == ["3", "5", "0.002"]
+    path.write_text(yaml.safe_dump({"tabletop": {"trial": 7}}))  # a typo names the key
+    assert "trial" in str(runner.invoke(probe, ["--config", str(path)]).exception)

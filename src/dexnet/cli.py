@@ -102,9 +102,10 @@ def config_show(
     """Print every configuration section (defaults, or a file merged over them) as YAML.
 
     The output is one file: edit it and pass it to any command with --config; each command
-    reads its own section (generation: objects, grasps, generate; training: train). The
-    other sections list every setting of the planners, the physics, the benchmarks and the
-    service for reference. Example: dexnet config show > dexnet.yaml
+    reads its own section (generation: objects, grasps, generate; training: train;
+    policies: plan; tabletop, bin: bench; service: serve), and flags given on the command
+    line win over it. simulation lists the physics settings the benchmarks use, for
+    reference. Example: dexnet config show > dexnet.yaml
     """
     import yaml
 
@@ -117,7 +118,7 @@ def config_show(
         out[name] = load_config(config, model, section=name).model_dump(mode="json")
         readers = SECTIONS[name][1]
         header.append(
-            f"#   {name}: read by dexnet {readers}" if readers else f"#   {name}: reference"
+            f"#   {name}: read by dexnet {readers}" if readers else f"#   {name}: reference only"
         )
     text = yaml.safe_dump(out, sort_keys=False)
     sys.stdout.write(("\n".join(header) + "\n" if section is None else "") + text)

@@ -26,6 +26,7 @@ __all__ = [
     "SuctionQualityConfig",
     "load_config",
     "save_config",
+    "section_data",
     "section_model",
     "update_config",
 ]
@@ -187,11 +188,11 @@ _M = TypeVar("_M", bound=BaseModel)
 SECTIONS: dict[str, tuple[str, str | None]] = {
     "generation": ("dexnet.data.config:GenerationConfig", "objects, grasps, generate"),
     "training": ("dexnet.learn.config:TrainingConfig", "train"),
-    "policies": ("dexnet.policy.config:PolicySettings", None),
+    "policies": ("dexnet.policy.config:PolicySettings", "plan"),
     "simulation": ("dexnet.sim.config:SimConfig", None),
-    "tabletop": ("dexnet.bench.tabletop:TabletopConfig", None),
-    "bin": ("dexnet.bench.bin:BinBenchConfig", None),
-    "service": ("dexnet.serve.app:ServeConfig", None),
+    "tabletop": ("dexnet.bench.tabletop:TabletopConfig", "bench tabletop"),
+    "bin": ("dexnet.bench.bin:BinBenchConfig", "bench bin"),
+    "service": ("dexnet.serve.app:ServeConfig", "serve"),
 }
 
 
@@ -238,6 +239,27 @@ def load_config(
         if not isinstance(data, dict):
             raise ConfigError(f"{path}: section {section!r} must be a mapping")
     return _validate(model, data, str(path))
+
+
+def section_data(path: str | Path | None, section: str) -> dict:
+    """The mapping a file holds for ``section`` ({} without a file or that section).
+
+    Parameters
+    ----------
+    path : path or None
+        A combined file (``dexnet config show``), or one holding the section's fields at the
+        top level.
+    section : str
+        A name of :data:`SECTIONS`.
+    """
+    if path is None:
+        return {}
+    data = _read_yaml(Path(path))
+    if data and set(data) <= set(SECTIONS):
+        data = data.get(section) or {}
+    if not isinstance(data, dict):
+        raise ConfigError(f"{path}: section {section!r} must be a mapping")
+    return data
 
 
 def _read_yaml(path: Path) -> dict:

@@ -155,3 +155,20 @@ def test_list_policies_names_each_policys_gripper():
     assert "suction" in lines["planarity-centroid"] and "suction" not in lines["igq"]
     assert "--gripper parallel_jaw|suction" in lines["cem"]
     assert "chooses jaw or suction" in lines["composite"]
+
+
+def test_plan_reads_the_policies_section_of_a_config_file(files):
+    """--config sets top_k and the samplers; --top-k on the command line still wins."""
+    import yaml
+
+    path = files / "dexnet.yaml"
+    path.write_text(yaml.safe_dump({"policies": {"policy": {"top_k": 2}}}))
+    base = ["--depth", str(files / "d.npy"), "--intrinsics", str(files / "cam.intr"),
+            "--segmask", str(files / "m.png"), "--policy", "igq", "--json"]  # fmt: skip
+    planned = json.loads(_run(*base, "--config", str(path)).output)
+    assert len(planned["top_k"]) == 2
+    wins = json.loads(_run(*base, "--config", str(path), "--top-k", "4").output)
+    assert len(wins["top_k"]) == 4
+    path.write_text(yaml.safe_dump({"policies": {"antipodal_sampler": {"num_grasps": 0}}}))
+    refused = _run(*base, "--config", str(path))
+    assert refused.exit_code != 0 and "num_grasps" in refused.output

@@ -10,7 +10,13 @@ from typing import Annotated
 
 import typer
 
-from dexnet.commands.common import console, err_console, friendly_errors
+from dexnet.commands.common import (
+    ConfigOption,
+    console,
+    err_console,
+    friendly_errors,
+    settings_from,
+)
 
 __all__ = ["bench_app", "bench_command"]
 
@@ -102,6 +108,7 @@ def _finish(out: Path, result, table_md: str) -> None:
 @bench_app.command("tabletop")
 @friendly_errors
 def tabletop_command(
+    ctx: typer.Context,
     out: OutOption = Path("bench-tabletop"),
     policies: PoliciesOption = None,
     trials: Annotated[int, typer.Option(help="Number of trials (scenes).")] = 100,
@@ -112,8 +119,11 @@ def tabletop_command(
     source: SourceOption = "builtin",
     backend: BackendOption = "auto",
     noise_sigma: NoiseOption = 0.001,
+    config: ConfigOption = None,
 ) -> None:
     """Single-object tabletop benchmark: plan, then judge analytically and in physics.
+
+    With --config, the file's tabletop section sets what no flag on the command line does.
 
     Writes OUT/results.csv (one row per policy: policy, trials, success_rate (analytic),
     physics_success_rate, precision, robust_grasp_rate, ap, planning_time_s, ci_low, ci_high,
@@ -125,12 +135,15 @@ def tabletop_command(
     from dexnet.bench.report import format_table
     from dexnet.bench.tabletop import bench_noise
 
-    config = TabletopConfig(
-        seed=seed, trials=trials, source=source, backend=backend,
-        objects=tuple(_names(objects)) if objects else None, noise=bench_noise(noise_sigma),
-    )  # fmt: skip
+    flags = {
+        "seed": ("seed", seed), "trials": ("trials", trials), "source": ("source", source),
+        "backend": ("backend", backend),
+        "objects": ("objects", _names(objects) if objects else None),
+        "noise": ("noise_sigma", bench_noise(noise_sigma).model_dump(mode="json")),
+    }  # fmt: skip
+    config = settings_from(ctx, config, TabletopConfig, "tabletop", flags)
     with _progress("trials") as bar:
-        task = bar.add_task("trials", total=trials)
+        task = bar.add_task("trials", total=config.trials)
         result = run_tabletop(
             out, config, _names(policies), model_pj, model_suction,
             progress=lambda done, total: bar.update(task, completed=done),
@@ -141,6 +154,7 @@ def tabletop_command(
 @bench_app.command("bin")
 @friendly_errors
 def bin_command(
+    ctx: typer.Context,
     out: OutOption = Path("bench-bin"),
     policies: PoliciesOption = None,
     episodes: Annotated[int, typer.Option(help="Heaps to clear per policy.")] = 1,
@@ -175,8 +189,11 @@ def bin_command(
     frames: Annotated[
         str, typer.Option(help="Replay frame renderer: mujoco (falls back to depth) or depth.")
     ] = "mujoco",
+    config: ConfigOption = None,
 ) -> None:
     """Bin picking: drop a heap, pick until empty (or 10 failures in a row).
+
+    With --config, the file's bin section sets what no flag on the command line does.
 
     Writes OUT/results.csv, reasons.csv (outcome counts per policy), report.md, a plot and
     episodes.jsonl (every attempt with its outcome); a rerun resumes.
@@ -188,11 +205,15 @@ def bin_command(
     from dexnet.bench.bin import BinBenchConfig, run_bin
     from dexnet.bench.tabletop import bench_noise
 
-    config = BinBenchConfig(
-        seed=seed, episodes=episodes, num_objects=num_objects, max_attempts=max_attempts,
-        motion_time_s=motion_time, source=source, backend=backend,
-        objects=tuple(_names(objects)) if objects else None, noise=bench_noise(noise_sigma),
-    )  # fmt: skip
+    flags = {
+        "seed": ("seed", seed), "episodes": ("episodes", episodes),
+        "num_objects": ("num_objects", num_objects), "max_attempts": ("max_attempts", max_attempts),
+        "motion_time_s": ("motion_time", motion_time), "source": ("source", source),
+        "backend": ("backend", backend),
+        "objects": ("objects", _names(objects) if objects else None),
+        "noise": ("noise_sigma", bench_noise(noise_sigma).model_dump(mode="json")),
+    }  # fmt: skip
+    config = settings_from(ctx, config, BinBenchConfig, "bin", flags)
     if replay is not None:
         _replay(out, config, _names(policies), replay, model_pj, model_suction, frames)
         return

@@ -86,3 +86,70 @@ def config_from(path: Path | None, scale: float | None = None) -> DexnetConfig:
     else:  # defaults, or a file of DexnetConfig's own sections
         config = load_config(path)
     return update_config(config, {"objects.scale": scale}) if scale is not None else config
+
+
+def settings_from(
+    ctx: typer.Context,
+    path: Path | None,
+    model: type,
+    section: str,
+    flags: dict[str, tuple[str, object]],
+):
+    """A command's settings: its flags, under the file's ``section``, under flags given.
+
+    Lowest first: each flag's value (its default unless given), the keys the file's section
+    holds (``--config``), and the flags given on the command line.
+
+    Parameters
+    ----------
+    ctx : typer.Context
+        The command's context (which parameters came from the command line).
+    path : path or None
+        ``--config`` file (combined or the section alone).
+    model : pydantic model class
+    section : str
+        The section of :data:`dexnet.config.SECTIONS` the command reads.
+    flags : dict
+        Model field (dotted for a nested one, ``"policy.top_k"``) -> (the command's parameter
+        name, its value in the model's JSON form).
+
+    Raises
+    ------
+    ConfigError
+        An unknown key or invalid value in the file or the flags (named).
+    """
+    from dexnet.config import _validate, section_data
+
+    def on_command_line(parameter: str) -> bool:  # by name: typer may vendor its own click
+        source = ctx.get_parameter_source(parameter)
+        return getattr(source, "name", None) == "COMMANDLINE"
+
+    values = _nested({field: value for field, (_, value) in flags.items()})
+    given = _nested(
+        {field: value for field, (parameter, value) in flags.items() if on_command_line(parameter)}
+    )
+    data = _merged(_merged(values, section_data(path, section)), given)
+    return _validate(model, data, str(path) if path else f"{section} settings")
+
+
+def _merged(low: dict, high: dict) -> dict:
+    """``low`` updated by ``high``, nested mappings merged key by key."""
+    out = dict(low)
+    for key, value in high.items():
+        if isinstance(value, dict) and isinstance(out.get(key), dict):
+            out[key] = _merged(out[key], value)
+        else:
+            out[key] = value
+    return out
+
+
+def _nested(flat: dict) -> dict:
+    """``{"a.b": 1, "c": 2}`` -> ``{"a": {"b": 1}, "c": 2}``."""
+    out: dict = {}
+    for dotted, value in flat.items():
+        node = out
+        *parents, leaf = dotted.split(".")
+        for part in parents:
+            node = node.setdefault(part, {})
+        node[leaf] = value
+    return out

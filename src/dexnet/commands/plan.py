@@ -16,7 +16,7 @@ from typing import Annotated
 import typer
 from rich.table import Table
 
-from dexnet.commands.common import console, friendly_errors
+from dexnet.commands.common import ConfigOption, console, friendly_errors, settings_from
 from dexnet.errors import CameraError, ConfigError, DexnetError, IntrinsicsError
 
 __all__ = ["plan_command", "serve_command"]
@@ -152,6 +152,7 @@ def _summary(action, png: Path | None) -> None:
 
 @friendly_errors
 def plan_command(
+    ctx: typer.Context,
     depth: Annotated[
         Path | None,
         typer.Option(help="Depth image: .npy (float m or uint16 mm) or 16-bit PNG (mm)."),
@@ -192,8 +193,12 @@ def plan_command(
     list_policies: Annotated[
         bool, typer.Option("--list-policies", help="List the policies and exit.")
     ] = False,
+    config: ConfigOption = None,
 ) -> None:
     """Plan a grasp on a depth image and print it (and with --png, draw it).
+
+    With --config, the file's policies section sets the samplers, CEM, the dense map and
+    what --top-k, --threshold and --seed do not.
 
     Example: dexnet plan --depth d.npy --intrinsics cam.intr --segmask m.png --png plan.png
     """
@@ -202,15 +207,20 @@ def plan_command(
         return
     if depth is None:
         raise ConfigError("pass a depth image with --depth (or --list-policies to list policies)")
+    from dexnet.policy.config import PolicySettings
+
+    flags = {"policy.top_k": ("top_k", top_k), "policy.seed": ("seed", seed),
+             "policy.confidence_threshold": ("threshold", threshold)}  # fmt: skip
+    settings = settings_from(ctx, config, PolicySettings, "policies", flags)
     try:
-        _plan(depth, intrinsics, segmask, camera_pose, policy, model, quality, top_k,
-              threshold, seed, depth_scale, (fx, fy, cx, cy), as_json, png, gripper)  # fmt: skip
+        _plan(depth, intrinsics, segmask, camera_pose, policy, model, quality, settings,
+              depth_scale, (fx, fy, cx, cy), as_json, png, gripper)  # fmt: skip
     except DexnetError as error:
         raise _in_flags(error) from None
 
 
-def _plan(depth, intrinsics, segmask, camera_pose, policy, model, quality, top_k, threshold,
-          seed, depth_scale, focal, as_json, png, gripper=None) -> None:  # fmt: skip
+def _plan(depth, intrinsics, segmask, camera_pose, policy, model, quality, settings,
+          depth_scale, focal, as_json, png, gripper=None) -> None:  # fmt: skip
     import numpy as np
 
     import dexnet.policy as P
@@ -224,7 +234,7 @@ def _plan(depth, intrinsics, segmask, camera_pose, policy, model, quality, top_k
     # paths, loaded by the registry: per-grasp policies score with a fresh model.onnx on
     # onnxruntime and never import torch (about 2.5 s of start-up)
     models = list(model or [])
-    options = {"top_k": top_k, "confidence_threshold": threshold, "seed": seed}
+    options = policy_options(P.canonical_name(policy), settings, gripper)
     if quality is not None:
         options["quality"] = quality
     if gripper is not None:
@@ -244,8 +254,40 @@ def _plan(depth, intrinsics, segmask, camera_pose, policy, model, quality, top_k
         _summary(action, png)
 
 
+def policy_options(name: str, settings, gripper: str | None = None) -> dict:
+    """Keywords of :func:`dexnet.policy.load` for policy ``name`` from a ``PolicySettings``.
+
+    The shared options (top_k, confidence_threshold, seed), the heuristic, CEM and dense-map
+    sections where the policy takes them, and the sampler of its gripper (``gripper``, else
+    the policy's own; a composite's members keep their samplers).
+
+    Parameters
+    ----------
+    name : str
+        Canonical policy name.
+    settings : dexnet.policy.config.PolicySettings
+    gripper : str, optional
+        "parallel_jaw" or "suction" when the command asked for one.
+    """
+    import dexnet.policy as P
+
+    options = settings.policy.model_dump()
+    options["heuristic"] = settings.heuristic
+    if name in ("cem", "composite"):
+        options["cem"] = settings.cem
+    if name == "fully-convolutional":
+        options["fc"] = settings.fully_convolutional
+    kind = (gripper or "").replace("-", "_") or P.policy_grippers(name)[0]
+    if name != "composite" and kind in ("parallel_jaw", "suction"):
+        options["sampler"] = (
+            settings.antipodal_sampler if kind == "parallel_jaw" else settings.suction_sampler
+        )
+    return options
+
+
 @friendly_errors
 def serve_command(
+    ctx: typer.Context,
     host: Annotated[str, typer.Option(help="Address to bind (loopback by default).")] = "127.0.0.1",
     port: Annotated[int, typer.Option(help="TCP port.", min=0, max=65535)] = 8000,
     model: Annotated[
@@ -257,8 +299,11 @@ def serve_command(
     max_pixels: Annotated[
         int, typer.Option(help="Largest depth image, pixels.", min=1)
     ] = 4_000_000,
+    config: ConfigOption = None,
 ) -> None:
     """Serve grasp planning over HTTP: POST /plan, GET /health, and a web page at /.
+
+    With --config, the file's service section sets what no flag on the command line does.
 
     With no --model, the shipped models are loaded under their roles (parallel_jaw, suction,
     dense), as `dexnet plan` uses them. The request schema is at /openapi.json.
@@ -279,11 +324,12 @@ def serve_command(
             if path is not None and str(path) not in named.values():
                 named[role] = str(path)
     loaded = dict(zip(named, _models([Path(p) for p in named.values()]), strict=True))
-    config = ServeConfig(
-        max_upload_bytes=int(max_upload_mb * 2**20),
-        default_policy=default_policy,
-        max_pixels=max_pixels,
-    )
+    flags = {
+        "max_upload_bytes": ("max_upload_mb", int(max_upload_mb * 2**20)),
+        "default_policy": ("default_policy", default_policy),
+        "max_pixels": ("max_pixels", max_pixels),
+    }
+    config = settings_from(ctx, config, ServeConfig, "service", flags)
     app = create_app(loaded, config)
     console.print(f"dexnet serve on http://{host}:{port}/  models: {', '.join(loaded) or 'none'}")
     run(app, host=host, port=port)

@@ -378,10 +378,11 @@ class MemoryConfig(DexnetModel):
 
 
 class PolicySettings(DexnetModel):
-    """Every policy setting in one value: the ``policies`` section of a combined file.
+    """The planners' settings in one value: the ``policies`` section of a combined file.
 
-    Each field is the section the registry option of the same role takes
-    (``dexnet.policy.load(name, policy=..., sampler=..., cem=..., fc=..., memory=...)``).
+    ``dexnet plan --config`` passes them to :func:`dexnet.policy.load`: ``policy`` as its
+    top-level keywords, the sampler of the policy's gripper as ``sampler`` (a composite's
+    members keep their own), ``heuristic``, ``cem`` and ``fully_convolutional`` as ``fc``.
     """
 
     policy: PolicyConfig = Field(default_factory=PolicyConfig)
