@@ -42,9 +42,11 @@ def test_heap_of_five_settles_inside_the_bin(five):
 
 @pytest.mark.slow
 def test_heap_of_five_decomposed_objects_settles_inside_the_bin(five, convex_cache):
+    """random_urdfs are unions of convex solids: collided as those solids, not their hulls."""
     config = SimConfig(decomposition={"cache_dir": convex_cache})
     world, poses = drop_heap(five, np.random.default_rng(0), config=config)
-    assert any(world.collision_shape(k).method == "coacd" for k in KEYS)
+    shapes = [world.collision_shape(k) for k in KEYS]
+    assert all(s.method == "components" and len(s.parts) >= 2 for s in shapes)
     _check_heap(world, poses)
 
 
