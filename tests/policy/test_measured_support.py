@@ -126,7 +126,7 @@ def test_a_jaw_pinching_a_plate_lip_against_the_bin_wall_is_rejected():
 
 @pytest.mark.parametrize(
     ("gap_px", "gap_depth", "expected"),
-    [(0, 0.0, True), (6, 0.02, False), (6, 0.001, True), (1, 0.02, True)],
+    [(0, 0.0, True), (6, 0.02, False), (2, 0.02, False), (6, 0.001, True), (1, 0.02, True)],
 )
 def test_jaws_closing_over_a_hollow_between_two_objects_are_rejected(gap_px, gap_depth, expected):
     """Two boxes in one mask component: a gap of ``gap_px`` px, ``gap_depth`` below their top.
@@ -140,10 +140,11 @@ def test_jaws_closing_over_a_hollow_between_two_objects_are_rejected(gap_px, gap
     mask[220:260, 300:340] = True
     depth[220:260, 320 : 320 + gap_px] = 0.69 + gap_depth
     observation = P.Observation.create(depth, INTRINSICS, mask)
-    grasps = ImageGraspBatch(np.array([[320.0, 240.0]]), np.zeros(1), np.full(1, 0.695), [60.0])
     config = AntipodalSamplerConfig(measured_contact_px=None, contact_mask_px=None)
-    ok = contacts_supported(observation, ParallelJawCandidates(grasps, 0.05), config)
-    assert ok.tolist() == [expected]
+    for width in (60.0, 47.3, 52.9):  # sample spacing 0.5 px and below
+        grasps = ImageGraspBatch(np.array([[320.0, 240.0]]), np.zeros(1), [0.695], [width])
+        ok = contacts_supported(observation, ParallelJawCandidates(grasps, 0.05), config)
+        assert ok.tolist() == [expected], width
 
 
 @pytest.mark.parametrize("kind", ["parallel_jaw", "suction"])

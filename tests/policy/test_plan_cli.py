@@ -172,3 +172,25 @@ def test_plan_reads_the_policies_section_of_a_config_file(files):
     path.write_text(yaml.safe_dump({"policies": {"antipodal_sampler": {"num_grasps": 0}}}))
     refused = _run(*base, "--config", str(path))
     assert refused.exit_code != 0 and "num_grasps" in refused.output
+
+
+def test_a_suction_model_gets_the_suction_sampler_of_the_config_file(files):
+    """Without --gripper the registry gives the policy its model's gripper's sampler."""
+    import yaml
+
+    from dexnet.shipped_models import default_model_path
+
+    model = default_model_path("suction")
+    if model is None:
+        pytest.skip("the shipped suction model is not installed")
+    path = files / "dexnet.yaml"
+    path.write_text(yaml.safe_dump({"policies": {"suction_sampler": {"num_grasps": 40}}}))
+    base = ["--depth", str(files / "d.npy"), "--intrinsics", str(files / "cam.intr"),
+            "--segmask", str(files / "m.png"), "--policy", "ranking", "--model", str(model),
+            "--json"]  # fmt: skip
+    planned = _run(*base, "--config", str(path))
+    assert planned.exit_code == 0, planned.output
+    assert json.loads(planned.output)["grasp"]["type"] == "suction"
+    path.write_text(yaml.safe_dump({"policies": {"suction_sampler": {"num_grasps": 0}}}))
+    refused = _run(*base, "--config", str(path))  # the file's suction sampler is the one used
+    assert refused.exit_code != 0 and "num_grasps" in refused.output

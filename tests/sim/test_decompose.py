@@ -108,3 +108,16 @@ def test_pieces_that_are_not_all_convex_are_decomposed(tmp_path):
     shape = collision_shape(mesh, DecompositionConfig(cache_dir=tmp_path, min_faces=4))
     assert shape.method == "coacd"
     assert collision_shape(mesh, DecompositionConfig(method="hull")).method == "hull"
+
+
+def test_a_flat_closed_piece_does_not_pass_as_convex():
+    """Two back-to-back triangles are closed but have no hull: CoACD decides, no crash."""
+    from dexnet.sim.decompose import _convex_components
+
+    box = trimesh.creation.box([0.02, 0.02, 0.02])
+    sheet = trimesh.Trimesh(
+        [[0.1, 0, 0], [0.12, 0, 0], [0.1, 0.02, 0]], [[0, 1, 2], [0, 2, 1]], process=False
+    )
+    assert _convex_components(trimesh.util.concatenate([box, sheet])) is None
+    two = trimesh.util.concatenate([box, box.copy().apply_translation([0.1, 0, 0])])
+    assert len(_convex_components(two)) == 2

@@ -36,7 +36,9 @@ __all__ = [
 #: Default additive depth noise σ of the benchmarks, meters.
 BENCH_NOISE_SIGMA = 0.001
 #: Version of the record format; part of every fingerprint.
-RECORD_VERSION = 3  # 3: watertight low-poly non-convex meshes are decomposed (issue 16)
+#: 3: watertight low-poly non-convex meshes are decomposed (issue 16); 4: meshes of closed
+#: convex components (the random_urdfs) are collided as those components, not CoACD parts
+RECORD_VERSION = 4
 #: Density of a benchmark object, kg/m³: water's, the heavy end of household items (solid
 #: plastics 900-1400, but bottles, boxes and toys are mostly hollow). Objects fitted to the
 #: 4 cm training size hold 10-210 cm³: held-out medians 18-41 g by source, under the payload.

@@ -133,13 +133,11 @@ def tabletop_command(
     """
     from dexnet.bench import TabletopConfig, run_tabletop
     from dexnet.bench.report import format_table
-    from dexnet.bench.tabletop import bench_noise
-
     flags = {
         "seed": ("seed", seed), "trials": ("trials", trials), "source": ("source", source),
         "backend": ("backend", backend),
         "objects": ("objects", _names(objects) if objects else None),
-        "noise": ("noise_sigma", bench_noise(noise_sigma).model_dump(mode="json")),
+        "noise.sigma": ("noise_sigma", noise_sigma),
     }  # fmt: skip
     config = settings_from(ctx, config, TabletopConfig, "tabletop", flags)
     with _progress("trials") as bar:
@@ -203,15 +201,13 @@ def bin_command(
     Replay attempt 3 of episode 0: dexnet bench bin -p oracle --replay 0:3 --out bin/
     """
     from dexnet.bench.bin import BinBenchConfig, run_bin
-    from dexnet.bench.tabletop import bench_noise
-
     flags = {
         "seed": ("seed", seed), "episodes": ("episodes", episodes),
         "num_objects": ("num_objects", num_objects), "max_attempts": ("max_attempts", max_attempts),
         "motion_time_s": ("motion_time", motion_time), "source": ("source", source),
         "backend": ("backend", backend),
         "objects": ("objects", _names(objects) if objects else None),
-        "noise": ("noise_sigma", bench_noise(noise_sigma).model_dump(mode="json")),
+        "noise.sigma": ("noise_sigma", noise_sigma),
     }  # fmt: skip
     config = settings_from(ctx, config, BinBenchConfig, "bin", flags)
     if replay is not None:

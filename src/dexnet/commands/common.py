@@ -97,8 +97,8 @@ def settings_from(
 ):
     """A command's settings: its flags, under the file's ``section``, under flags given.
 
-    Lowest first: each flag's value (its default unless given), the keys the file's section
-    holds (``--config``), and the flags given on the command line.
+    Lowest first: the model's defaults, each flag's value (its default unless given), the
+    keys the file's section holds (``--config``), and the flags given on the command line.
 
     Parameters
     ----------
@@ -128,7 +128,8 @@ def settings_from(
     given = _nested(
         {field: value for field, (parameter, value) in flags.items() if on_command_line(parameter)}
     )
-    data = _merged(_merged(values, section_data(path, section)), given)
+    defaults = model().model_dump(mode="json")  # nested sections keep their own defaults
+    data = _merged(_merged(_merged(defaults, values), section_data(path, section)), given)
     return _validate(model, data, str(path) if path else f"{section} settings")
 
 

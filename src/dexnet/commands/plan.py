@@ -197,8 +197,9 @@ def plan_command(
 ) -> None:
     """Plan a grasp on a depth image and print it (and with --png, draw it).
 
-    With --config, the file's policies section sets the samplers, CEM, the dense map and
-    what --top-k, --threshold and --seed do not.
+    With --config, the file's policies section sets the sampler of the policy's gripper
+    (not a composite's members'), CEM, the dense map and what --top-k, --threshold and
+    --seed do not.
 
     Example: dexnet plan --depth d.npy --intrinsics cam.intr --segmask m.png --png plan.png
     """
@@ -258,8 +259,8 @@ def policy_options(name: str, settings, gripper: str | None = None) -> dict:
     """Keywords of :func:`dexnet.policy.load` for policy ``name`` from a ``PolicySettings``.
 
     The shared options (top_k, confidence_threshold, seed), the heuristic, CEM and dense-map
-    sections where the policy takes them, and the sampler of its gripper (``gripper``, else
-    the policy's own; a composite's members keep their samplers).
+    sections where the policy takes them, and both samplers, of which the registry gives the
+    policy its gripper's (a composite's CEM members keep the default samplers).
 
     Parameters
     ----------
@@ -267,21 +268,18 @@ def policy_options(name: str, settings, gripper: str | None = None) -> dict:
         Canonical policy name.
     settings : dexnet.policy.config.PolicySettings
     gripper : str, optional
-        "parallel_jaw" or "suction" when the command asked for one.
+        Unused (the registry picks the sampler by the policy's gripper); kept for callers.
     """
-    import dexnet.policy as P
-
     options = settings.policy.model_dump()
     options["heuristic"] = settings.heuristic
     if name in ("cem", "composite"):
         options["cem"] = settings.cem
     if name == "fully-convolutional":
         options["fc"] = settings.fully_convolutional
-    kind = (gripper or "").replace("-", "_") or P.policy_grippers(name)[0]
-    if name != "composite" and kind in ("parallel_jaw", "suction"):
-        options["sampler"] = (
-            settings.antipodal_sampler if kind == "parallel_jaw" else settings.suction_sampler
-        )
+    options["sampler"] = {  # the registry gives each gripper its own
+        "parallel_jaw": settings.antipodal_sampler,
+        "suction": settings.suction_sampler,
+    }
     return options
 
 

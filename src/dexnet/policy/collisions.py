@@ -293,7 +293,10 @@ def contacts_supported(
         index = np.arange(steps)[None, :]
         inner = (index > first[:, None]) & (index < last[:, None])
         hollow = inner & (observation.depth[v, u] > g.depths[:, None] + config.jaw_gap)
-        ok &= _longest_run(hollow) * g.widths / (steps - 1) < config.jaw_gap_px
+        # a run of L samples spaced s apart spans between (L - 1) s and (L + 1) s: count the
+        # longest, so that every hollow of jaw_gap_px or more is caught whatever the spacing
+        spacing = g.widths / (steps - 1)
+        ok &= (_longest_run(hollow) + 1) * spacing < config.jaw_gap_px
     if check_missing:
         near = observation.near_missing(config.measured_contact_px)
         ok &= ~(near[ends[0]] | near[ends[1]])

@@ -373,7 +373,8 @@ class FullyConvolutionalPolicy(Policy):
         Returns
         -------
         list of ScoredCandidates
-            One entry (parallel jaw, axis angles in [-π/2, π/2)): the kept dense-map entries
+            One entry (parallel jaw, axis angles as the map's, about [0, π), each q the
+            network's at exactly that angle): the kept dense-map entries
             with their q, then any refined grasps with theirs; an empty list when none is
             valid.
         """
@@ -383,10 +384,10 @@ class FullyConvolutionalPolicy(Policy):
         timing["score"] = time.perf_counter() - start
         start = time.perf_counter()
         wanted = 4 * self.config.top_k
-        seeds, seed_q, parts, scores = None, None, [], []
+        seeds, parts, scores = None, [], []
         for entries, q in self._ranked_entries(observation, dense, depths):
             if seeds is None:
-                seeds, seed_q = entries, q
+                seeds = entries
             clear = clear_indices(observation, entries, self.gripper, self.sampler, wanted)
             parts.append(entries.subset(clear))
             scores.append(q[clear])
@@ -397,14 +398,16 @@ class FullyConvolutionalPolicy(Policy):
         kept = sum(map(len, scores))
         if seeds is not None and kept < self.config.top_k and self._can_refine:
             start = time.perf_counter()
-            found, q = self._refine(observation, dense, seeds, seed_q, rng, wanted)
+            found, q = self._refine(observation, dense, seeds, rng, wanted)
             parts.append(found)
             scores.append(q)
             timing["refine"] = time.perf_counter() - start
         if not parts:
             return []
+        # angles stay the map's (its q is the network's at that angle, and the GQ-CNN is not
+        # symmetric under a half turn of the thumbnail): the same jaw grasp as angle - π
         candidates = ParallelJawCandidates.concatenate(parts)
-        return [ScoredCandidates(_jaw_angles(candidates), np.concatenate(scores))]
+        return [ScoredCandidates(candidates, np.concatenate(scores))]
 
     @property
     def _can_refine(self) -> bool:
@@ -436,7 +439,7 @@ class FullyConvolutionalPolicy(Policy):
             grasps = ImageGraspBatch(centers, angle, depths[d], widths)
             yield ParallelJawCandidates(grasps, opening), q[best]
 
-    def _refine(self, observation, dense, seeds, seed_q, rng, wanted: int):
+    def _refine(self, observation, dense, seeds, rng, wanted: int):
         """Supported, clear grasps near the best seeds, scored by ``quality.score``.
 
         Each of the best ``fc.refine_seeds`` seeds gets ``fc.refine_samples`` perturbed
@@ -502,15 +505,6 @@ class FullyConvolutionalPolicy(Policy):
         """(N, D) bool: depth bin ``depths[d]`` lies in the window of cell ``n``."""
         lower, limit = self._depth_window(observation, centers, angles)
         return (depths[None, :] >= lower[:, None]) & (depths[None, :] <= limit[:, None])
-
-
-def _jaw_angles(candidates: ParallelJawCandidates) -> ParallelJawCandidates:
-    """The candidates with axis angles in [-π/2, π/2) (the same grasps)."""
-    g = candidates.grasps
-    angles = (g.angles + 0.5 * np.pi) % np.pi - 0.5 * np.pi
-    return ParallelJawCandidates(
-        ImageGraspBatch(g.centers, angles, g.depths, g.widths), candidates.opening
-    )
 
 
 def _cell_size(dense: DenseScores) -> float:

@@ -148,7 +148,10 @@ def _quality(name: str, model, options: dict):
 
 def _sampler(options: dict, kind: str, **overrides):
     cls = AntipodalSamplerConfig if kind == PARALLEL_JAW else SuctionSamplerConfig
-    base = _section(cls, options.get("sampler"), "sampler") or cls()
+    value = options.get("sampler")
+    if isinstance(value, Mapping) and value and set(value) <= {PARALLEL_JAW, SUCTION}:
+        value = value.get(kind)  # one sampler per gripper: the policy's gripper takes its own
+    base = _section(cls, value, "sampler") or cls()
     if not isinstance(base, cls):
         raise ConfigError(f"a {kind} sampler needs a {cls.__name__}, got {type(base).__name__}")
     return cls(**{**base.model_dump(), **overrides}) if overrides else base

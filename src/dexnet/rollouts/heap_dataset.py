@@ -569,7 +569,8 @@ def generate_heap_dataset(
         if (out / gripper).exists():  # packed again from the units: they are the record
             shutil.rmtree(out / gripper)
         metadata = {
-            "fingerprint": fp, "kind": gripper, "gripper": gripper, "seed": config.seed,
+            "fingerprint": fp, "labels_version": LABELS_VERSION, "kind": gripper,
+            "gripper": gripper, "seed": config.seed,
             "config": config.model_dump(mode="json"), "dexnet": dexnet.__version__,
             "heap": True, "failures": {str(k): v for k, v in failed.items()},
             "objects": pool_keys(config), "held_out_objects": config.objects == "test",

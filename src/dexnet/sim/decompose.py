@@ -34,6 +34,9 @@ __all__ = ["CollisionShape", "collision_shape", "default_cache_dir"]
 log = logging.getLogger(__name__)
 
 _CACHE_VERSION = 1  # bump when the stored layout or the CoACD call changes
+#: A connected component is collided as its hull when volume / hull volume is at least this:
+#: its hull is then the piece itself to round-off (a concave piece goes to CoACD instead).
+_COMPONENT_CONVEXITY = 0.999
 
 
 @dataclass(frozen=True)
@@ -111,7 +114,7 @@ def collision_shape(mesh: trimesh.Trimesh, config: DecompositionConfig | None = 
         log.debug(reason)
         return CollisionShape((hull,), "hull", reason)
     if config.method == "auto":
-        parts = _convex_components(mesh, config.convex_volume_ratio)
+        parts = _convex_components(mesh)
         if parts is not None:
             return CollisionShape(
                 parts, "components", f"{len(parts)} convex connected components (exact)"
@@ -119,14 +122,15 @@ def collision_shape(mesh: trimesh.Trimesh, config: DecompositionConfig | None = 
     return _cached_coacd(mesh, config)
 
 
-def _convex_components(mesh: trimesh.Trimesh, ratio: float) -> tuple[np.ndarray, ...] | None:
+def _convex_components(mesh: trimesh.Trimesh) -> tuple[np.ndarray, ...] | None:
     """Vertices of each connected component, if there are several and all are convex.
 
-    A mesh made of closed convex pieces (every pybullet ``random_urdfs`` object: 2 to ~120
+    A mesh made of closed convex pieces (964 of the 1000 pybullet ``random_urdfs``: 2 to 127
     overlapping convex solids) is its own exact decomposition; CoACD would take ~15 s per
     object (some ran into the 300 s timeout) to approximate it. A component counts as
-    convex when it is watertight and its volume is at least ``ratio`` of its hull's.
-    None when the mesh is one component or any component is open or not convex.
+    convex when it is watertight and its volume is within :data:`_COMPONENT_CONVEXITY` of
+    its hull's (the random_urdfs pieces: within 1e-5). None when the mesh is one component,
+    or any component is open, flat (no hull) or not convex: then CoACD decides.
     """
     components = mesh.split(only_watertight=False)
     if len(components) < 2:
@@ -135,10 +139,13 @@ def _convex_components(mesh: trimesh.Trimesh, ratio: float) -> tuple[np.ndarray,
     for component in components:
         if not component.is_watertight:
             return None
-        hull = component.convex_hull
-        with np.errstate(invalid="ignore", divide="ignore"):
-            if not float(component.volume / hull.volume) >= ratio:
-                return None
+        try:
+            hull = component.convex_hull
+            ratio = float(component.volume / hull.volume)
+        except Exception:  # qhull refuses flat or degenerate pieces
+            return None
+        if not ratio >= _COMPONENT_CONVEXITY:  # also False for a NaN ratio (no volume)
+            return None
         parts.append(np.asarray(hull.vertices, dtype=np.float64))
     return tuple(parts)
 
