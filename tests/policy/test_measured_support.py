@@ -126,12 +126,12 @@ def test_a_jaw_pinching_a_plate_lip_against_the_bin_wall_is_rejected():
 
 @pytest.mark.parametrize(
     ("gap_px", "gap_depth", "expected"),
-    [(0, 0.0, True), (6, 0.02, False), (2, 0.02, False), (6, 0.001, True), (1, 0.02, True)],
+    [(0, 0.0, True), (6, 0.02, False), (2, 0.02, False), (6, 0.003, True), (1, 0.02, True)],
 )
 def test_jaws_closing_over_a_hollow_between_two_objects_are_rejected(gap_px, gap_depth, expected):
     """Two boxes in one mask component: a gap of ``gap_px`` px, ``gap_depth`` below their top.
 
-    Gaps deeper than jaw_gap (2 mm) and at least jaw_gap_px (2 px) wide are two objects; a
+    Gaps deeper than jaw_gap (5 mm) and at least jaw_gap_px (2 px) wide are two objects; a
     shallow crease or a one-pixel seam is one surface.
     """
     depth = np.full((480, 640), TABLE, np.float32)

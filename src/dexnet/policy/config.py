@@ -112,12 +112,14 @@ class AntipodalSamplerConfig(DexnetModel):
         "the check off.",
     )
     jaw_gap: float | None = Field(
-        0.002,
+        0.005,
         ge=0,
         description="No stretch of jaw_gap_px or more between the two jaw contacts may lie "
         "deeper than this below the fingertips, m: the jaws would close over a hollow, on two "
         "objects side by side (a clutter mask joins them) or a rim and the floor beyond it "
-        "(issue 23). None turns the check off, as the original.",
+        "(issue 23; the real two-object case was 13 mm deep). 5 mm stays clear of 1-2 mm "
+        "sensor noise: at 2 mm, 25-object heaps lost picks (55.8 % vs 57.0 % at 5 mm and "
+        "61.9 % off, 5 heaps each, within noise). None turns the check off, as the original.",
     )
     jaw_gap_px: float = Field(
         2.0, gt=0, description="Shortest hollow between the jaw contacts that counts, px."
