@@ -133,6 +133,7 @@ def tabletop_command(
     """
     from dexnet.bench import TabletopConfig, run_tabletop
     from dexnet.bench.report import format_table
+
     flags = {
         "seed": ("seed", seed), "trials": ("trials", trials), "source": ("source", source),
         "backend": ("backend", backend),
@@ -201,6 +202,7 @@ def bin_command(
     Replay attempt 3 of episode 0: dexnet bench bin -p oracle --replay 0:3 --out bin/
     """
     from dexnet.bench.bin import BinBenchConfig, run_bin
+
     flags = {
         "seed": ("seed", seed), "episodes": ("episodes", episodes),
         "num_objects": ("num_objects", num_objects), "max_attempts": ("max_attempts", max_attempts),
