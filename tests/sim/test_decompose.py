@@ -90,6 +90,9 @@ def test_a_mesh_of_convex_pieces_is_collided_as_its_pieces(tmp_path):
     shape = collision_shape(mesh, DecompositionConfig(cache_dir=tmp_path))
     assert shape.method == "components" and len(shape.parts) == len(pieces)
     assert not list(tmp_path.iterdir())  # no CoACD run, nothing cached
+    again = collision_shape(mesh.copy(), DecompositionConfig(cache_dir=tmp_path))
+    assert again.parts[0] is shape.parts[0]  # split once per mesh content in a process
+    assert not shape.parts[0].flags.writeable  # shared, so read-only
     # the parts' hulls are the pieces: same total volume, and every mesh vertex on a part
     volume = sum(trimesh.convex.convex_hull(p).volume for p in shape.parts)
     assert volume == pytest.approx(sum(p.volume for p in pieces), rel=1e-9)

@@ -114,12 +114,31 @@ def collision_shape(mesh: trimesh.Trimesh, config: DecompositionConfig | None = 
         log.debug(reason)
         return CollisionShape((hull,), "hull", reason)
     if config.method == "auto":
-        parts = _convex_components(mesh)
+        parts = _components_of(mesh)
         if parts is not None:
             return CollisionShape(
                 parts, "components", f"{len(parts)} convex connected components (exact)"
             )
     return _cached_coacd(mesh, config)
+
+
+#: Convex components per mesh content (digest -> parts or None), for this process: a world is
+#: built per trial or episode, and splitting a 123-solid mesh costs ~0.25 s each time.
+_COMPONENTS: dict[str, tuple[np.ndarray, ...] | None] = {}
+_COMPONENTS_MAX = 2048
+
+
+def _components_of(mesh: trimesh.Trimesh) -> tuple[np.ndarray, ...] | None:
+    """:func:`_convex_components`, computed once per mesh content in this process."""
+    digest = hashlib.sha256()
+    digest.update(np.ascontiguousarray(mesh.vertices, dtype=np.float64).tobytes())
+    digest.update(np.ascontiguousarray(mesh.faces, dtype=np.int64).tobytes())
+    key = digest.hexdigest()
+    if key not in _COMPONENTS:
+        if len(_COMPONENTS) >= _COMPONENTS_MAX:
+            _COMPONENTS.clear()
+        _COMPONENTS[key] = _convex_components(mesh)
+    return _COMPONENTS[key]
 
 
 def _convex_components(mesh: trimesh.Trimesh) -> tuple[np.ndarray, ...] | None:
@@ -146,7 +165,9 @@ def _convex_components(mesh: trimesh.Trimesh) -> tuple[np.ndarray, ...] | None:
             return None
         if not ratio >= _COMPONENT_CONVEXITY:  # also False for a NaN ratio (no volume)
             return None
-        parts.append(np.asarray(hull.vertices, dtype=np.float64))
+        vertices = np.array(hull.vertices, dtype=np.float64)
+        vertices.flags.writeable = False  # shared by every world that adds this mesh
+        parts.append(vertices)
     return tuple(parts)
 
 
