@@ -495,8 +495,7 @@ class FullyConvolutionalPolicy(Policy):
         object lower than the pads' reach, which the sampler grasps at the limit), the
         deeper half between ``z0`` and the limit.
         """
-        angles = (angles + 0.5 * np.pi) % np.pi - 0.5 * np.pi
-        z0 = center_depths(observation, self.sampler, centers)
+        z0 = center_depths(observation, self.sampler, centers)  # the limits are symmetric in ±π
         limit = depth_limits(observation, self.gripper.max_width, self.sampler, centers, angles, z0)
         lower = z0 + self.sampler.min_depth_offset
         return np.where(limit < lower, 0.5 * (z0 + limit), lower), limit
