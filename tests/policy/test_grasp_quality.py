@@ -65,6 +65,47 @@ def test_gqcnn_quality_passes_thumbnails_depths_and_angles(pj, suction):
     np.testing.assert_allclose(model.seen[2], cands.grasps.approach_angles, rtol=1e-6)
 
 
+class PixelModel:
+    """TEST DOUBLE: q = half the thumbnail's depth (m) at one off-center pixel (row, col)."""
+
+    def __init__(self, gripper, pixel, symmetries=None, size=16):
+        self.config = SimpleNamespace(gripper=gripper, input_size=size, crop_size=48)
+        self.metadata = {"training": {"symmetries": symmetries}} if symmetries else {}
+        self.pixel = pixel
+        self.calls = 0
+
+    def predict(self, images, depths, angles):
+        self.calls += 1
+        return 0.5 * images[:, self.pixel[0], self.pixel[1], 0]
+
+
+def test_flip_average_is_the_mean_over_the_mirrored_pixels(pj, suction):
+    obs, cands = pj
+    m, d = 8, 3  # 16 px thumbnails: center pixel 8; the model reads 3 px right, 2 px down
+    model = PixelModel("parallel_jaw", (m + 2, m + d))
+    images = GQCNNQuality(model).thumbnails(obs, cands)[..., 0]
+    q = GQCNNQuality(model, flip_average=True).score(obs, cands)
+    assert model.calls == 4  # one pass per element of the jaws' set
+    mirrored = [images[:, m + dv, m + du] for dv in (2, -2) for du in (d, -d)]
+    expected = np.mean([0.5 * x for x in mirrored], axis=0)
+    np.testing.assert_allclose(q, expected, atol=1e-12)
+    assert np.ptp(expected) > 0.005  # the pixels differ between grasps (> 1 cm of depth)
+    # the plain score reads one pixel only, and differs from the average somewhere
+    plain = GQCNNQuality(model).score(obs, cands)
+    assert np.abs(plain - q).max() > 0.005
+    # the model's own training set wins over the gripper default: 'none' scores plainly
+    model = PixelModel("parallel_jaw", (m + 2, m + d), symmetries="none")
+    np.testing.assert_allclose(GQCNNQuality(model, flip_average=True).score(obs, cands), plain)
+    # suction: the mirror only (an up-down flip would reverse the approach direction)
+    obs, cands = suction
+    model = PixelModel("suction", (m + 2, m + d))
+    images = GQCNNQuality(model).thumbnails(obs, cands)[..., 0]
+    q = GQCNNQuality(model, flip_average=True).score(obs, cands)
+    assert model.calls == 2
+    expected = np.mean([0.5 * images[:, m + 2, m + du] for du in (d, -d)], axis=0)
+    np.testing.assert_allclose(q, expected, atol=1e-12)
+
+
 def test_gqcnn_quality_rejects_bad_models_and_outputs(pj):
     obs, cands = pj
     with pytest.raises(ModelContractError, match="contract"):

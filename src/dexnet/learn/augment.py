@@ -1,11 +1,8 @@
 """Training-time augmentation of thumbnail batches: centered flips and online depth noise.
 
-Flips [4.2.3, 8.3.3]: a thumbnail's grasp center is pixel ``m = size // 2`` (see
-:mod:`dexnet.render.thumbnails`), so a flip must map column ``u`` to ``2m - u`` (for even
-sizes plain ``[::-1]`` would move the center by one pixel, three source pixels at 32 px);
-the column that has no mirror partner (``u = 0`` for even sizes) repeats the nearest edge
-column. A 180° rotation is both flips. Each sample draws one element of the symmetry set
-uniformly.
+Flips [4.2.3, 8.3.3]: centered flips about the grasp center pixel, with the flip sets of
+:mod:`dexnet.render.thumbnail_flips` (a 180° rotation is both flips). Each sample draws one
+element of the symmetry set uniformly.
 
 Noise [4.2.3, orig gqcnn]: every sample's image *and* gripper depth are multiplied by the
 same α ~ Gamma(k, θ) (the depth-proportional error of :mod:`dexnet.render.noise`), and a
@@ -25,21 +22,9 @@ from numpy.typing import NDArray
 
 from dexnet.render.config import NoiseConfig
 from dexnet.render.noise import sample_correlated_noise, sample_multiplicative_noise
+from dexnet.render.thumbnail_flips import SYMMETRIES, centered_flip_index
 
-__all__ = ["add_training_noise", "centered_flip_index", "random_flips"]
-
-#: Symmetry sets: which of (flip columns, flip rows) each element applies.
-SYMMETRIES = {
-    "all": ((False, False), (True, False), (False, True), (True, True)),
-    "mirror": ((False, False), (True, False)),
-    "none": ((False, False),),
-}
-
-
-def centered_flip_index(size: int) -> NDArray[np.intp]:
-    """(size,) source index of each pixel after a flip about the center pixel ``size // 2``."""
-    m = size // 2
-    return np.clip(2 * m - np.arange(size), 0, size - 1)
+__all__ = ["SYMMETRIES", "add_training_noise", "centered_flip_index", "random_flips"]
 
 
 def random_flips(images: NDArray, rng: np.random.Generator, symmetries: str) -> NDArray:

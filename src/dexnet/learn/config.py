@@ -112,9 +112,9 @@ class TrainingConfig(DexnetModel):
 
     def flip_set(self) -> str:
         """'all', 'mirror' or 'none' after resolving 'auto' by gripper."""
-        if self.symmetries != "auto":
-            return self.symmetries
-        return "all" if self.resolved_architecture().gripper == "parallel_jaw" else "mirror"
+        from dexnet.render.thumbnail_flips import flip_set_for
+
+        return flip_set_for(self.resolved_architecture().gripper, self.symmetries)
 
 
 def load_training_config(path: str | Path | None, overrides: dict | None = None) -> TrainingConfig:

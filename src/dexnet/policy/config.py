@@ -260,6 +260,11 @@ class PolicyConfig(DexnetModel):
         description="Top-k actions keep centers at least this far apart unless their axes "
         "differ by more than 15°, px.",
     )
+    flip_average: bool = Field(
+        False,
+        description="GQ-CNN policies: q of a candidate = mean over its thumbnail's centered "
+        "flips, the set the network trained on (jaws 4, cup 2; one pass each).",
+    )
 
 
 class CEMConfig(DexnetModel):

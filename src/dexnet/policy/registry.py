@@ -119,7 +119,7 @@ def _as_model(model, dense: bool = False):
     return model
 
 
-def _quality(name: str, model, options: dict):
+def _quality(name: str, model, options: dict, config=None):
     from dexnet.policy import scoring as Q
 
     quality = options.get("quality")
@@ -132,7 +132,7 @@ def _quality(name: str, model, options: dict):
                 f"one of {', '.join(_HEURISTICS)}; "
                 f"policies that need no model: {', '.join(_model_free())}"
             )
-        return Q.GQCNNQuality(model)
+        return Q.GQCNNQuality(model, flip_average=bool(config and config.flip_average))
     if isinstance(quality, str):
         table = {
             "igq": lambda: Q.IGQQuality(heuristic),
@@ -167,7 +167,7 @@ def _random(model, options, config):
 def _ranking(model, options, config):
     from dexnet.policy.ranking import RankingPolicy
 
-    quality = _quality("ranking", model, options)
+    quality = _quality("ranking", model, options, config)
     return RankingPolicy(
         quality, options.get("gripper"), _sampler(options, quality.gripper), config
     )
@@ -176,7 +176,7 @@ def _ranking(model, options, config):
 def _cem(model, options, config):
     from dexnet.policy.cem import CEMPolicy
 
-    quality = _quality("cem", model, options)
+    quality = _quality("cem", model, options, config)
     cem = _section(CEMConfig, options.get("cem"), "cem")
     return CEMPolicy(
         quality, cem, options.get("gripper"), _sampler(options, quality.gripper), config
@@ -228,7 +228,7 @@ def _composite(model, options, config):
     members, calibrations = [], []
     for item in models:
         model = _as_model(item)
-        quality = GQCNNQuality(model)
+        quality = GQCNNQuality(model, flip_average=config.flip_average)
         member = CEMPolicy(quality, cem, None, None, config)
         member.name = f"cem-{quality.gripper}"
         members.append(member)

@@ -29,6 +29,7 @@ from dexnet.policy.candidates import PARALLEL_JAW, SUCTION
 from dexnet.policy.config import HeuristicConfig
 from dexnet.policy.observation import Observation
 from dexnet.render.config import ThumbnailConfig
+from dexnet.render.thumbnail_flips import SYMMETRIES, flip_set_for, flip_thumbnails
 from dexnet.render.thumbnails import grasp_thumbnails, suction_thumbnails
 
 __all__ = [
@@ -123,18 +124,31 @@ class GQCNNQuality:
     Calls into the model are serialized by a lock per model (:func:`model_lock`), so
     instances wrapping the same model may be used from many threads (the service does).
 
+    With ``flip_average`` a candidate's q is the mean of the network's q over its thumbnail's
+    centered flips (:mod:`dexnet.render.thumbnail_flips`), the set the network was trained to
+    treat alike (``training.symmetries`` of the model's metadata; by default all four for
+    parallel jaws, whose half turn is the same grasp, and the mirror for suction). The
+    network is not exactly invariant (mean |Δq| 0.05-0.08 between flips on heap rows), so
+    averaging removes a part of its error: `benchmarks/test_time_symmetry.py` measures it.
+    It costs one network pass per element.
+
     Parameters
     ----------
     model : object
         ``.config.gripper``, ``.config.crop_size``, ``.config.input_size`` and
         ``.predict(depth_images (N, S, S, 1) float32 m, grasp_depths (N,) float32,
         approach_angles (N,) or None) -> (N,) q``.
+    flip_average : bool
+        Average q over the flip set (default False: the plain thumbnail).
     """
 
-    def __init__(self, model) -> None:
+    def __init__(self, model, flip_average: bool = False) -> None:
         self.model = model
         self.gripper, self.thumbnail_config = _model_config(model)
         self._lock = model_lock(model)
+        self.flip_average = bool(flip_average)
+        setting = (getattr(model, "metadata", None) or {}).get("training", {}).get("symmetries")
+        self.flips = SYMMETRIES[flip_set_for(self.gripper, setting or "auto")]
 
     def thumbnails(self, observation: Observation, candidates) -> NDArray[np.float32]:
         """(N, S, S, 1) float32 thumbnails, meters.
@@ -188,16 +202,21 @@ class GQCNNQuality:
         angles = None
         if self.gripper == SUCTION:
             angles = candidates.grasps.approach_angles.astype(np.float32)
-        with self._lock:
-            q = self.model.predict(images, depths, angles)
-        q = np.asarray(q, dtype=np.float64).reshape(-1) if q is not None else np.zeros(0)
-        if q.shape != (len(candidates),) or not np.all(np.isfinite(q)):
-            raise ModelContractError(
-                f"model predict returned {q.shape} values (finite: "
-                f"{bool(np.all(np.isfinite(q)))}) for {len(candidates)} grasps; expected "
-                "(N,) finite q"
-            )
-        return np.clip(q, 0.0, 1.0)
+        flips = self.flips if self.flip_average else SYMMETRIES["none"]
+        total = np.zeros(len(candidates))
+        for flip_u, flip_v in flips:
+            view = np.ascontiguousarray(flip_thumbnails(images, flip_u, flip_v))
+            with self._lock:
+                q = self.model.predict(view, depths, angles)
+            q = np.asarray(q, dtype=np.float64).reshape(-1) if q is not None else np.zeros(0)
+            if q.shape != (len(candidates),) or not np.all(np.isfinite(q)):
+                raise ModelContractError(
+                    f"model predict returned {q.shape} values (finite: "
+                    f"{bool(np.all(np.isfinite(q)))}) for {len(candidates)} grasps; expected "
+                    "(N,) finite q"
+                )
+            total += np.clip(q, 0.0, 1.0)
+        return total / len(flips)
 
 
 def _centroid_distance(observation: Observation, centers, depths) -> NDArray[np.float64]:
