@@ -32,7 +32,7 @@ import numpy as np
 from pydantic import Field, field_validator
 
 from dexnet.config import DexnetModel, ObjectConfig
-from dexnet.errors import ConfigError, DexnetError
+from dexnet.errors import ConfigError, DatasetError
 from dexnet.mab.features import (
     PATCH_SIZE,
     PATCH_WIDTH,
@@ -172,7 +172,7 @@ class LabelledGrasps:
 
         Raises
         ------
-        DexnetError
+        DatasetError
             The file is unreadable or incomplete (a corrupt shard: delete it to relabel).
         """
         try:
@@ -191,7 +191,7 @@ class LabelledGrasps:
                     int(data["draws"]),
                 )
         except (OSError, KeyError, ValueError) as exc:
-            raise DexnetError(
+            raise DatasetError(
                 f"{path}: unreadable prior-database file ({exc}); delete it and "
                 "rerun the build to relabel that object"
             ) from exc
@@ -217,7 +217,7 @@ def label_object(key: str, config: PriorDatabaseConfig, gripper=None) -> Labelle
 
     Raises
     ------
-    DexnetError
+    DatasetError
         The object does not load, or has fewer than ``config.min_grasps`` antipodal grasps.
     """
     import dexnet.objects
@@ -232,7 +232,7 @@ def label_object(key: str, config: PriorDatabaseConfig, gripper=None) -> Labelle
         obj, gripper, config.grasps_per_object, rng=derive_rng(config.seed, "mab-grasps", key)
     )
     if len(grasps) < config.min_grasps:
-        raise DexnetError(
+        raise DatasetError(
             f"{key}: {len(grasps)} antipodal grasps, fewer than the "
             f"{config.min_grasps} a prior needs"
         )
@@ -268,7 +268,7 @@ class PriorDatabase:
         self.root = Path(root)
         config_path = self.root / "config.json"
         if not config_path.is_file():
-            raise DexnetError(
+            raise DatasetError(
                 f"{self.root} is not a prior database (no config.json); "
                 "build one with `dexnet bandits database`"
             )
@@ -289,7 +289,7 @@ class PriorDatabase:
         """One object's labelled grasps."""
         path = self.path(key)
         if not path.is_file():
-            raise DexnetError(f"object {key!r} is not in the prior database {self.root}")
+            raise DatasetError(f"object {key!r} is not in the prior database {self.root}")
         return LabelledGrasps.load(path)
 
     def failures(self) -> dict[str, str]:
@@ -374,7 +374,7 @@ def _refeature_and_save(key: str, source: str, config_json: str, root: str) -> i
         config.projection,
     )
     if not features.found.all():  # the stored grasps all closed on this object when labelled
-        raise DexnetError(f"{key}: stored grasps no longer close on the object; relabel it")
+        raise DatasetError(f"{key}: stored grasps no longer close on the object; relabel it")
     new = LabelledGrasps(
         old.key, old.centers, old.axes, old.width, features, old.successes, old.draws
     )
