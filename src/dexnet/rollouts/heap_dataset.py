@@ -645,14 +645,17 @@ def write_heap_card(out: Path, config: HeapDatasetConfig, summary: dict) -> dict
         row["held"] += int(step["success"])
     card["executed"] = executed
     (out / "card.json").write_text(json.dumps(card, indent=1))
+    pool = ""
+    if config.objects != "test" and config.urdf_pool is not None:
+        pool = f" (random_urdfs below {config.urdf_pool:03d})"
     lines = [
         "# Heap dataset", "",
-        f"{config.episodes} heaps of {config.num_objects} training objects, ε = "
+        f"{config.episodes} heaps of {config.num_objects} "
+        f"{'held-out' if config.objects == 'test' else 'training'} objects{pool}, ε = "
         f"{config.epsilon:g} (P(a random candidate is executed)), {len(steps)} steps; "
         f"{config.jaw_candidates} + {config.suction_candidates} image candidates per step, "
         f"the supervisor's executed grasp and up to {config.supervisor_mixing} of its "
-        "best-scored per gripper (mixing, 8.2.4), where they are image grasps; "
-        f"{'held-out' if config.objects == 'test' else 'training'} objects; full-state "
+        "best-scored per gripper (mixing, 8.2.4), where they are image grasps; full-state "
         "labels (`dexnet.bench.heap_judge`).", "",
         "| gripper | rows | positive | supervisor's rows (positive) | "
         + " | ".join(HEAP_REASONS) + " |",
