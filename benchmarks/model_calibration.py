@@ -5,7 +5,7 @@ the two networks' q are not on one scale, so it compares calibrated probabilitie
 (:mod:`dexnet.policy.calibration`). This script runs each single-gripper bench policy
 (default ``dexnet-4.0-pj`` and ``dexnet-4.0-suction``) in the bin on heaps of
 ``--num-objects`` objects drawn from random_urdfs of the *training* split outside the heap
-datasets' pool (``--skip-urdfs``: 000-099 by default, the pool of the shipped heap models),
+datasets' pool (``--skip-urdfs``: 000-759 by default, the pool of the shipped heap models),
 so neither a held-out test object nor an object of the networks' training data is used. It
 fits the isotonic calibration of every executed attempt's (q, success) and writes it beside
 the policy's model as ``calibration.json``, with a reliability plot and a summary.
@@ -144,7 +144,7 @@ def main() -> None:
     parser.add_argument("--episodes", type=int, default=8)
     parser.add_argument("--num-objects", type=int, default=15)
     parser.add_argument("--pool", type=int, default=40, help="Training objects to draw from.")
-    parser.add_argument("--skip-urdfs", type=int, default=100,
+    parser.add_argument("--skip-urdfs", type=int, default=760,
                         help="random_urdfs below this index: the heap models' data.")  # fmt: skip
     parser.add_argument("--bin-width", type=float, default=0.1)
     parser.add_argument("--seed", type=int, default=0)
