@@ -147,7 +147,8 @@ class GQCNNQuality:
         self.gripper, self.thumbnail_config = _model_config(model)
         self._lock = model_lock(model)
         self.flip_average = bool(flip_average)
-        setting = (getattr(model, "metadata", None) or {}).get("training", {}).get("symmetries")
+        training = (getattr(model, "metadata", None) or {}).get("training") or {}
+        setting = training.get("symmetries")
         self.flips = SYMMETRIES[flip_set_for(self.gripper, setting or "auto")]
 
     def thumbnails(self, observation: Observation, candidates) -> NDArray[np.float32]:
