@@ -54,6 +54,25 @@ def unseen_training_pool(size: int, skip_urdfs: int, seed: int) -> list[str]:
     return sorted(sample_loadable(keys, size, derive_rng(seed, "model-calibration-pool")))
 
 
+def procedural_pool(size: int, seed: int) -> list[str]:
+    """``size`` procedural objects of the training families, spread evenly over the families.
+
+    The heap datasets never draw ``procedural/`` objects, so these are unseen by the heap
+    models; they add the built-in families' shapes (boxes, cylinders, blobs, extrusions,
+    thin plates, unions) to a pool of random_urdfs, whose corners and seams make the cup fail
+    more than on most objects.
+    """
+    keys = training_keys("procedural")
+    families = sorted({k.split("/")[1].split("-")[0] for k in keys})
+    rng = derive_rng(seed, "model-calibration-procedural")
+    out = []
+    for i, family in enumerate(families):
+        share = size // len(families) + (i < size % len(families))
+        members = [k for k in keys if k.split("/")[1].split("-")[0] == family]
+        out += sample_loadable(members, share, rng)
+    return sorted(out)
+
+
 def attempts_of(records: list[dict], policy: str) -> list[tuple[str, float, bool]]:
     """(gripper, raw q, success) of the executed attempts of ``policy``.
 
@@ -146,6 +165,9 @@ def main() -> None:
     parser.add_argument("--pool", type=int, default=40, help="Training objects to draw from.")
     parser.add_argument("--skip-urdfs", type=int, default=760,
                         help="random_urdfs below this index: the heap models' data.")  # fmt: skip
+    parser.add_argument("--procedural", type=int, default=0,
+                        help="Also this many procedural objects of the training families "
+                        "(unseen by the heap models), spread over the families.")  # fmt: skip
     parser.add_argument("--bin-width", type=float, default=0.1)
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--out", type=Path, default=Path("bench-model-calibration"))
@@ -169,6 +191,7 @@ def main() -> None:
         where = f"{len(pool)} training objects the models held out for validation"
     else:
         pool = unseen_training_pool(args.pool, args.skip_urdfs, args.seed)
+        pool += procedural_pool(args.procedural, args.seed) if args.procedural else []
         where = "training objects outside the model's data"
     start = time.perf_counter()
     if args.bench == "tabletop":
@@ -194,7 +217,8 @@ def main() -> None:
     for name in names:
         fit_on = attempts_of(result.records, name)
         pool_flag = ("--pool-from-models" if args.pool_from_models
-                     else f"--pool {args.pool} --skip-urdfs {args.skip_urdfs}")  # fmt: skip
+                     else f"--pool {args.pool} --skip-urdfs {args.skip_urdfs} "
+                     f"--procedural {args.procedural}")  # fmt: skip
         source = (f"python benchmarks/model_calibration.py --policies {name} {what} "
                   f"{pool_flag} --seed {args.seed}: {len(fit_on)} {args.bench} attempts on "
                   f"{where}")  # fmt: skip
