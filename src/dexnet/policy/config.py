@@ -262,8 +262,9 @@ class PolicyConfig(DexnetModel):
     )
     flip_average: bool = Field(
         False,
-        description="GQ-CNN policies: q of a candidate = mean over its thumbnail's centered "
-        "flips, the set the network trained on (jaws 4, cup 2; one pass each).",
+        description="Ranking, CEM and composite on a GQ-CNN: q of a candidate = mean over its "
+        "thumbnail's centered flips, the set the network trained on (jaws 4, cup 2; one pass "
+        "each). A model's calibration.json was fitted on plain q: refit it for this.",
     )
 
 

@@ -125,11 +125,12 @@ class GQCNNQuality:
     instances wrapping the same model may be used from many threads (the service does).
 
     With ``flip_average`` a candidate's q is the mean of the network's q over its thumbnail's
-    centered flips (:mod:`dexnet.render.thumbnail_flips`), the set the network was trained to
-    treat alike (``training.symmetries`` of the model's metadata; by default all four for
-    parallel jaws, whose half turn is the same grasp, and the mirror for suction). The
+    centered flips (:mod:`dexnet.render.thumbnail_flips`): ``training.symmetries`` of the
+    model's metadata when it carries one (the torch model), else the gripper's default set,
+    which every shipped model trained on (all four for parallel jaws, whose half turn is the
+    same grasp, and the mirror for suction; the ONNX runtime model has no metadata). The
     network is not exactly invariant (mean |Δq| 0.05-0.08 between flips on heap rows), so
-    averaging removes a part of its error: `benchmarks/test_time_symmetry.py` measures it.
+    averaging removes a part of its error: `benchmarks/flip_averaging.py` measures it.
     It costs one network pass per element.
 
     Parameters
@@ -147,9 +148,12 @@ class GQCNNQuality:
         self.gripper, self.thumbnail_config = _model_config(model)
         self._lock = model_lock(model)
         self.flip_average = bool(flip_average)
-        training = (getattr(model, "metadata", None) or {}).get("training") or {}
-        setting = training.get("symmetries")
-        self.flips = SYMMETRIES[flip_set_for(self.gripper, setting or "auto")]
+        self.flips = SYMMETRIES["none"]
+        if self.flip_average:
+            metadata = getattr(model, "metadata", None)
+            training = metadata.get("training") if isinstance(metadata, dict) else None
+            setting = training.get("symmetries") if isinstance(training, dict) else None
+            self.flips = SYMMETRIES[flip_set_for(self.gripper, setting or "auto")]
 
     def thumbnails(self, observation: Observation, candidates) -> NDArray[np.float32]:
         """(N, S, S, 1) float32 thumbnails, meters.
@@ -203,9 +207,8 @@ class GQCNNQuality:
         angles = None
         if self.gripper == SUCTION:
             angles = candidates.grasps.approach_angles.astype(np.float32)
-        flips = self.flips if self.flip_average else SYMMETRIES["none"]
         total = np.zeros(len(candidates))
-        for flip_u, flip_v in flips:
+        for flip_u, flip_v in self.flips:
             view = np.ascontiguousarray(flip_thumbnails(images, flip_u, flip_v))
             with self._lock:
                 q = self.model.predict(view, depths, angles)
@@ -217,7 +220,7 @@ class GQCNNQuality:
                     "(N,) finite q"
                 )
             total += np.clip(q, 0.0, 1.0)
-        return total / len(flips)
+        return total / len(self.flips)
 
 
 def _centroid_distance(observation: Observation, centers, depths) -> NDArray[np.float64]:

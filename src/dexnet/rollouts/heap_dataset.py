@@ -647,7 +647,7 @@ def write_heap_card(out: Path, config: HeapDatasetConfig, summary: dict) -> dict
     (out / "card.json").write_text(json.dumps(card, indent=1))
     pool = ""
     if config.objects != "test" and config.urdf_pool is not None:
-        pool = f" (random_urdfs below {config.urdf_pool:03d})"
+        pool = f" (built-ins and random_urdfs 000-{config.urdf_pool - 1:03d})"
     lines = [
         "# Heap dataset", "",
         f"{config.episodes} heaps of {config.num_objects} "

@@ -1,6 +1,6 @@
 """Does averaging a GQ-CNN over its grasp's symmetries rank grasps better? Offline, side by side.
 
-    python benchmarks/test_time_symmetry.py MODEL DATASET [MODEL DATASET ...] [--split all]
+    python benchmarks/flip_averaging.py MODEL DATASET [MODEL DATASET ...] [--split all]
 
 A parallel-jaw grasp is the same grasp after a half turn of its thumbnail about the grasp
 center (the jaws swap), and training augments with the centered flips of
@@ -78,7 +78,8 @@ def main() -> None:
         rows = np.sort(rows)
         labels = labels_of(dataset, rows, None)
         image_ids = dataset.read("image_ids", rows).astype(np.int64)
-        elements = SYMMETRIES[flip_set_for(gripper)]
+        training = (model.metadata or {}).get("training") or {}
+        elements = SYMMETRIES[flip_set_for(gripper, training.get("symmetries") or "auto")]
         q = score_all(model, dataset, rows, elements)
         variants = {"plain": q[0], f"mean of {len(elements)} flips": q.mean(axis=0)}
         if gripper == "parallel_jaw":  # elements[3] is both flips: the half turn
