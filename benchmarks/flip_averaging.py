@@ -39,20 +39,30 @@ def top1_precision(scores: np.ndarray, labels: np.ndarray, image_ids: np.ndarray
     return float(labels[order][first].mean())
 
 
-def score_all(model, dataset, rows: np.ndarray, elements) -> np.ndarray:
-    """(len(elements), n) q of every row under every flip element."""
-    gripper = model.config.architecture.gripper
-    out = np.empty((len(elements), len(rows)))
-    for start in range(0, len(rows), 4096):
-        chunk = rows[start : start + 4096]
-        images = dataset.read("depth_images", chunk)
-        depths = dataset.read("grasp_depths", chunk)
-        angles = dataset.read("approach_angles", chunk) if gripper == "suction" else None
-        for e, (fu, fv) in enumerate(elements):
-            out[e, start : start + len(chunk)] = model.predict(
-                np.ascontiguousarray(flip_thumbnails(images, fu, fv)), depths, angles
-            )
-    return out
+class FlippedModel:
+    """A GQ-CNN that sees every thumbnail after one centered flip (else the model itself)."""
+
+    def __init__(self, model, flip_u: bool, flip_v: bool) -> None:
+        self.model, self.flip_u, self.flip_v = model, flip_u, flip_v
+
+    def __getattr__(self, name):  # config, metadata, ...: the model's
+        return getattr(self.model, name)
+
+    def predict(self, images, depths, angles=None):
+        """The model's q of the flipped thumbnails."""
+        view = np.ascontiguousarray(flip_thumbnails(images, self.flip_u, self.flip_v))
+        return self.model.predict(view, depths, angles)
+
+
+def score_all(model, dataset, rows: np.ndarray, elements) -> tuple[np.ndarray, np.ndarray]:
+    """(len(elements), n) q of every row under every flip element, and the (n,) labels.
+
+    Each element is one pass of :func:`dexnet.learn.evaluate.evaluate` (rows sorted).
+    """
+    from dexnet.learn.evaluate import evaluate
+
+    runs = [evaluate(FlippedModel(model, fu, fv), dataset, rows) for fu, fv in elements]
+    return np.stack([run.scores for run in runs]), runs[0].labels
 
 
 def main() -> None:
@@ -66,7 +76,6 @@ def main() -> None:
         raise SystemExit("give MODEL DATASET pairs")
     from dexnet.data import TrainingDataset
     from dexnet.learn import load_model
-    from dexnet.learn.data import labels_of
     from dexnet.learn.evaluate import held_out_indices
 
     results = []
@@ -76,11 +85,10 @@ def main() -> None:
         gripper = model.config.architecture.gripper
         rows = held_out_indices(model, dataset, args.split)[0]
         rows = np.sort(rows)
-        labels = labels_of(dataset, rows, None)
         image_ids = dataset.read("image_ids", rows).astype(np.int64)
         training = (model.metadata or {}).get("training") or {}
         elements = SYMMETRIES[flip_set_for(gripper, training.get("symmetries") or "auto")]
-        q = score_all(model, dataset, rows, elements)
+        q, labels = score_all(model, dataset, rows, elements)
         variants = {"plain": q[0], f"mean of {len(elements)} flips": q.mean(axis=0)}
         if gripper == "parallel_jaw":  # elements[3] is both flips: the half turn
             variants["mean over the half turn"] = 0.5 * (q[0] + q[3])

@@ -235,7 +235,7 @@ def _plan(depth, intrinsics, segmask, camera_pose, policy, model, quality, setti
     # paths, loaded by the registry: per-grasp policies score with a fresh model.onnx on
     # onnxruntime and never import torch (about 2.5 s of start-up)
     models = list(model or [])
-    options = policy_options(P.canonical_name(policy), settings, gripper)
+    options = policy_options(P.canonical_name(policy), settings)
     if quality is not None:
         options["quality"] = quality
     if gripper is not None:
@@ -255,7 +255,7 @@ def _plan(depth, intrinsics, segmask, camera_pose, policy, model, quality, setti
         _summary(action, png)
 
 
-def policy_options(name: str, settings, gripper: str | None = None) -> dict:
+def policy_options(name: str, settings) -> dict:
     """Keywords of :func:`dexnet.policy.load` for policy ``name`` from a ``PolicySettings``.
 
     The shared options (top_k, confidence_threshold, seed), the heuristic, CEM and dense-map
@@ -267,8 +267,6 @@ def policy_options(name: str, settings, gripper: str | None = None) -> dict:
     name : str
         Canonical policy name.
     settings : dexnet.policy.config.PolicySettings
-    gripper : str, optional
-        Unused (the registry picks the sampler by the policy's gripper); kept for callers.
     """
     options = settings.policy.model_dump()
     options["heuristic"] = settings.heuristic
