@@ -40,6 +40,7 @@ from dexnet.data.seeding import derive_rng
 from dexnet.metrics import calibration_bins
 from dexnet.objects.splits import sample_loadable, training_keys
 from dexnet.policy.calibration import CALIBRATION_FILE, Calibration, fit_calibration
+from dexnet.rollouts.heap_dataset import PROCEDURAL_POOL_MAX
 
 DEFAULT_POLICIES = "dexnet-4.0-pj,dexnet-4.0-suction"
 
@@ -57,12 +58,15 @@ def unseen_training_pool(size: int, skip_urdfs: int, seed: int) -> list[str]:
 def procedural_pool(size: int, seed: int) -> list[str]:
     """``size`` procedural objects of the training families, spread evenly over the families.
 
-    The heap datasets never draw ``procedural/`` objects, so these are unseen by the heap
-    models; they add the built-in families' shapes (boxes, cylinders, blobs, extrusions,
+    Heap datasets draw procedural objects of index below ``PROCEDURAL_POOL_MAX`` only
+    (``--procedural-pool``), so these come from the indices above it: unseen by every heap
+    model. They add the built-in families' shapes (boxes, cylinders, blobs, extrusions,
     thin plates, unions) to a pool of random_urdfs, whose corners and seams make the cup fail
     more than on most objects.
     """
-    keys = training_keys("procedural")
+    keys = [
+        k for k in training_keys("procedural") if int(k.rsplit("-", 1)[1]) >= PROCEDURAL_POOL_MAX
+    ]
     families = sorted({k.split("/")[1].split("-")[0] for k in keys})
     rng = derive_rng(seed, "model-calibration-procedural")
     out = []

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import hashlib
 import json
 
 import numpy as np
@@ -12,11 +13,14 @@ from dexnet.errors import DatasetError, InvalidMeshError
 from dexnet.objects.splits import _is_heldout
 from dexnet.rollouts.heap_dataset import (
     HEAP_IMAGE_STRIDE,
+    PROCEDURAL_POOL_MAX,
     HeapDatasetConfig,
     generate_heap_dataset,
     heap_episode,
     load_heap_objects,
+    pool_keys,
     prepare_heap_objects,
+    procedural_training_keys,
     sample_training_heap,
     training_pool,
 )
@@ -43,6 +47,52 @@ def test_a_smaller_urdf_pool_keeps_the_first_urdfs_and_every_builtin():
     assert urdfs == training_pool()[1][:25]
     keys = sample_training_heap(200, np.random.default_rng(0), urdf_pool=25)
     assert {k for k in keys if k.startswith("pybullet/")} <= set(urdfs)
+
+
+def test_a_procedural_pool_adds_a_third_group_of_training_families_only():
+    keys = procedural_training_keys(3)
+    families = {k.split("/")[1].split("-")[0] for k in keys}
+    assert families == {"blob", "box", "cylinder", "extrusion", "thin", "union"}
+    assert len(keys) == 3 * len(families)
+    assert all(int(k.rsplit("-", 1)[1]) < 3 for k in keys)
+    assert not any(_is_heldout(k) for k in procedural_training_keys(PROCEDURAL_POOL_MAX))
+    assert training_pool(procedural_pool=3) == (*training_pool(), keys)
+    drawn = sample_training_heap(300, np.random.default_rng(0), procedural_pool=3)
+    share = np.mean([k.startswith("procedural/") for k in drawn])
+    assert 0.25 < share < 0.42  # one group of three
+    assert {k for k in drawn if k.startswith("procedural/")} <= set(keys)
+    with pytest.raises(ValueError, match="procedural_pool"):
+        procedural_training_keys(PROCEDURAL_POOL_MAX + 1)
+
+
+def test_a_procedural_pool_keeps_the_object_indices_and_fingerprint_of_older_datasets():
+    from dexnet.data.config import fingerprint
+
+    plain, procedural = HeapDatasetConfig(), HeapDatasetConfig(procedural_pool=2)
+    assert pool_keys(procedural)[: len(pool_keys(plain))] == pool_keys(plain)
+    assert pool_keys(procedural)[len(pool_keys(plain)) :] == procedural_training_keys(2)
+    # folders made before the field existed: the digest of the dump without it
+    old_dump = plain.model_dump(mode="json")
+    old_dump.pop("procedural_pool")
+    before = hashlib.sha256(json.dumps([old_dump], sort_keys=True).encode()).hexdigest()[:16]
+    assert fingerprint(plain, omit_defaults=("procedural_pool",)) == before
+    assert fingerprint(procedural, omit_defaults=("procedural_pool",)) != before
+
+
+def test_a_procedural_pool_enters_the_heaps_and_the_card(tmp_path):
+    from dexnet.rollouts.heap_dataset import write_heap_card
+
+    config = TINY.model_copy(update={"procedural_pool": 1, "num_objects": 6})
+    loaded = load_heap_objects(config, np.random.default_rng(0))
+    assert {o.key for o in loaded if o.key.startswith("procedural/")} <= set(
+        procedural_training_keys(1)
+    )
+    assert any(o.key.startswith("procedural/") for o in loaded)
+    (tmp_path / "states").mkdir()
+    empty = {"rows": 0, "positive_rate": 0.0, "supervisor_rows": 0,
+             "supervisor_positive_rate": None}  # fmt: skip
+    write_heap_card(tmp_path, config, {"parallel_jaw": empty, "suction": empty})
+    assert "procedural 0-0 of each training family" in (tmp_path / "card.md").read_text()
 
 
 def test_a_mesh_that_fails_to_load_is_replaced_by_the_next_draw(monkeypatch):

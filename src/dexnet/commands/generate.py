@@ -162,6 +162,10 @@ def generate_heap_dataset_command(
     urdf_pool: Annotated[
         int | None, typer.Option(help="Draw random_urdfs below this number only (all: 800).")
     ] = None,
+    procedural_pool: Annotated[
+        int,
+        typer.Option(help="Also draw the first N procedural objects of each training family."),
+    ] = 0,
     backend: Annotated[str, typer.Option(help="Render backend.")] = "auto",
     seed: Annotated[int, typer.Option(help="Global seed.")] = 0,
     executor: ExecutorOption = "local",
@@ -180,7 +184,7 @@ def generate_heap_dataset_command(
         episodes=episodes, num_objects=num_objects, epsilon=epsilon,
         jaw_candidates=jaw_candidates, suction_candidates=suction_candidates,
         supervisor_mixing=supervisor_mixing, objects=objects, urdf_pool=urdf_pool,
-        backend=backend, seed=seed,
+        procedural_pool=procedural_pool, backend=backend, seed=seed,
     )  # fmt: skip
     summary = _run_with_progress(
         "episodes",
@@ -207,6 +211,10 @@ def generate_heap_prepare_command(
     urdf_pool: Annotated[
         int | None, typer.Option(help="random_urdfs below this number only (all: 800).")
     ] = None,
+    procedural_pool: Annotated[
+        int,
+        typer.Option(help="Also draw the first N procedural objects of each training family."),
+    ] = 0,
     limit: Annotated[int | None, typer.Option(help="Only the first LIMIT objects.")] = None,
     executor: ExecutorOption = "local",
     workers: WorkersOption = None,
@@ -227,6 +235,7 @@ def generate_heap_prepare_command(
         workers=workers,
         urdf_pool=urdf_pool,
         limit=limit,
+        procedural_pool=procedural_pool,
     )
     console.print(f"{summary['decomposed']} objects decomposed (cached)")
     for key, error in summary["failed"].items():

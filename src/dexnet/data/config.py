@@ -85,7 +85,31 @@ class GenerationConfig(DexnetConfig):
         return self
 
 
-def fingerprint(*models: BaseModel) -> str:
-    """Short digest of configuration sections (what a stage's results depend on)."""
-    payload = json.dumps([m.model_dump(mode="json") for m in models], sort_keys=True)
+def fingerprint(*models: BaseModel, omit_defaults: tuple[str, ...] = ()) -> str:
+    """Short digest of configuration sections (what a stage's results depend on).
+
+    Parameters
+    ----------
+    *models : pydantic.BaseModel
+        The sections, in order.
+    omit_defaults : tuple of str
+        Top-level fields left out of a section while they hold their default: settings added
+        after results were stored without them, so those results keep their digest.
+
+    Returns
+    -------
+    str
+        16 hex digits of the SHA-256 of the sections' JSON.
+    """
+    dumps = []
+    for m in models:
+        dump = m.model_dump(mode="json")
+        for name in omit_defaults:
+            field = type(m).model_fields.get(name)
+            if field is not None and getattr(m, name) == field.get_default(
+                call_default_factory=True
+            ):
+                dump.pop(name, None)
+        dumps.append(dump)
+    payload = json.dumps(dumps, sort_keys=True)
     return hashlib.sha256(payload.encode()).hexdigest()[:16]

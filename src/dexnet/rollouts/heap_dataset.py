@@ -51,6 +51,7 @@ __all__ = [
     "heap_groups",
     "load_heap_objects",
     "prepare_heap_objects",
+    "procedural_training_keys",
     "sample_training_heap",
     "training_pool",
     "write_heap_card",
@@ -72,6 +73,12 @@ def _bench_noise() -> NoiseConfig:
 #: that a dataset folder is never resumed with rows of two kinds. 2: random_urdfs collided as
 #: their convex solids instead of CoACD parts (2026-12-18).
 LABELS_VERSION = 2
+#: Procedural objects of index below this may enter heap datasets (``procedural_pool``); the
+#: rest of each family (indices 1000-1499) stay unseen by every heap model.
+PROCEDURAL_POOL_MAX = 1000
+#: Config fields added after datasets were made with them absent: dropped from the
+#: fingerprint at their default, so those folders keep theirs and still resume.
+_LATER_FIELDS = ("procedural_pool",)
 
 
 class HeapDatasetConfig(DexnetModel):
@@ -108,6 +115,13 @@ class HeapDatasetConfig(DexnetModel):
         "builtin families are always whole. A smaller pool needs fewer decompositions "
         "(`dexnet generate heap-prepare --urdf-pool N`).",
     )  # fmt: skip
+    procedural_pool: int = Field(
+        0, ge=0, le=PROCEDURAL_POOL_MAX,
+        description="Also draw procedural objects: a third group, the first N of each training "
+        "family (blob, box, cylinder, extrusion, thin, union; 0: none). Many distinct shapes "
+        "of every family, where the built-ins hold 10 each; indices from "
+        f"{PROCEDURAL_POOL_MAX} on stay unseen, for calibration.",
+    )  # fmt: skip
     camera: CameraSamplingConfig = Field(default_factory=CameraSamplingConfig.dexnet_2_1)
     noise: NoiseConfig = Field(
         default_factory=lambda: _bench_noise(),
@@ -123,23 +137,50 @@ class HeapDatasetConfig(DexnetModel):
         return min(self.max_steps or 2 * self.num_objects + 5, HEAP_IMAGE_STRIDE - 1)
 
 
-def training_pool(urdf_pool: int | None = None) -> tuple[list[str], list[str]]:
-    """The training objects heaps draw from: (builtin, random_urdfs 000-799) keys.
+def training_pool(urdf_pool: int | None = None, procedural_pool: int = 0) -> tuple[list[str], ...]:
+    """The training objects heaps draw from, by group: (builtin, random_urdfs[, procedural]).
 
-    ``urdf_pool`` keeps the random_urdfs below that number only.
+    Parameters
+    ----------
+    urdf_pool : int, optional
+        Keep the random_urdfs below this number only (None: 000-799).
+    procedural_pool : int
+        > 0 adds a third group, :func:`procedural_training_keys` of this many per family.
+
+    Returns
+    -------
+    tuple of list of str
+        The groups' object keys, sorted within each group.
     """
     from dexnet.objects.splits import training_keys
 
     urdfs = [k for k in training_keys("pybullet") if k.startswith("pybullet/random_urdfs/")]
     if urdf_pool is not None:
         urdfs = [k for k in urdfs if int(k.rsplit("/", 1)[1]) < urdf_pool]
-    return training_keys("builtin"), urdfs
+    groups = (training_keys("builtin"), urdfs)
+    if procedural_pool:
+        groups += (procedural_training_keys(procedural_pool),)
+    return groups
+
+
+def procedural_training_keys(per_family: int) -> list[str]:
+    """The first ``per_family`` procedural objects of every training family, sorted.
+
+    ``procedural/<family>-<index>`` with index < ``per_family`` ≤ :data:`PROCEDURAL_POOL_MAX`;
+    held-out families (``revolve``, ``prism``) never appear.
+    """
+    from dexnet.errors import ConfigError
+    from dexnet.objects.splits import training_keys
+
+    if not 0 <= per_family <= PROCEDURAL_POOL_MAX:
+        raise ConfigError(f"procedural_pool must be 0-{PROCEDURAL_POOL_MAX}, got {per_family}")
+    return [k for k in training_keys("procedural") if int(k.rsplit("-", 1)[1]) < per_family]
 
 
 def sample_training_heap(
-    count: int, rng: np.random.Generator, urdf_pool: int | None = None
+    count: int, rng: np.random.Generator, urdf_pool: int | None = None, procedural_pool: int = 0
 ) -> list[str]:
-    """``count`` training keys: each object draws builtin or random_urdfs alike, then a key.
+    """``count`` training keys: each object draws a group of :func:`training_pool`, then a key.
 
     Parameters
     ----------
@@ -149,13 +190,15 @@ def sample_training_heap(
         Draws the group, then the key, of each object.
     urdf_pool : int, optional
         Keep random_urdfs below this number only (None: all of 000-799).
+    procedural_pool : int
+        Also a group of the first this many procedural objects of each training family.
 
     Returns
     -------
     list of str
-        Object keys (``builtin/...`` or ``pybullet/random_urdfs/NNN``).
+        Object keys (``builtin/...``, ``pybullet/random_urdfs/NNN`` or ``procedural/...``).
     """
-    groups = list(training_pool(urdf_pool))
+    groups = list(training_pool(urdf_pool, procedural_pool))
     return [_draw_key(groups, rng) for _ in range(count)]
 
 
@@ -175,7 +218,7 @@ def heap_groups(config: HeapDatasetConfig) -> list[list[str]]:
         from dexnet.objects.splits import heldout_groups
 
         return [keys for keys in heldout_groups().values() if keys]
-    return list(training_pool(config.urdf_pool))
+    return list(training_pool(config.urdf_pool, config.procedural_pool))
 
 
 def load_heap_objects(config: HeapDatasetConfig, rng: np.random.Generator) -> list:
@@ -451,12 +494,14 @@ def _rows(gripper, depth, batch, extra, verdicts, world, config, image_id):
 def pool_keys(config: HeapDatasetConfig) -> list[str]:
     """metadata['objects'] of a heap dataset: every key its heaps may hold, in group order.
 
-    The whole training pool (builtin then random_urdfs 000-799, whatever ``urdf_pool``), or
-    the held-out groups for ``objects='test'``; ``object_ids`` index this list.
+    The whole training pool (builtin then random_urdfs 000-799, whatever ``urdf_pool``; then
+    the procedural group if any), or the held-out groups for ``objects='test'``;
+    ``object_ids`` index this list, so the indices of datasets without procedural objects
+    are unchanged.
     """
     if config.objects == "test":
         return [k for keys in heap_groups(config) for k in keys]
-    return [k for group in training_pool() for k in group]
+    return [k for group in training_pool(None, config.procedural_pool) for k in group]
 
 
 def _pool_index(config: HeapDatasetConfig) -> dict[str, int]:
@@ -533,10 +578,11 @@ def generate_heap_dataset(
     config = config or HeapDatasetConfig()
     out = Path(out).resolve()
     (out / "units").mkdir(parents=True, exist_ok=True)
-    fp = fingerprint(config)
+    fp = fingerprint(config, omit_defaults=_LATER_FIELDS)
     # an episode does not depend on how many there are: a run with more (or fewer) episodes
     # reuses the units of the same settings, so a dataset grows without redoing them
-    units_fp = f"{fingerprint(config.model_copy(update={'episodes': 1}))}-v{LABELS_VERSION}"
+    one = config.model_copy(update={"episodes": 1})
+    units_fp = f"{fingerprint(one, omit_defaults=_LATER_FIELDS)}-v{LABELS_VERSION}"
     stamp = out / "config.json"
     if stamp.is_file() and json.loads(stamp.read_text()).get("units") != units_fp:
         raise DatasetError(
@@ -646,8 +692,12 @@ def write_heap_card(out: Path, config: HeapDatasetConfig, summary: dict) -> dict
     card["executed"] = executed
     (out / "card.json").write_text(json.dumps(card, indent=1))
     pool = ""
-    if config.objects != "test" and config.urdf_pool is not None:
-        pool = f" (built-ins and random_urdfs 000-{config.urdf_pool - 1:03d})"
+    if config.objects != "test" and (config.urdf_pool is not None or config.procedural_pool):
+        last = 799 if config.urdf_pool is None else config.urdf_pool - 1
+        pool = f" (built-ins, random_urdfs 000-{last:03d}"
+        if config.procedural_pool:
+            pool += f", procedural 0-{config.procedural_pool - 1} of each training family"
+        pool += ")"
     lines = [
         "# Heap dataset", "",
         f"{config.episodes} heaps of {config.num_objects} "
@@ -696,6 +746,7 @@ def prepare_heap_objects(
     progress=None,
     urdf_pool: int | None = None,
     limit: int | None = None,
+    procedural_pool: int = 0,
 ) -> dict:
     """Decompose every training object of the heaps once (CoACD, cached on disk).
 
@@ -714,6 +765,8 @@ def prepare_heap_objects(
         As in :class:`HeapDatasetConfig` (None: random_urdfs 000-799).
     limit : int, optional
         Keep the first objects only (builtins first); None: all.
+    procedural_pool : int
+        As in :class:`HeapDatasetConfig` (0: no procedural objects).
 
     Returns
     -------
@@ -722,7 +775,7 @@ def prepare_heap_objects(
     """
     from dexnet.data.executors import TaskFailure, get_executor
 
-    keys = [k for group in training_pool(urdf_pool) for k in group][:limit]
+    keys = [k for group in training_pool(urdf_pool, procedural_pool) for k in group][:limit]
     failed, done = {}, 0
     pool = get_executor(executor, workers)
     try:
