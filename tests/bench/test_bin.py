@@ -52,7 +52,7 @@ def test_bin_episode_and_resume(tmp_path, bench_objects):
         assert (tmp_path / name).is_file()
     header = (tmp_path / "results.csv").read_text().splitlines()[0]
     assert header == ("policy,episodes,attempts,picks,success_rate,ci_low,ci_high,cleared,"
-                      "picks_per_hour,planning_time_s,wall_time_s")  # fmt: skip
+                      "picks_per_hour,planning_time_s,wall_time_s,ap")  # fmt: skip
     for a in episode["attempts"]:
         assert a["wall_time"] >= a["planning_time"] > 0
         assert a["outcome"] in OUTCOMES
@@ -66,6 +66,28 @@ def test_bin_episode_and_resume(tmp_path, bench_objects):
     assert len(load_records(tmp_path / "episodes.jsonl")) == 1
     fresh = run_bin(tmp_path / "fresh", _config(bench_objects), ["igq"])
     assert _stable(fresh.records) == _stable(result.records)
+
+
+def test_the_bin_ap_ranks_executed_attempts_by_q_and_needs_a_ranking_q():
+    from dexnet.bench.bin import summarize_bin
+
+    def episode(policy, attempts):
+        rows = [{"q": q, "success": s, "declined": d, "planning_time": 0.1}
+                for q, s, d in attempts]  # fmt: skip
+        return {"policy": policy, "objects": 4, "remaining": 0, "attempts": rows}
+
+    # q ranks the two picks above the failure: AP 1; a declined attempt's q is not counted
+    perfect = episode("a", [(0.9, True, False), (0.2, False, False), (0.8, True, False),
+                            (0.99, False, True)])  # fmt: skip
+    # the failure ranks first: precision 0 at rank 1, 1/2 at rank 2, 2/3 at rank 3
+    worst = episode("b", [(0.9, False, False), (0.5, True, False), (0.3, True, False)])
+    constant = episode("c", [(1.0, True, False), (1.0, False, False)])
+    no_q = episode("d", [(None, True, False), (None, False, False)])
+    rows = {r["policy"]: r for r in summarize_bin([perfect, worst, constant, no_q], "abcd", 7.2)}
+    assert rows["a"]["ap"] == pytest.approx(1.0)
+    assert rows["b"]["ap"] == pytest.approx((1 / 2 + 2 / 3) / 2)
+    assert rows["c"]["ap"] != rows["c"]["ap"]  # NaN: one q for all ranks nothing
+    assert rows["d"]["ap"] != rows["d"]["ap"]
 
 
 def test_the_thesis_stop_rule_counts_failures_in_a_row_on_one_object():

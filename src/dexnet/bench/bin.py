@@ -38,7 +38,7 @@ from typing import ClassVar
 from pydantic import Field
 
 from dexnet.bench.judge import BenchPlan, judge_physics
-from dexnet.bench.metrics import wilson_interval
+from dexnet.bench.metrics import average_precision, wilson_interval
 from dexnet.bench.policies import resolve_policies
 from dexnet.bench.records import RecordLog
 from dexnet.bench.report import outcome_table, reason_rows
@@ -69,7 +69,7 @@ MOTION_TIME_S = 7.2
 #: Columns of the bin benchmark's ``results.csv``.
 BIN_COLUMNS = (
     "policy", "episodes", "attempts", "picks", "success_rate", "ci_low", "ci_high",
-    "cleared", "picks_per_hour", "planning_time_s", "wall_time_s",
+    "cleared", "picks_per_hour", "planning_time_s", "wall_time_s", "ap",
 )  # fmt: skip
 
 
@@ -553,7 +553,9 @@ def summarize_bin(records: Sequence[dict], policies: Sequence[str], motion_time:
     -------
     list of dict
         Keys :data:`BIN_COLUMNS`; rates are fractions (NaN without attempts), times are
-        seconds, ``picks_per_hour`` per hour of planning plus motion.
+        seconds, ``picks_per_hour`` per hour of planning plus motion, ``ap`` the average
+        precision of the executed attempts' q for pick success (Tables 5.2-5.3; NaN without
+        q, with one q for all, or without both outcomes).
     """
     rows = []
     for name in policies:
@@ -567,13 +569,20 @@ def summarize_bin(records: Sequence[dict], policies: Sequence[str], motion_time:
         pushing = sum(p["planning_time"] + motion_time for p in pushes if p["push"] is not None)
         hours = (planning + motion_time * n + pushing) / 3600.0
         walls = [a["wall_time"] for a in attempts if a.get("wall_time") is not None]
+        scored = [a for a in attempts if not a.get("declined") and a.get("q") is not None]
+        # a constant q (image force closure: 1 for every executed pair) ranks nothing
+        ranked = len({bool(a["success"]) for a in scored}) == 2 and len(
+            {float(a["q"]) for a in scored}) > 1  # fmt: skip
+        ap = (average_precision(labels=[bool(a["success"]) for a in scored],
+                                scores=[float(a["q"]) for a in scored])
+              if ranked else float("nan"))  # fmt: skip
         rows.append({
             "policy": name, "episodes": len(eps), "attempts": n, "picks": picks,
             "success_rate": picks / n if n else float("nan"), "ci_low": low, "ci_high": high,
             "cleared": (objects - sum(r["remaining"] for r in eps)) / objects if objects else
             float("nan"), "picks_per_hour": picks / hours if hours > 0 else float("nan"),
             "planning_time_s": planning / n if n else float("nan"),
-            "wall_time_s": sum(walls) / len(walls) if walls else float("nan"),
+            "wall_time_s": sum(walls) / len(walls) if walls else float("nan"), "ap": ap,
         })  # fmt: skip
     return rows
 
@@ -659,9 +668,12 @@ def _write_bin_report(out: Path, result: BinResult, config: BinBenchConfig) -> N
         "the same gripper. Pushes (memory policies) are not attempts; picks per hour charge "
         "each the motion time and its planning.",
         "",
-        "| Policy | Attempts | Picks | Success | 95% CI | Cleared | Picks/h | Planning (s) "
-        "| Cost (s/attempt) | Repeated failures | Pushes |",
-        "|---|---|---|---|---|---|---|---|---|---|---|",
+        "AP: average precision of the executed attempts' q for a pick (thesis Tables "
+        "5.2-5.3; – for a policy without a ranking q).",
+        "",
+        "| Policy | Attempts | Picks | Success | 95% CI | AP | Cleared | Picks/h "
+        "| Planning (s) | Cost (s/attempt) | Repeated failures | Pushes |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]  # fmt: skip
     for r in result.summary:
         mine = [e for e in result.records if e["policy"] == r["policy"]]
@@ -669,7 +681,7 @@ def _write_bin_report(out: Path, result: BinResult, config: BinBenchConfig) -> N
         pushes = sum(p["push"] is not None for e in mine for p in e.get("pushes", ()))
         lines.append(
             f"| {r['policy']} | {r['attempts']} | {r['picks']} | {pct(r['success_rate'])} | "
-            f"[{pct(r['ci_low'])}, {pct(r['ci_high'])}] | {pct(r['cleared'])} | "
+            f"[{pct(r['ci_low'])}, {pct(r['ci_high'])}] | {pct(r['ap'])} | {pct(r['cleared'])} | "
             f"{r['picks_per_hour']:.0f} | {r['planning_time_s']:.3f} | "
             f"{r['wall_time_s']:.1f} | {repeats} | {pushes} |"
         )
