@@ -44,7 +44,9 @@ def main() -> None:
     parser.add_argument(
         "--models", nargs="*", default=None, help="Model dirs to score (default: shipped)."
     )
-    parser.add_argument("--urdf-pool", type=int, default=100, help="As the datasets' pool.")
+    parser.add_argument("--urdf-pool", type=int, default=None,
+                        help="random_urdfs below this only, as a dataset's pool (default: all "
+                        "800, what the recorded runs used).")  # fmt: skip
     parser.add_argument("--backend", default="raycast")
     parser.add_argument("--out", type=Path, default=Path("heap_label_physics.json"))
     parser.add_argument("--summarize", type=Path, help="Only print the table of saved trials.")
@@ -74,7 +76,11 @@ def main() -> None:
             if path is not None:
                 models[(gripper, path.name)] = learn.load_model(path)
     config = HeapDatasetConfig(
-        num_objects=args.num_objects, backend=args.backend, supervisor_mixing=0, seed=args.seed
+        num_objects=args.num_objects,
+        backend=args.backend,
+        supervisor_mixing=0,
+        seed=args.seed,
+        urdf_pool=args.urdf_pool,
     )
     trials = []
     start = time.perf_counter()

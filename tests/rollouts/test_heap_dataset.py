@@ -8,9 +8,9 @@ import json
 import numpy as np
 import pytest
 
-from dexnet.data import TrainingDataset
+from dexnet.data import TrainingDataset, executors
 from dexnet.errors import DatasetError, InvalidMeshError
-from dexnet.objects.splits import _is_heldout
+from dexnet.objects.splits import HELDOUT_BUILTIN_FAMILIES, _is_heldout
 from dexnet.rollouts.heap_dataset import (
     HEAP_IMAGE_STRIDE,
     PROCEDURAL_POOL_MAX,
@@ -55,7 +55,9 @@ def test_a_procedural_pool_adds_a_third_group_of_training_families_only():
     assert families == {"blob", "box", "cylinder", "extrusion", "thin", "union"}
     assert len(keys) == 3 * len(families)
     assert all(int(k.rsplit("-", 1)[1]) < 3 for k in keys)
-    assert not any(_is_heldout(k) for k in procedural_training_keys(PROCEDURAL_POOL_MAX))
+    every = procedural_training_keys(PROCEDURAL_POOL_MAX)
+    assert len(every) == PROCEDURAL_POOL_MAX * len(families)
+    assert not {k.split("/")[1].split("-")[0] for k in every} & set(HELDOUT_BUILTIN_FAMILIES)
     assert training_pool(procedural_pool=3) == (*training_pool(), keys)
     drawn = sample_training_heap(300, np.random.default_rng(0), procedural_pool=3)
     share = np.mean([k.startswith("procedural/") for k in drawn])
@@ -65,7 +67,9 @@ def test_a_procedural_pool_adds_a_third_group_of_training_families_only():
         procedural_training_keys(PROCEDURAL_POOL_MAX + 1)
 
 
-def test_a_procedural_pool_keeps_the_object_indices_and_fingerprint_of_older_datasets():
+def test_a_procedural_pool_keeps_the_object_indices_and_fingerprint_of_older_datasets(
+    tmp_path, monkeypatch
+):
     from dexnet.data.config import fingerprint
 
     plain, procedural = HeapDatasetConfig(), HeapDatasetConfig(procedural_pool=2)
@@ -77,6 +81,26 @@ def test_a_procedural_pool_keeps_the_object_indices_and_fingerprint_of_older_dat
     before = hashlib.sha256(json.dumps([old_dump], sort_keys=True).encode()).hexdigest()[:16]
     assert fingerprint(plain, omit_defaults=("procedural_pool",)) == before
     assert fingerprint(procedural, omit_defaults=("procedural_pool",)) != before
+    # the stamp generate_heap_dataset writes: a folder made before the field still resumes
+    old = HeapDatasetConfig(episodes=48, num_objects=20, urdf_pool=760, backend="raycast")
+    dump = old.model_copy(update={"episodes": 1}).model_dump(mode="json")
+    dump.pop("procedural_pool")
+    digest = hashlib.sha256(json.dumps([dump], sort_keys=True).encode()).hexdigest()[:16]
+    stamp = {"units": f"{digest}-v2"}
+    (tmp_path / "config.json").write_text(json.dumps(stamp))
+    monkeypatch.setattr(executors, "get_executor", _no_executor)
+    with pytest.raises(_Stop):  # past the stamp check, where the episodes would start
+        generate_heap_dataset(tmp_path, old, executor="inline")
+    with pytest.raises(ValueError, match="objects='test'"):
+        HeapDatasetConfig(objects="test", procedural_pool=1)
+
+
+class _Stop(Exception):
+    pass
+
+
+def _no_executor(*args, **kwargs):
+    raise _Stop
 
 
 def test_a_procedural_pool_enters_the_heaps_and_the_card(tmp_path):

@@ -29,6 +29,7 @@ benchmark counts a grasp that moved the object to the receptacle [5.3]: jaws are
 from __future__ import annotations
 
 import csv
+import math
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
@@ -569,7 +570,8 @@ def summarize_bin(records: Sequence[dict], policies: Sequence[str], motion_time:
         pushing = sum(p["planning_time"] + motion_time for p in pushes if p["push"] is not None)
         hours = (planning + motion_time * n + pushing) / 3600.0
         walls = [a["wall_time"] for a in attempts if a.get("wall_time") is not None]
-        scored = [a for a in attempts if not a.get("declined") and a.get("q") is not None]
+        scored = [a for a in attempts if not a.get("declined") and a.get("q") is not None
+                  and math.isfinite(a["q"])]  # fmt: skip
         # a constant q (image force closure: 1 for every executed pair) ranks nothing
         ranked = len({bool(a["success"]) for a in scored}) == 2 and len(
             {float(a["q"]) for a in scored}) > 1  # fmt: skip
@@ -669,7 +671,9 @@ def _write_bin_report(out: Path, result: BinResult, config: BinBenchConfig) -> N
         "each the motion time and its planning.",
         "",
         "AP: average precision of the executed attempts' q for a pick (thesis Tables "
-        "5.2-5.3; – for a policy without a ranking q).",
+        "5.2-5.3; the composites' q is their calibrated probability). – where it ranks "
+        "nothing: no q, one q for all (image force closure), or all picks held or all "
+        "failed. Unlike the tabletop's AP, declined attempts are not counted.",
         "",
         "| Policy | Attempts | Picks | Success | 95% CI | AP | Cleared | Picks/h "
         "| Planning (s) | Cost (s/attempt) | Repeated failures | Pushes |",

@@ -213,13 +213,15 @@ def generate_heap_prepare_command(
     ] = None,
     procedural_pool: Annotated[
         int,
-        typer.Option(help="Also draw the first N procedural objects of each training family."),
+        typer.Option(help="Also decompose the first N procedural objects of each training family."),
     ] = 0,
     limit: Annotated[int | None, typer.Option(help="Only the first LIMIT objects.")] = None,
     executor: ExecutorOption = "local",
     workers: WorkersOption = None,
 ) -> None:
-    """Decompose the heaps' 860 training objects into convex parts once (cached; resumes).
+    """Decompose the heaps' training objects into convex parts once (cached; resumes).
+
+    The 860 of the default pool, plus 6 × N with --procedural-pool N.
 
     A heap world decomposes each new object (~15 s each with CoACD); run this once per
     machine so that `dexnet generate heap-dataset` never waits for it.

@@ -2,7 +2,8 @@
 
 Dex-Net 2.1 and 4.0 learn from heaps (thesis 5.2, 8.3). Episode ``e`` drops ``num_objects``
 training objects into the bin (``derive_rng(seed, "heap-dataset", e)``: builtin families
-and random_urdfs 000-799 drawn alike, never a held-out object; a *test* dataset,
+and random_urdfs 000-799, and with ``procedural_pool`` procedural objects of the training
+families, each group drawn alike, never a held-out object; a *test* dataset,
 ``objects='test'``, draws the held-out groups instead and training refuses it) and fixes a
 camera (the bin benchmark's camera model). Each step
 
@@ -38,7 +39,7 @@ from pathlib import Path
 from typing import Literal
 
 import numpy as np
-from pydantic import Field
+from pydantic import Field, model_validator
 
 from dexnet.config import DexnetModel
 from dexnet.data.dataset import HEAP_IMAGE_STRIDE
@@ -82,7 +83,11 @@ _LATER_FIELDS = ("procedural_pool",)
 
 
 class HeapDatasetConfig(DexnetModel):
-    """Settings of a heap dataset (everything enters the fingerprint)."""
+    """Settings of a heap dataset.
+
+    All enter the fingerprint; ``procedural_pool`` only when set, so folders made before it
+    existed keep theirs.
+    """
 
     episodes: int = Field(10, ge=1, description="Heaps rolled out.")
     num_objects: int = Field(10, ge=1, description="Objects dropped per heap.")
@@ -105,7 +110,8 @@ class HeapDatasetConfig(DexnetModel):
     )  # fmt: skip
     objects: Literal["training", "test"] = Field(
         "training",
-        description="'training': builtin families and random_urdfs 000-799 drawn alike; "
+        description="'training': builtin families and random_urdfs 000-799 (and the "
+        "procedural group, if any) drawn alike; "
         "'test': the held-out groups (revolve built-ins, random_urdfs 800-999, household "
         "models) drawn alike, for test datasets only, never for training.",
     )
@@ -120,7 +126,8 @@ class HeapDatasetConfig(DexnetModel):
         description="Also draw procedural objects: a third group, the first N of each training "
         "family (blob, box, cylinder, extrusion, thin, union; 0: none). Many distinct shapes "
         "of every family, where the built-ins hold 10 each; indices from "
-        f"{PROCEDURAL_POOL_MAX} on stay unseen, for calibration.",
+        f"{PROCEDURAL_POOL_MAX} on stay unseen, for calibration. The group takes a third "
+        "of the draws whatever N is (the built-ins then a third, not a half).",
     )  # fmt: skip
     camera: CameraSamplingConfig = Field(default_factory=CameraSamplingConfig.dexnet_2_1)
     noise: NoiseConfig = Field(
@@ -131,6 +138,12 @@ class HeapDatasetConfig(DexnetModel):
     shard_rows: int = Field(10000, ge=1)
     backend: str = Field("auto", description="Render backend.")
     seed: int = 0
+
+    @model_validator(mode="after")
+    def _test_sets_draw_held_out_objects_only(self):
+        if self.objects == "test" and self.procedural_pool:
+            raise ValueError("procedural_pool draws training objects: not for objects='test'")
+        return self
 
     def step_limit(self) -> int:
         """Steps per episode at most."""
@@ -231,7 +244,8 @@ def load_heap_objects(config: HeapDatasetConfig, rng: np.random.Generator) -> li
     Parameters
     ----------
     config : HeapDatasetConfig
-        ``num_objects``, and the pool (``objects``, ``urdf_pool``; :func:`heap_groups`).
+        ``num_objects``, and the pool (``objects``, ``urdf_pool``, ``procedural_pool``;
+        :func:`heap_groups`).
     rng : numpy.random.Generator
         Draws a group, then a key of it, per object.
 
@@ -694,10 +708,11 @@ def write_heap_card(out: Path, config: HeapDatasetConfig, summary: dict) -> dict
     pool = ""
     if config.objects != "test" and (config.urdf_pool is not None or config.procedural_pool):
         last = 799 if config.urdf_pool is None else config.urdf_pool - 1
-        pool = f" (built-ins, random_urdfs 000-{last:03d}"
         if config.procedural_pool:
-            pool += f", procedural 0-{config.procedural_pool - 1} of each training family"
-        pool += ")"
+            pool = (f" (built-ins, random_urdfs 000-{last:03d}, procedural "
+                    f"0-{config.procedural_pool - 1} of each training family)")  # fmt: skip
+        else:  # the wording of the cards made before the procedural group
+            pool = f" (built-ins and random_urdfs 000-{last:03d})"
     lines = [
         "# Heap dataset", "",
         f"{config.episodes} heaps of {config.num_objects} "
