@@ -17,6 +17,9 @@ the mean over the whole set:
 
 Rows: ``--split all`` (default; use it on a test heap dataset made with
 ``dexnet generate heap-dataset --objects test``) or ``val`` (the model's held-out rows).
+``--split-of OWNER`` scores every pair on OWNER's held-out rows of the dataset, so models
+trained on other data are compared on the same validation rows (OWNER must have been
+trained on that dataset).
 """
 
 from __future__ import annotations
@@ -70,6 +73,8 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("pairs", nargs="+", type=Path, help="MODEL DATASET [MODEL DATASET ...]")
     parser.add_argument("--split", default="all", choices=("all", "val"))
+    parser.add_argument("--split-of", type=Path, default=None,
+                        help="Score on this model's held-out rows of each dataset.")  # fmt: skip
     parser.add_argument("--out", type=Path, help="Also write the results to this JSON file.")
     args = parser.parse_args()
     if len(args.pairs) % 2:
@@ -83,7 +88,8 @@ def main() -> None:
         model = load_model(model_path)
         dataset = TrainingDataset(dataset_path)
         gripper = model.config.architecture.gripper
-        rows = held_out_indices(model, dataset, args.split)[0]
+        owner = model if args.split_of is None else load_model(args.split_of)
+        rows = held_out_indices(owner, dataset, "val" if args.split_of else args.split)[0]
         rows = np.sort(rows)
         image_ids = dataset.read("image_ids", rows).astype(np.int64)
         training = (model.metadata or {}).get("training") or {}
@@ -95,6 +101,7 @@ def main() -> None:
         result = {
             "model": str(model_path),
             "dataset": str(dataset_path),
+            "rows_of": str(args.split_of) if args.split_of else args.split,
             "rows": len(rows),
             "positive": float(labels.mean()),
             "images": len(np.unique(image_ids)),
