@@ -230,6 +230,33 @@ def _tiny_dataset(root, heap: bool):
     return TrainingDataset(root)
 
 
+def test_a_heap_relabel_by_threshold_keeps_the_judges_other_checks(episode, tmp_path):
+    from dexnet.bench.judge import FC_THRESHOLD
+    from dexnet.data.dataset import ShardWriter
+    from dexnet.data.schema import schema_for
+    from dexnet.learn.data import labels_of
+
+    datasets = {}
+    for gripper, rows in zip(("parallel_jaw", "suction"), episode[:2], strict=False):
+        writer = ShardWriter(tmp_path / gripper, schema_for(gripper, 32), 50,
+                             {"heap": True, "kind": gripper})  # fmt: skip
+        writer.append(rows)
+        writer.close(complete=True)
+        datasets[gripper] = TrainingDataset(tmp_path / gripper)
+    jaw = datasets["parallel_jaw"]
+    every = np.arange(len(jaw))
+    stored = jaw.read("labels").astype(np.int64)
+    # the judge's own threshold gives back its labels
+    np.testing.assert_array_equal(labels_of(jaw, every, FC_THRESHOLD), stored)
+    loose = labels_of(jaw, every, -1.0)  # every metric passes: only the other checks remain
+    free, metrics = jaw.read("collision_free").astype(bool), jaw.read("metrics")
+    np.testing.assert_array_equal(loose, (free & np.isfinite(metrics)).astype(np.int64))
+    assert (loose >= stored).all() and loose.sum() > stored.sum()
+    assert not loose[~free].any()  # a colliding approach never becomes a positive
+    with pytest.raises(DatasetError, match="cannot be relabelled"):
+        labels_of(datasets["suction"], np.arange(3), 0.1)
+
+
 def test_a_heap_wise_split_keeps_each_rollout_on_one_side(tmp_path):
     dataset = _tiny_dataset(tmp_path / "heap", heap=True)
     train, val = dataset.split("heap", val_fraction=0.5, seed=0)

@@ -86,7 +86,10 @@ def labels_of(dataset, indices: NDArray, label_threshold: float | None) -> NDArr
         Rows to label, in the order wanted.
     label_threshold : float or None
         None reads the ``labels`` field; a number relabels as ``metrics > label_threshold``
-        (strictly greater; the metric's own units).
+        (strictly greater; the metric's own units). On a heap dataset (metadata ``heap``)
+        only rows the heap judge's other checks passed can be positive: the jaws' rows that
+        are ``collision_free`` with a finite metric (a single contacted target), so the
+        judge's own threshold reproduces the stored labels exactly.
 
     Returns
     -------
@@ -96,10 +99,21 @@ def labels_of(dataset, indices: NDArray, label_threshold: float | None) -> NDArr
     Raises
     ------
     DatasetError
-        If a stored label is neither 0 nor 1.
+        If a stored label is neither 0 nor 1, or a heap dataset of the cup is relabelled: its
+        rows do not store whether the lip sealed, so a threshold cannot tell a weak seal
+        from none.
     """
     if label_threshold is None:
         labels = dataset.read("labels", indices).astype(np.int64)
+    elif (dataset.metadata or {}).get("heap"):
+        if "collision_free" not in dataset.schema:
+            raise DatasetError(
+                f"{dataset.root}: a heap dataset of the cup cannot be relabelled by a "
+                "threshold (its rows do not store whether the lip sealed); train on its labels"
+            )
+        metrics = dataset.read("metrics", indices)
+        eligible = dataset.read("collision_free", indices).astype(bool) & np.isfinite(metrics)
+        labels = (eligible & (metrics > label_threshold)).astype(np.int64)
     else:
         labels = (dataset.read("metrics", indices) > label_threshold).astype(np.int64)
     bad = (labels != 0) & (labels != 1)
