@@ -52,7 +52,8 @@ def test_bin_episode_and_resume(tmp_path, bench_objects):
         assert (tmp_path / name).is_file()
     header = (tmp_path / "results.csv").read_text().splitlines()[0]
     assert header == ("policy,episodes,attempts,picks,success_rate,ci_low,ci_high,cleared,"
-                      "picks_per_hour,planning_time_s,wall_time_s,ap")  # fmt: skip
+                      "picks_per_hour,planning_time_s,wall_time_s,ap,declined,"
+                      "executed_success_rate")  # fmt: skip
     for a in episode["attempts"]:
         assert a["wall_time"] >= a["planning_time"] > 0
         assert a["outcome"] in OUTCOMES
@@ -85,6 +86,8 @@ def test_the_bin_ap_ranks_executed_attempts_by_q_and_needs_a_ranking_q():
     no_q = episode("d", [(None, True, False), (None, False, False)])
     rows = {r["policy"]: r for r in summarize_bin([perfect, worst, constant, no_q], "abcd", 7.2)}
     assert rows["a"]["ap"] == pytest.approx(1.0)
+    assert rows["a"]["declined"] == 1 and rows["a"]["success_rate"] == pytest.approx(2 / 4)
+    assert rows["a"]["executed_success_rate"] == pytest.approx(2 / 3)
     assert rows["b"]["ap"] == pytest.approx((1 / 2 + 2 / 3) / 2)
     assert rows["c"]["ap"] != rows["c"]["ap"]  # NaN: one q for all ranks nothing
     assert rows["d"]["ap"] != rows["d"]["ap"]

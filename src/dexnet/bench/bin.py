@@ -70,7 +70,8 @@ MOTION_TIME_S = 7.2
 #: Columns of the bin benchmark's ``results.csv``.
 BIN_COLUMNS = (
     "policy", "episodes", "attempts", "picks", "success_rate", "ci_low", "ci_high",
-    "cleared", "picks_per_hour", "planning_time_s", "wall_time_s", "ap",
+    "cleared", "picks_per_hour", "planning_time_s", "wall_time_s", "ap", "declined",
+    "executed_success_rate",
 )  # fmt: skip
 
 
@@ -556,7 +557,9 @@ def summarize_bin(records: Sequence[dict], policies: Sequence[str], motion_time:
         Keys :data:`BIN_COLUMNS`; rates are fractions (NaN without attempts), times are
         seconds, ``picks_per_hour`` per hour of planning plus motion, ``ap`` the average
         precision of the executed attempts' q for pick success (Tables 5.2-5.3; NaN without
-        q, with one q for all, or without both outcomes).
+        q, with one q for all, or without both outcomes), ``declined`` the attempts where
+        the policy found no grasp (nothing executed; counted as failed attempts in
+        ``success_rate``) and ``executed_success_rate`` picks per executed attempt.
     """
     rows = []
     for name in policies:
@@ -570,6 +573,7 @@ def summarize_bin(records: Sequence[dict], policies: Sequence[str], motion_time:
         pushing = sum(p["planning_time"] + motion_time for p in pushes if p["push"] is not None)
         hours = (planning + motion_time * n + pushing) / 3600.0
         walls = [a["wall_time"] for a in attempts if a.get("wall_time") is not None]
+        declined = sum(bool(a.get("declined")) for a in attempts)
         scored = [a for a in attempts if not a.get("declined") and a.get("q") is not None
                   and math.isfinite(a["q"])]  # fmt: skip
         # a constant q (image force closure: 1 for every executed pair) ranks nothing
@@ -585,6 +589,8 @@ def summarize_bin(records: Sequence[dict], policies: Sequence[str], motion_time:
             float("nan"), "picks_per_hour": picks / hours if hours > 0 else float("nan"),
             "planning_time_s": planning / n if n else float("nan"),
             "wall_time_s": sum(walls) / len(walls) if walls else float("nan"), "ap": ap,
+            "declined": declined, "executed_success_rate": picks / (n - declined)
+            if n > declined else float("nan"),
         })  # fmt: skip
     return rows
 
@@ -675,9 +681,12 @@ def _write_bin_report(out: Path, result: BinResult, config: BinBenchConfig) -> N
         "nothing: no q, one q for all (image force closure), or all picks held or all "
         "failed. Unlike the tabletop's AP, declined attempts are not counted.",
         "",
-        "| Policy | Attempts | Picks | Success | 95% CI | AP | Cleared | Picks/h "
-        "| Planning (s) | Cost (s/attempt) | Repeated failures | Pushes |",
-        "|---|---|---|---|---|---|---|---|---|---|---|---|",
+        "Declined: attempts where the policy found no grasp (nothing executed; a failed "
+        "attempt in Success, left out of Success (executed)).",
+        "",
+        "| Policy | Attempts | Picks | Success | 95% CI | Declined | Success (executed) | AP "
+        "| Cleared | Picks/h | Planning (s) | Cost (s/attempt) | Repeated failures | Pushes |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]  # fmt: skip
     for r in result.summary:
         mine = [e for e in result.records if e["policy"] == r["policy"]]
@@ -685,7 +694,8 @@ def _write_bin_report(out: Path, result: BinResult, config: BinBenchConfig) -> N
         pushes = sum(p["push"] is not None for e in mine for p in e.get("pushes", ()))
         lines.append(
             f"| {r['policy']} | {r['attempts']} | {r['picks']} | {pct(r['success_rate'])} | "
-            f"[{pct(r['ci_low'])}, {pct(r['ci_high'])}] | {pct(r['ap'])} | {pct(r['cleared'])} | "
+            f"[{pct(r['ci_low'])}, {pct(r['ci_high'])}] | {r['declined']} | "
+            f"{pct(r['executed_success_rate'])} | {pct(r['ap'])} | {pct(r['cleared'])} | "
             f"{r['picks_per_hour']:.0f} | {r['planning_time_s']:.3f} | "
             f"{r['wall_time_s']:.1f} | {repeats} | {pushes} |"
         )
