@@ -58,14 +58,17 @@ class FlippedModel:
 
 
 def score_all(model, dataset, rows: np.ndarray, elements) -> tuple[np.ndarray, np.ndarray]:
-    """(len(elements), n) q of every row under every flip element, and the (n,) labels.
+    """(len(elements), n) q of every row under every flip element, and the (n,) stored labels.
 
     Each element is one pass of :func:`dexnet.learn.evaluate.evaluate` (rows sorted).
     """
+    from dexnet.learn.data import labels_of
     from dexnet.learn.evaluate import evaluate
 
     runs = [evaluate(FlippedModel(model, fu, fv), dataset, rows) for fu, fv in elements]
-    return np.stack([run.scores for run in runs]), runs[0].labels
+    # the dataset's stored labels, whatever threshold the model trained on, so that models
+    # are compared on the same labels
+    return np.stack([run.scores for run in runs]), labels_of(dataset, np.sort(rows), None)
 
 
 def main() -> None:
@@ -77,6 +80,8 @@ def main() -> None:
                         help="Score on this model's held-out rows of each dataset.")  # fmt: skip
     parser.add_argument("--out", type=Path, help="Also write the results to this JSON file.")
     args = parser.parse_args()
+    if args.split_of is not None and args.split != "all":
+        raise SystemExit("--split-of gives the rows: leave --split at its default")
     if len(args.pairs) % 2:
         raise SystemExit("give MODEL DATASET pairs")
     from dexnet.data import TrainingDataset

@@ -9,7 +9,9 @@ For every image of the dataset (one heap state), each network scores that grippe
 candidates (the supervisor's mixed-in rows are left out: a policy never sees them) and its
 top-scored candidate is the gripper's pick, as a ranking policy on the datasets' sampler.
 The composite takes the gripper whose pick has the higher calibrated probability
-(``calibration.json`` beside each model; raw q without one), as ``dexnet-4.0`` does [8.3.4].
+(``calibration.json`` beside each model; raw q unless both have one), as ``dexnet-4.0`` does
+[8.3.4]; a tie goes to the jaws, the composite's first member. Labels are the dataset's
+stored full-state labels, whatever threshold a model was trained on.
 Printed, over the images both grippers have candidates in:
 
 - the full-state label of each gripper's pick (top-1 precision) and of the composite's;
@@ -95,6 +97,7 @@ def composite_choice(jaw: dict, cup: dict) -> dict:
 
 
 def main() -> None:
+    """Print the choice table and the per-object table; optionally write them as JSON."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("heaps", type=Path, help="Heap dataset folder (parallel_jaw/, suction/).")
     parser.add_argument("--jaw", type=Path, default=None, help="Jaw model (default: shipped).")
@@ -104,27 +107,33 @@ def main() -> None:
     args = parser.parse_args()
     from dexnet.data import TrainingDataset
     from dexnet.learn import load_model
+    from dexnet.learn.data import labels_of
     from dexnet.learn.evaluate import evaluate
     from dexnet.policy.calibration import model_calibration
     from dexnet.shipped_models import default_model_path
 
     paths = {"parallel_jaw": args.jaw or default_model_path("heap_parallel_jaw"),
              "suction": args.cup or default_model_path("heap_suction")}  # fmt: skip
+    calibrations = {g: model_calibration(paths[g]) for g in GRIPPERS}
+    if None in calibrations.values():  # the composite calibrates all members or none
+        calibrations = dict.fromkeys(GRIPPERS)
     picks, per_object = {}, {}
     for gripper in GRIPPERS:
         dataset = TrainingDataset(args.heaps / gripper)
         rows = np.flatnonzero(dataset.read("grasp_ids") != -1)
         run = evaluate(load_model(paths[gripper]), dataset, rows)
-        calibration = model_calibration(paths[gripper])
+        # the stored full-state labels, whatever threshold the model trained on
+        stored = labels_of(dataset, rows, None)
+        calibration = calibrations[gripper]
         p = (np.array([calibration.probability(gripper, float(q)) for q in run.scores])
              if calibration is not None else run.scores)  # fmt: skip
         image_ids = dataset.read("image_ids", rows).astype(np.int64)
-        picks[gripper] = image_picks(run.scores, p, run.labels.astype(np.int64), image_ids)
+        picks[gripper] = image_picks(run.scores, p, stored, image_ids)
         keys = dataset.metadata["objects"]
         object_ids = dataset.read("object_ids", rows)
         for oid in np.unique(object_ids[object_ids >= 0]):
             mine = object_ids == oid
-            labels = run.labels[mine].astype(np.int64)
+            labels = stored[mine]
             ap = (
                 average_precision(labels, run.scores[mine])
                 if 0 < labels.sum() < len(labels)

@@ -558,7 +558,7 @@ def summarize_bin(records: Sequence[dict], policies: Sequence[str], motion_time:
         seconds, ``picks_per_hour`` per hour of planning plus motion, ``ap`` the average
         precision of the executed attempts' q for pick success (Tables 5.2-5.3; NaN without
         q, with one q for all, or without both outcomes), ``declined`` the attempts where
-        the policy found no grasp (nothing executed; counted as failed attempts in
+        the policy declined or found no grasp (nothing executed; counted as failed attempts in
         ``success_rate``) and ``executed_success_rate`` picks per executed attempt.
     """
     rows = []
@@ -681,8 +681,8 @@ def _write_bin_report(out: Path, result: BinResult, config: BinBenchConfig) -> N
         "nothing: no q, one q for all (image force closure), or all picks held or all "
         "failed. Unlike the tabletop's AP, declined attempts are not counted.",
         "",
-        "Declined: attempts where the policy found no grasp (nothing executed; a failed "
-        "attempt in Success, left out of Success (executed)).",
+        "Declined: attempts where the policy declined or found no grasp, nothing executed "
+        "(a failed attempt in Success, left out of Success (executed)).",
         "",
         "| Policy | Attempts | Picks | Success | 95% CI | Declined | Success (executed) | AP "
         "| Cleared | Picks/h | Planning (s) | Cost (s/attempt) | Repeated failures | Pushes |",

@@ -70,7 +70,10 @@ class TrainingConfig(DexnetModel):
         "'sampling': the minority class is oversampled to parity within each shuffle chunk.",
     )
     label_threshold: float | None = Field(
-        None, description="Relabel as metrics > threshold; None = the dataset's labels."
+        None,
+        description="Relabel as metrics > threshold; None = the dataset's labels. On a heap "
+        "dataset of the jaws only collision-free rows with one target can be positive; the "
+        "cup's heap datasets cannot be relabelled.",
     )
     init_model: Path | None = Field(None, description="Model directory to fine-tune from.")
     freeze_conv: bool = Field(
