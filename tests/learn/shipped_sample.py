@@ -64,4 +64,4 @@ def evaluate_role(role: str, path: Path, work: Path):
         from dexnet.data import TrainingDataset
 
         dataset = TrainingDataset(root)
-    return learn.evaluate(learn.load_model(default_model_path(role)), dataset)
+    return learn.evaluate(learn.load_model(default_model_path(role)), dataset, stored_labels=True)

@@ -55,3 +55,22 @@ def test_evaluate_rejects_a_mismatched_dataset(trained_pj, suction_dataset):
     model, _ = trained_pj
     with pytest.raises(DatasetError, match="suction dataset cannot train"):
         evaluate(model, suction_dataset)
+
+
+def test_stored_labels_override_the_models_training_threshold(trained_pj, pj_dataset, monkeypatch):
+    from dexnet.errors import ConfigError
+
+    model, _ = trained_pj
+    rows = np.arange(100)
+    stored = pj_dataset.read("labels", rows)
+    metrics = pj_dataset.read("metrics", rows)
+    threshold = float(np.median(metrics[metrics > 0]))  # half of the positives kept
+    training = {**model.metadata.get("training", {}), "label_threshold": threshold}
+    monkeypatch.setitem(model.metadata, "training", training)
+    relabelled = evaluate(model, pj_dataset, rows)  # the model's own training labels
+    assert relabelled.metrics["positive_fraction"] == pytest.approx(np.mean(metrics > threshold))
+    kept = evaluate(model, pj_dataset, rows, stored_labels=True)
+    assert kept.metrics["positive_fraction"] == pytest.approx(stored.mean())
+    assert kept.metrics["positive_fraction"] != relabelled.metrics["positive_fraction"]
+    with pytest.raises(ConfigError, match="stored_labels"):
+        evaluate(model, pj_dataset, rows, label_threshold=0.1, stored_labels=True)

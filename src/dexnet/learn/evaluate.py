@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
-from dexnet.errors import DatasetError
+from dexnet.errors import ConfigError, DatasetError
 from dexnet.learn.data import check_dataset, labels_of
 from dexnet.learn.metrics import (
     binary_metrics,
@@ -164,6 +164,7 @@ def evaluate(
     label_threshold: float | None = None,
     callback: Callable[[int, int], None] | None = None,
     split: str = "custom",
+    stored_labels: bool = False,
 ) -> Evaluation:
     """Score dataset rows with ``model`` and compute every metric.
 
@@ -180,13 +181,19 @@ def evaluate(
         ``callback(done_rows, total_rows)`` after each chunk.
     split : str
         Name recorded in the result.
+    stored_labels : bool
+        Score against the dataset's stored labels, whatever threshold the model trained on
+        (``label_threshold`` must then be None): models trained on other labels are
+        compared on the same ones.
 
     Raises
     ------
     DatasetError
         Fields that do not fit the model, or no rows.
     """
-    if label_threshold is None:
+    if stored_labels and label_threshold is not None:
+        raise ConfigError("stored_labels takes the dataset's labels: give no label_threshold")
+    if label_threshold is None and not stored_labels:
         label_threshold = model.metadata.get("training", {}).get("label_threshold")
     architecture = model.config.architecture
     check_dataset(dataset, architecture, label_threshold)
