@@ -5,7 +5,9 @@ grippers or composites) in the bin on heaps drawn from the objects of
 ``benchmarks/model_calibration.py``'s pool: random_urdfs from ``--skip-urdfs`` to 799 and
 ``--procedural`` procedural objects of index 1000 and up, all training split and outside
 every heap dataset. Use a seed other than the calibration's (0), so the heaps are not the
-ones the calibration maps were fitted on.
+ones the calibration maps were fitted on. With the defaults (``--pool 40``) the urdfs are
+all 40 of 760-799 at every seed, the calibration's objects; the seed changes the heaps and
+the procedural objects.
 
     python benchmarks/heap_validation.py --out DIR [--policies dexnet-4.0-pj,dexnet-4.0]
         [--seed 7] [--episodes 8] [--num-objects 15] [--procedural 24]

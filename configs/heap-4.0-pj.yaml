@@ -11,8 +11,9 @@
 # Labels: robust Ferrari-Canny > 0 (not the judge's 0.002) among the rows the heap judge's
 # other checks passed. On heaps of training objects, grasps with quality in (0, 0.002] held in
 # physics 67-100 % of the time: labels at 0 agree with physics on 81 % of 230 trials, at
-# 0.002 on 64 %. Chosen by validation heaps in physics (benchmarks/heap_validation.py, seeds
-# 7-9): the composite's success 71.2 % -> 75.9 %; docs/benchmarks/2026-12-18/heaps-ranking/.
+# 0.002 on 64 %. Preferred on validation heaps in physics (benchmarks/heap_validation.py,
+# seeds 7-9): the composite's success 71.2 % -> 75.9 %, every seed higher, the intervals
+# overlapping; docs/benchmarks/2026-12-18/heaps-ranking/ says how the choice was made.
 training:
   architecture: fc-gqcnn-4.0-pj-32-wide-sub
   label_threshold: 0.0

@@ -64,7 +64,7 @@ def test_stored_labels_override_the_models_training_threshold(trained_pj, pj_dat
     rows = np.arange(100)
     stored = pj_dataset.read("labels", rows)
     metrics = pj_dataset.read("metrics", rows)
-    threshold = float(np.median(metrics[metrics > 0]))  # half of the positives kept
+    threshold = float(np.median(metrics[metrics > 0]))  # the bars' metrics: 0 or this; none above
     training = {**model.metadata.get("training", {}), "label_threshold": threshold}
     monkeypatch.setitem(model.metadata, "training", training)
     relabelled = evaluate(model, pj_dataset, rows)  # the model's own training labels

@@ -190,6 +190,8 @@ def evaluate(
     ------
     DatasetError
         Fields that do not fit the model, or no rows.
+    ConfigError
+        ``stored_labels`` with a ``label_threshold``.
     """
     if stored_labels and label_threshold is not None:
         raise ConfigError("stored_labels takes the dataset's labels: give no label_threshold")
