@@ -62,13 +62,13 @@ def score_all(model, dataset, rows: np.ndarray, elements) -> tuple[np.ndarray, n
 
     Each element is one pass of :func:`dexnet.learn.evaluate.evaluate` (rows sorted).
     """
-    from dexnet.learn.data import labels_of
     from dexnet.learn.evaluate import evaluate
 
-    runs = [evaluate(FlippedModel(model, fu, fv), dataset, rows) for fu, fv in elements]
     # the dataset's stored labels, whatever threshold the model trained on, so that models
     # are compared on the same labels
-    return np.stack([run.scores for run in runs]), labels_of(dataset, np.sort(rows), None)
+    runs = [evaluate(FlippedModel(model, fu, fv), dataset, rows, stored_labels=True)
+            for fu, fv in elements]  # fmt: skip
+    return np.stack([run.scores for run in runs]), runs[0].labels
 
 
 def main() -> None:

@@ -107,7 +107,6 @@ def main() -> None:
     args = parser.parse_args()
     from dexnet.data import TrainingDataset
     from dexnet.learn import load_model
-    from dexnet.learn.data import labels_of
     from dexnet.learn.evaluate import evaluate
     from dexnet.policy.calibration import model_calibration
     from dexnet.shipped_models import default_model_path
@@ -121,9 +120,9 @@ def main() -> None:
     for gripper in GRIPPERS:
         dataset = TrainingDataset(args.heaps / gripper)
         rows = np.flatnonzero(dataset.read("grasp_ids") != -1)
-        run = evaluate(load_model(paths[gripper]), dataset, rows)
         # the stored full-state labels, whatever threshold the model trained on
-        stored = labels_of(dataset, rows, None)
+        run = evaluate(load_model(paths[gripper]), dataset, rows, stored_labels=True)
+        stored = run.labels.astype(np.int64)
         calibration = calibrations[gripper]
         p = (np.array([calibration.probability(gripper, float(q)) for q in run.scores])
              if calibration is not None else run.scores)  # fmt: skip

@@ -40,7 +40,7 @@ from dexnet.data.seeding import derive_rng
 from dexnet.metrics import calibration_bins
 from dexnet.objects.splits import sample_loadable, training_keys
 from dexnet.policy.calibration import CALIBRATION_FILE, Calibration, fit_calibration
-from dexnet.rollouts.heap_dataset import PROCEDURAL_POOL_MAX
+from dexnet.rollouts.heap_dataset import PROCEDURAL_POOL_MAX, procedural_training_keys
 
 DEFAULT_POLICIES = "dexnet-4.0-pj,dexnet-4.0-suction"
 
@@ -64,9 +64,8 @@ def procedural_pool(size: int, seed: int) -> list[str]:
     thin plates, unions) to a pool of random_urdfs, whose corners and seams make the cup fail
     more than on most objects.
     """
-    keys = [
-        k for k in training_keys("procedural") if int(k.rsplit("-", 1)[1]) >= PROCEDURAL_POOL_MAX
-    ]
+    in_heaps = set(procedural_training_keys(PROCEDURAL_POOL_MAX))
+    keys = [k for k in training_keys("procedural") if k not in in_heaps]
     families = sorted({k.split("/")[1].split("-")[0] for k in keys})
     rng = derive_rng(seed, "model-calibration-procedural")
     out = []

@@ -34,7 +34,7 @@ from __future__ import annotations
 import json
 import os
 import shutil
-from functools import partial
+from functools import lru_cache, partial
 from pathlib import Path
 from typing import Literal
 
@@ -183,11 +183,21 @@ def procedural_training_keys(per_family: int) -> list[str]:
     held-out families (``revolve``, ``prism``) never appear.
     """
     from dexnet.errors import ConfigError
-    from dexnet.objects.splits import training_keys
 
     if not 0 <= per_family <= PROCEDURAL_POOL_MAX:
         raise ConfigError(f"procedural_pool must be 0-{PROCEDURAL_POOL_MAX}, got {per_family}")
-    return [k for k in training_keys("procedural") if int(k.rsplit("-", 1)[1]) < per_family]
+    return list(_procedural_keys(per_family))
+
+
+@lru_cache(maxsize=8)
+def _procedural_keys(per_family: int) -> tuple[str, ...]:
+    """The keys of :func:`procedural_training_keys`, computed once per count.
+
+    Every heap step indexes the pool; uncached this took 15 ms a call for 6,000 keys.
+    """
+    from dexnet.objects.splits import training_keys
+
+    return tuple(k for k in training_keys("procedural") if int(k.rsplit("-", 1)[1]) < per_family)
 
 
 def sample_training_heap(
